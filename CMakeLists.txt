@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.20)
+project(beamshaft VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BEAMSHAFT_NATIVE "Compile with -march=native (not portable)" OFF)
+option(BEAMSHAFT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, warnings as errors" OFF)
+option(BEAMSHAFT_WERROR "Treat warnings as errors" OFF)
+option(BEAMSHAFT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+if(BEAMSHAFT_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(BEAMSHAFT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  set(BEAMSHAFT_WERROR ON)
+endif()
+if(BEAMSHAFT_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+find_package(embree 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(Catch2 REQUIRED)
+
+# Code version: recorded in every output and in the reference cache keys.
+execute_process(COMMAND git describe --always --dirty --tags
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE BEAMSHAFT_GIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT BEAMSHAFT_GIT)
+  set(BEAMSHAFT_GIT "unknown")
+endif()
+configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/beamshaft/version.h @ONLY)
+
+add_subdirectory(core)
+add_subdirectory(pathtracer)
+add_subdirectory(photon_count)
+add_subdirectory(narrowbeam)
+add_subdirectory(compare)
+add_subdirectory(bench)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,51 @@
+#include "cli.h"
+
+#include <fmt/format.h>
+
+#include <beamshaft/version.h>
+
+#include "error.h"
+#include "fileio.h"
+
+namespace bs {
+
+void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out) {
+  o.out = default_out;
+  app.add_option("scene", o.scene_path, "Scene file (JSON, docs/scene-format.md)")->required();
+  app.add_option("--set", o.sets, "Override a scene field: --set medium.albedo=0.8 (repeatable)");
+  app.add_option("--seed", o.seed, "Random seed (output is a pure function of it)");
+  app.add_option("--threads", o.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 4096));
+  app.add_option("--out", o.out, "Output file")->capture_default_str();
+  app.add_flag("--quiet", o.quiet, "No progress output");
+  app.add_flag("--dump-scene", o.dump_scene, "Print the effective scene (after --set) as JSON and exit");
+}
+
+Scene load_common(const CommonOptions& o) { return load_scene(o.scene_path, o.sets); }
+
+int run_tool(const std::string& tool, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    fmt::print(stderr, "{}: error: {}\n", tool, e.what());
+    return kExitBadInput;
+  } catch (const CLI::ParseError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "{}: error: out of memory\n", tool);
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "{}: error: {}\n", tool, e.what());
+    return 1;
+  }
+}
+
+std::map<std::string, std::string> common_metadata(const Scene& s, const CommonOptions& o, const std::string& tool) {
+  return {{"scene", s.effective.dump()},
+          {"derived", s.derived().dump()},
+          {"scene_file", s.source},
+          {"seed", std::to_string(o.seed)},
+          {"tool", tool},
+          {"code_version", kCodeVersion}};
+}
+
+}  // namespace bs

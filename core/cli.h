@@ -1,0 +1,34 @@
+#pragma once
+// What every command-line tool shares: the scene, overrides, seed, threads,
+// output path, and one error policy (one line on stderr, exit 2 for bad
+// input, 1 for anything else, 130 after an interrupt that still wrote output).
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "scene.h"
+
+namespace bs {
+
+struct CommonOptions {
+  std::string scene_path;
+  std::vector<std::string> sets;  // --set key=value, in order
+  uint64_t seed = 1;
+  int threads = 0;                // 0 = all cores
+  std::string out;
+  bool quiet = false;             // no progress output
+  bool dump_scene = false;        // print the effective scene and exit
+};
+
+// Adds the shared options to app (or a subcommand).
+void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out);
+// Loads the scene with overrides; with --dump-scene prints it (returns false).
+Scene load_common(const CommonOptions& o);
+// Runs body and maps exceptions to one line and an exit code.
+int run_tool(const std::string& tool, const std::function<int()>& body);
+// Metadata every output carries: scene, derived values, seed, code version, tool.
+std::map<std::string, std::string> common_metadata(const Scene& s, const CommonOptions& o, const std::string& tool);
+
+}  // namespace bs

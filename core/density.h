@@ -1,0 +1,47 @@
+#pragma once
+// Density profile rho(h) of a layered medium, where h = dot(x, axis) is the
+// layer coordinate (length units) along a fixed world axis. rho is
+// dimensionless: the coefficients are sigma * rho (NOTES.md notation).
+//  - constant:    rho(h) = rho0
+//  - table:       piecewise linear through knots (h_k, rho_k), constant outside
+//  - exponential: rho(h) = rho0 * exp(-(h - h_ref) / H)
+// An optional slab [h_min, h_max] makes the medium vacuum outside it.
+// Every integral below is in closed form (exact for each profile).
+#include <vector>
+
+#include "math.h"
+
+namespace bs {
+
+struct DensityProfile {
+  enum class Kind { Constant, Table, Exponential };
+  Kind kind = Kind::Constant;
+  Vec3 axis{0, 0, 1};            // unit
+  double rho0 = 1.0;             // constant value, or exponential value at h_ref
+  double h_ref = 0.0;            // exponential reference height, length
+  double scale_height = 1.0;     // exponential H, length (> 0)
+  std::vector<double> knot_h;    // table knots, strictly increasing, length
+  std::vector<double> knot_rho;  // table values, >= 0
+  double h_min = -kInf, h_max = kInf;  // slab bounds, length
+
+  bool bounded() const { return std::isfinite(h_min) || std::isfinite(h_max); }
+  bool homogeneous() const { return kind == Kind::Constant && !bounded(); }
+  double rho_at_h(double h) const;
+  double rho_at(const Vec3& x) const { return rho_at_h(dot(x, axis)); }
+  // Column density int_0^dt rho(h0 + mu s) ds along a ray whose layer
+  // coordinate starts at h0 and changes at rate mu = dot(dir, axis) (length).
+  double column(double h0, double mu, double dt) const;
+  // The dt >= 0 at which column(h0, mu, dt) reaches `target` (>= 0), or +inf
+  // when the ray never accumulates that much.
+  double invert_column(double h0, double mu, double target) const;
+  // Largest rho along [0, dt] (for majorants and step control).
+  double max_rho(double h0, double mu, double dt) const;
+
+ private:
+  // Calls f(t_a, t_b, rho_a, rho_b) for consecutive pieces of [0, dt] on which
+  // rho is linear in t (table) or smooth (others: one piece); stops when f returns true.
+  template <class F>
+  void for_each_piece(double h0, double mu, double dt, F&& f) const;
+};
+
+}  // namespace bs

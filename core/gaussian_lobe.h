@@ -1,0 +1,30 @@
+#pragma once
+// The spherical Gaussian lobe shared by the Gaussian phase function and the
+// beam's angular profile (NOTES.md, "Phase function and beam on the sphere"):
+//   f(theta) = exp(-theta^2 / (4 B)) / N(B),  theta in [0, pi],
+//   N(B) = 2 pi int_0^pi exp(-theta^2/(4B)) sin(theta) dtheta,
+// a density over solid angle (1/sr) about a unit axis. For small B it is the
+// paper's planar Eq. 12 with per-axis variance 2B and <theta^2> = 4B.
+// Valid for 1e-12 <= B <= 1e3; sampling is exact (no tables).
+#include "math.h"
+#include "rng.h"
+
+namespace bs {
+
+class GaussianLobe {
+ public:
+  explicit GaussianLobe(double B);  // throws InputError outside the valid range
+  double B() const { return B_; }
+  double eval_theta(double theta) const { return std::exp(-theta * theta / (4.0 * B_)) / norm_; }
+  // Draws theta with density 2 pi sin(theta) f(theta) on [0, pi].
+  double sample_theta(Sampler& s) const;
+  double normalization() const { return norm_; }  // N(B), sr
+  double mean_cosine() const { return mean_cos_; }
+  double mean_theta2() const { return mean_theta2_; }  // <theta^2>, rad^2
+
+ private:
+  double B_, norm_, mean_cos_, mean_theta2_;
+  double cdf_scale_;  // 1 - exp(-pi^2/(4B)): mass of the theta exp(..) proposal on [0, pi]
+};
+
+}  // namespace bs

@@ -1,0 +1,103 @@
+#include "image.h"
+
+#include <fmt/format.h>
+
+#include <OpenImageIO/imageio.h>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "error.h"
+#include "fileio.h"
+
+namespace bs {
+
+std::vector<float>& Image::add_channel(const std::string& name) {
+  if (channel_index(name) >= 0) throw std::logic_error("duplicate channel " + name);
+  channels.push_back(name);
+  data.emplace_back(static_cast<size_t>(width) * height, 0.0f);
+  return data.back();
+}
+
+int Image::channel_index(const std::string& name) const {
+  for (size_t i = 0; i < channels.size(); ++i)
+    if (channels[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+const std::vector<float>& Image::channel(const std::string& name) const {
+  const int i = channel_index(name);
+  if (i < 0) throw std::out_of_range("no channel '" + name + "'");
+  return data[static_cast<size_t>(i)];
+}
+
+void write_exr(const std::string& path, const Image& img) {
+  atomic_write(path, [&](const std::string& tmp) {
+    const int nc = static_cast<int>(img.channels.size());
+    OIIO::ImageSpec spec(img.width, img.height, nc, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = img.channels;
+    spec.attribute("compression", "zip");
+    for (const auto& [k, v] : img.meta) spec.attribute("beamshaft:" + k, v);
+    std::vector<float> interleaved(static_cast<size_t>(img.width) * img.height * nc);
+    for (int c = 0; c < nc; ++c)
+      for (size_t i = 0; i < static_cast<size_t>(img.width) * img.height; ++i)
+        interleaved[i * nc + c] = img.data[c][i];
+    auto out = OIIO::ImageOutput::create("exr");
+    if (!out || !out->open(tmp, spec)) throw std::runtime_error(fmt::format("cannot write '{}': {}", path, OIIO::geterror()));
+    if (!out->write_image(OIIO::TypeDesc::FLOAT, interleaved.data()) || !out->close())
+      throw std::runtime_error(fmt::format("cannot write '{}': {}", path, out->geterror()));
+  });
+}
+
+Image read_exr(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw InputError(fmt::format("cannot read EXR '{}': {}", path, OIIO::geterror()));
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
+      static_cast<double>(spec.width) * spec.height * spec.nchannels > 1e9)
+    throw InputError(fmt::format("EXR '{}' has an unusable size", path));
+  Image img(spec.width, spec.height);
+  const int nc = spec.nchannels;
+  std::vector<float> interleaved(static_cast<size_t>(spec.width) * spec.height * nc);
+  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, interleaved.data()))
+    throw InputError(fmt::format("EXR '{}' is corrupt: {}", path, in->geterror()));
+  for (int c = 0; c < nc; ++c) {
+    auto& plane = img.add_channel(spec.channelnames[c]);
+    for (size_t i = 0; i < plane.size(); ++i) plane[i] = interleaved[i * nc + c];
+  }
+  for (const auto& p : spec.extra_attribs) {
+    const std::string name = p.name().string();
+    if (name.rfind("beamshaft:", 0) == 0) img.meta[name.substr(10)] = p.get_string();
+  }
+  in->close();
+  return img;
+}
+
+void write_png_preview(const std::string& path, const Image& img, const std::string& channel) {
+  const auto& v = img.channel(channel);
+  std::vector<float> sorted;
+  for (float x : v)
+    if (std::isfinite(x) && x > 0) sorted.push_back(x);
+  float p99 = 1.0f;
+  if (!sorted.empty()) {
+    const size_t k = static_cast<size_t>(0.99 * (sorted.size() - 1));
+    std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
+    p99 = sorted[k] > 0 ? sorted[k] : 1.0f;
+  }
+  std::vector<unsigned char> px(v.size());
+  for (size_t i = 0; i < v.size(); ++i) {
+    double x = std::isfinite(v[i]) ? std::max(0.0f, v[i]) * 0.9 / p99 : 0.0;
+    x = std::min(1.0, x);
+    const double srgb = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
+    px[i] = static_cast<unsigned char>(std::lround(255.0 * srgb));
+  }
+  atomic_write(path, [&](const std::string& tmp) {
+    OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::UINT8);
+    auto out = OIIO::ImageOutput::create("png");
+    if (!out || !out->open(tmp, spec)) throw std::runtime_error(fmt::format("cannot write '{}'", path));
+    out->write_image(OIIO::TypeDesc::UINT8, px.data());
+    out->close();
+  });
+}
+
+}  // namespace bs

@@ -1,0 +1,136 @@
+#include "json_fields.h"
+
+namespace bs {
+
+using nlohmann::json;
+
+static std::string type_name(const json& v) {
+  if (v.is_null()) return "null";
+  if (v.is_boolean()) return "a boolean";
+  if (v.is_number()) return "a number";
+  if (v.is_string()) return "a string";
+  if (v.is_array()) return "an array";
+  return "an object";
+}
+
+Fields::Fields(const json& j, std::string source, std::string path)
+    : j_(j), source_(std::move(source)), path_(std::move(path)) {
+  if (!j_.is_object())
+    throw InputError(fmt::format("{}: {}: expected an object, got {}", source_, path_.empty() ? "<top>" : path_,
+                                 type_name(j_)));
+}
+
+void Fields::fail(const std::string& key, const std::string& what) const {
+  throw InputError(fmt::format("{}: {}: {}", source_, path(key), what));
+}
+
+const json& Fields::get(const std::string& key) const {
+  used_.insert(key);
+  if (!j_.contains(key)) fail(key, "required field is missing");
+  return j_.at(key);
+}
+
+const json& Fields::raw(const std::string& key) const { return get(key); }
+
+double Fields::number(const std::string& key) const {
+  const json& v = get(key);
+  if (!v.is_number()) fail(key, "expected a number, got " + type_name(v));
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) fail(key, "must be finite");
+  return d;
+}
+double Fields::number(const std::string& key, double fallback) const {
+  used_.insert(key);
+  return has(key) ? number(key) : fallback;
+}
+
+long long Fields::integer(const std::string& key, long long lo, long long hi) const {
+  const json& v = get(key);
+  if (!v.is_number()) fail(key, "expected an integer, got " + type_name(v));
+  const double d = v.get<double>();
+  if (d != std::floor(d)) fail(key, fmt::format("expected an integer, got {}", d));
+  if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
+    fail(key, fmt::format("must be in [{}, {}], got {}", lo, hi, d));
+  return static_cast<long long>(d);
+}
+long long Fields::integer(const std::string& key, long long lo, long long hi, long long fallback) const {
+  used_.insert(key);
+  return has(key) ? integer(key, lo, hi) : fallback;
+}
+
+bool Fields::boolean(const std::string& key, bool fallback) const {
+  used_.insert(key);
+  if (!has(key)) return fallback;
+  const json& v = get(key);
+  if (!v.is_boolean()) fail(key, "expected true or false, got " + type_name(v));
+  return v.get<bool>();
+}
+
+std::string Fields::string(const std::string& key) const {
+  const json& v = get(key);
+  if (!v.is_string()) fail(key, "expected a string, got " + type_name(v));
+  return v.get<std::string>();
+}
+std::string Fields::string(const std::string& key, const std::string& fallback) const {
+  used_.insert(key);
+  return has(key) ? string(key) : fallback;
+}
+
+std::string Fields::choice(const std::string& key, const std::vector<std::string>& allowed,
+                           const std::string& fallback) const {
+  const std::string s = fallback.empty() ? string(key) : string(key, fallback);
+  for (const auto& a : allowed)
+    if (a == s) return s;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  fail(key, fmt::format("'{}' is not one of: {}", s, list));
+}
+
+std::vector<double> Fields::numbers(const std::string& key) const {
+  const json& v = get(key);
+  if (!v.is_array()) fail(key, "expected an array of numbers, got " + type_name(v));
+  std::vector<double> out;
+  for (const auto& x : v) {
+    if (!x.is_number()) fail(key, "expected an array of numbers, found " + type_name(x));
+    const double d = x.get<double>();
+    if (!std::isfinite(d)) fail(key, "entries must be finite");
+    out.push_back(d);
+  }
+  return out;
+}
+
+Vec3 Fields::vec3(const std::string& key) const {
+  const auto v = numbers(key);
+  if (v.size() != 3) fail(key, fmt::format("expected 3 numbers, got {}", v.size()));
+  return {v[0], v[1], v[2]};
+}
+Vec3 Fields::vec3(const std::string& key, const Vec3& fallback) const {
+  used_.insert(key);
+  return has(key) ? vec3(key) : fallback;
+}
+
+Fields Fields::object(const std::string& key) const { return Fields(get(key), source_, path(key)); }
+
+const json& Fields::array(const std::string& key) const {
+  const json& v = get(key);
+  if (!v.is_array()) fail(key, "expected an array, got " + type_name(v));
+  return v;
+}
+
+void Fields::finish() const {
+  for (auto it = j_.begin(); it != j_.end(); ++it) {
+    if (used_.count(it.key())) continue;
+    std::string known;
+    for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
+    fail(it.key(), fmt::format("unknown field (allowed here: {})", known));
+  }
+}
+
+void require_range(const Fields& f, const std::string& key, double v, double lo, double hi, bool lo_open,
+                   bool hi_open) {
+  const bool ok = (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  if (!ok)
+    f.fail(key, fmt::format("must be in {}{}, {}{}, got {}", lo_open ? "(" : "[", lo, hi, hi_open ? ")" : "]", v));
+}
+
+}  // namespace bs

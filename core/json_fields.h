@@ -1,0 +1,51 @@
+#pragma once
+// Strict reading of one JSON object: typed getters that name the field path
+// in their errors, and a final check that refuses keys nobody asked for.
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "error.h"
+#include "math.h"
+
+namespace bs {
+
+class Fields {
+ public:
+  Fields(const nlohmann::json& j, std::string source, std::string path);
+  bool has(const std::string& key) const { return j_.contains(key); }
+  double number(const std::string& key) const;
+  double number(const std::string& key, double fallback) const;
+  long long integer(const std::string& key, long long lo, long long hi) const;
+  long long integer(const std::string& key, long long lo, long long hi, long long fallback) const;
+  bool boolean(const std::string& key, bool fallback) const;
+  std::string string(const std::string& key) const;
+  std::string string(const std::string& key, const std::string& fallback) const;
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed, const std::string& fallback) const;
+  Vec3 vec3(const std::string& key) const;
+  Vec3 vec3(const std::string& key, const Vec3& fallback) const;
+  std::vector<double> numbers(const std::string& key) const;
+  Fields object(const std::string& key) const;
+  const nlohmann::json& array(const std::string& key) const;
+  const nlohmann::json& raw(const std::string& key) const;
+  // Refuses every key not read so far (call after reading all fields).
+  void finish() const;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  std::string path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& source() const { return source_; }
+
+ private:
+  const nlohmann::json& get(const std::string& key) const;
+  const nlohmann::json& j_;
+  std::string source_, path_;
+  mutable std::set<std::string> used_;
+};
+
+// Range checks that produce the one-line message format.
+void require_range(const Fields& f, const std::string& key, double v, double lo, double hi, bool lo_open = false,
+                   bool hi_open = false);
+
+}  // namespace bs

@@ -1,0 +1,66 @@
+#pragma once
+// Narrow beam theory along one beam axis (paper section 3, with the fixes of
+// ../shared/paper/NOTES.md). Names follow the paper. Conventions:
+//  * z: distance along the beam axis from the source (length); r: distance
+//    from the axis (length). rho(z) = the scene density at beam.position + z * axis.
+//  * zeta(z) = int_0^z rho (length), tau(z) = sigma_t zeta(z).
+//  * M0(z) (Eq. 22): scattered flux through the plane at z per unit beam power.
+//  * M2(z) (Eq. 24, corrected): second moment of |r| of that flux (length^2),
+//    carrying exp(-sigma_a zeta) like M0; M2/M0 = <|r|^2>.
+//  * Heuristic Psi(z, r) = alpha / r * G(r / beta), G(x) = erfc(x/sqrt 2)/2,
+//    with beta^2 = (3/2) M2/M0, alpha = M0 / (sqrt(2 pi) beta) (NOTES.md).
+//  * Quantities are per unit beam power; multiply by BeamLight::power().
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace bs::nb {
+
+enum class M2Variant { Paper, FermiEyges };
+M2Variant parse_m2_variant(const std::string& s);  // "paper" | "fermi-eyges"
+std::string to_string(M2Variant v);
+
+// The medium along one beam axis, sampled for the theory.
+struct AxisMedium {
+  double sigma_t = 1, sigma_s = 0, sigma_a = 1;  // cross sections, 1/length
+  double B = 0;    // phase width parameter (PhaseFunction::equivalent_B), rad^2
+  double B_l = 0;  // beam width parameter, rad^2
+  const Scene* scene = nullptr;
+  int beam = 0;
+  double rho(double z) const;   // density at depth z
+  double zeta(double z) const;  // exact column density, closed form
+};
+AxisMedium axis_medium(const Scene& scene, int beam);
+
+// Beam parameters tabulated at z_i = i * dz, i = 0 .. n (n + 1 samples).
+struct BeamParams {
+  M2Variant variant = M2Variant::Paper;
+  double dz = 0;
+  std::vector<double> z, zeta, M0, M2;
+  std::vector<double> beta;   // length; 0 where M0 = 0
+  std::vector<double> alpha;  // 1/length
+  std::vector<double> r_th;   // boundary-tube radius (Eq. 55) for psi_th, length; 0 = no tube
+  double psi_th = 0;          // threshold used for r_th, per unit power, 1/length^2
+
+  // Values at any z >= 0 by linear interpolation of the table (clamped at the end).
+  struct At { double zeta, M0, M2, alpha, beta, r_th; };
+  At at(double z) const;
+  double length() const { return z.empty() ? 0 : z.back(); }
+};
+
+// O(n) pre-process (running sums F1..F4 for the paper variant; the
+// corresponding running sums for fermi-eyges). length = z_n.
+BeamParams compute_beam_params(const AxisMedium& m, int n, double length, M2Variant variant, double psi_th);
+// O(n^2) direct quadrature of Eq. 24 (the reference the O(n) path is tested against).
+std::vector<double> M2_direct(const AxisMedium& m, const std::vector<double>& z, M2Variant variant);
+
+// G(x) = erfc(x / sqrt 2) / 2 (Eq. 25 corrected).
+double G(double x);
+// Heuristic Psi at radius r (Eq. 27): alpha / r * G(r / beta), per unit power.
+double psi_heuristic(double alpha, double beta, double r);
+// Average of the heuristic Psi over the annulus r in [r0, r1] (area-weighted),
+// integrating the 1/r singularity exactly.
+double psi_heuristic_annulus(double alpha, double beta, double r0, double r1);
+
+}  // namespace bs::nb

@@ -1,0 +1,1 @@
+# pathtracer: filled in by its issue

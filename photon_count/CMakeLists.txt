@@ -1,0 +1,1 @@
+# photon_count: filled in by its issue

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# One set-up step for a fresh machine: Debian packages (as root, only those
+# missing), the Python venv with pinned packages, and the Release build.
+# Safe to run any number of times.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+
+pkgs=(cmake ninja-build g++ git pkg-config
+      libembree-dev libopenimageio-dev libopencv-core-dev openimageio-tools libopenexr-dev
+      libeigen3-dev catch2 libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev
+      libtinyobjloader-dev libbenchmark-dev clang libclang-rt-14-dev)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+venv="$here/.venv"
+if [ ! -x "$venv/bin/python" ]; then
+  echo "setup: creating Python venv in .venv"
+  python3 -m venv "$venv"
+fi
+stamp="$venv/.requirements.sha"
+want="$(sha256sum requirements.txt | cut -d' ' -f1)"
+if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  "$venv/bin/pip" install -q --disable-pip-version-check -r requirements.txt
+  echo "$want" > "$stamp"
+fi
+
+build="${BEAMSHAFT_BUILD:-$here/build}"
+cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release ${BEAMSHAFT_CMAKE_ARGS:-} >/dev/null
+cmake --build "$build" -j "$(nproc)"

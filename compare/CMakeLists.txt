@@ -1,1 +1,31 @@
-# compare: filled in by its issue
+# compare: parameter sweeps of every method against the ground truths.
+#   sweep.*     sweep file -> configurations (docs/sweep-format.md)
+#   plan.*      configurations -> independent jobs with cache keys, and result rows
+#   cache.*     one result file per job key, written atomically, validated on load
+#   executor.*  runs missing jobs (in-process pool, or one job for run-job)
+#   metrics.*   relative RMS, max, p95, noise floor (docs/compare-output.md)
+#   collect.*   cache -> output folder with results.csv/json and the EXRs compared
+#   regress.*   the accuracy regression suite against tests/baselines/
+#   methods.cpp the only file that knows the concrete methods
+add_library(bs_compare hash.cpp sweep.cpp plan.cpp cache.cpp executor.cpp metrics.cpp collect.cpp regress.cpp
+  methods.cpp)
+target_link_libraries(bs_compare PUBLIC bs_core)
+target_compile_definitions(bs_compare PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Link whichever method libraries exist, so compare builds while they are unfinished
+# (BEAMSHAFT_COMPARE_METHODS=OFF builds compare with no real method at all).
+option(BEAMSHAFT_COMPARE_METHODS "Link the real methods into compare" ON)
+if(BEAMSHAFT_COMPARE_METHODS AND TARGET bs_pathtracer)
+  target_link_libraries(bs_compare PUBLIC bs_pathtracer)
+  target_compile_definitions(bs_compare PRIVATE BS_HAVE_PATHTRACER=1)
+endif()
+if(BEAMSHAFT_COMPARE_METHODS AND TARGET bs_photon_count)
+  target_link_libraries(bs_compare PUBLIC bs_photon_count)
+  target_compile_definitions(bs_compare PRIVATE BS_HAVE_PHOTON_COUNT=1)
+endif()
+if(BEAMSHAFT_COMPARE_METHODS AND TARGET bs_narrowbeam)
+  target_link_libraries(bs_compare PUBLIC bs_narrowbeam)
+  target_compile_definitions(bs_compare PRIVATE BS_HAVE_NARROWBEAM=1)
+endif()
+add_executable(compare main.cpp)
+target_link_libraries(compare PRIVATE bs_compare)
+target_compile_definitions(compare PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -9,6 +9,12 @@
 
 namespace bs {
 
+void one_line_errors(CLI::App& app, const std::string& tool) {
+  app.failure_message([name = tool](const CLI::App*, const CLI::Error& e) {
+    return fmt::format("{}: error: {} (run with --help)\n", name, e.what());
+  });
+}
+
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out) {
   o.out = default_out;
   app.add_option("scene", o.scene_path, "Scene file (JSON, docs/scene-format.md)")->required();

@@ -22,6 +22,8 @@ struct CommonOptions {
   bool dump_scene = false;        // print the effective scene and exit
 };
 
+// Makes CLI11 report a usage error as one line ("<what> (run with --help)").
+void one_line_errors(CLI::App& app, const std::string& tool);
 // Adds the shared options to app (or a subcommand).
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out);
 // Loads the scene with overrides; with --dump-scene prints it (returns false).

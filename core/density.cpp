@@ -58,13 +58,23 @@ void DensityProfile::for_each_piece(double h0, double mu, double dt, F&& f) cons
     if (f(prev, c, rho_t(prev), rho_t(c))) return;
     prev = c;
   }
-  f(prev, tb, rho_t(prev), rho_t(tb));
+  // Past the last knot crossing a table is constant; on an unbounded piece pass
+  // its exact tail value (rho_t(prev) is a rounding away from the last knot,
+  // which would turn a zero tail into a tiny positive density).
+  f(prev, tb, std::isfinite(tb) ? rho_t(prev) : rho_t(tb), rho_t(tb));
 }
 
 double DensityProfile::column(double h0, double mu, double dt) const {
   double sum = 0;
   for_each_piece(h0, mu, dt, [&](double ta, double tb, double ra, double rb) {
     const double len = tb - ta;
+    if (!std::isfinite(len)) {
+      // An unbounded last piece (dt = inf): rho * inf would be NaN for rho = 0,
+      // and the exponential converges to rho(ta) H / mu when it decays.
+      if (kind == Kind::Exponential && mu > 0) sum += ra * scale_height / mu;
+      else if (ra > 0 || rb > 0) sum = kInf;
+      return false;
+    }
     if (kind == Kind::Exponential) {
       // rho(ta) * int_0^len exp(-mu s / H) ds, written to stay exact as mu -> 0.
       sum += ra * len * one_minus_exp_over(mu * len / scale_height);

@@ -2,12 +2,11 @@
 
 #include <embree3/rtcore.h>
 #include <fmt/format.h>
-#include <tiny_obj_loader.h>
 
 #include <array>
-#include <fstream>
 
 #include "error.h"
+#include "obj_reader.h"
 
 namespace bs {
 
@@ -71,37 +70,8 @@ void add_box(Geometry::Impl& g, const ShapeSpec& s) {
 }
 
 void add_obj(Geometry::Impl& g, const ShapeSpec& s) {
-  if (!std::ifstream(s.file)) throw InputError(fmt::format("geometry: cannot open OBJ file '{}'", s.file));
-  tinyobj::ObjReaderConfig cfg;
-  cfg.triangulate = true;
-  cfg.vertex_color = false;
-  cfg.mtl_search_path = "";
-  tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(s.file, cfg))
-    throw InputError(fmt::format("geometry: OBJ file '{}' is not valid: {}", s.file, reader.Error()));
-  const auto& attrib = reader.GetAttrib();
-  std::vector<Vec3> v;
-  for (size_t i = 0; i + 2 < attrib.vertices.size(); i += 3) {
-    const Vec3 p{attrib.vertices[i], attrib.vertices[i + 1], attrib.vertices[i + 2]};
-    if (!isfinite(p)) throw InputError(fmt::format("geometry: OBJ file '{}' has a non-finite vertex", s.file));
-    v.push_back(p * s.scale + s.translate);
-  }
-  std::vector<Tri> t;
-  for (const auto& shape : reader.GetShapes()) {
-    const auto& idx = shape.mesh.indices;
-    for (size_t i = 0; i + 2 < idx.size(); i += 3) {
-      Tri tri;
-      for (int k = 0; k < 3; ++k) {
-        const int vi = idx[i + k].vertex_index;
-        if (vi < 0 || static_cast<size_t>(vi) >= v.size())
-          throw InputError(fmt::format("geometry: OBJ file '{}' has a face index out of range", s.file));
-        tri[k] = static_cast<unsigned>(vi);
-      }
-      t.push_back(tri);
-    }
-  }
-  if (t.empty()) throw InputError(fmt::format("geometry: OBJ file '{}' has no triangles", s.file));
-  add_mesh(g, v, t, s.albedo);
+  const TriangleMesh m = read_obj(s.file, s.scale, s.translate);
+  add_mesh(g, m.vertices, m.faces, s.albedo);
 }
 
 RTCRay to_rtc(const Ray& r, double tmin, double tmax) {

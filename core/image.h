@@ -17,6 +17,10 @@ struct Image {
 
   Image() = default;
   Image(int w, int h) : width(w), height(h) {}
+  // The returned plane stays valid while more channels are added (storage
+  // for kStableChannels planes is reserved up front), so
+  // `auto& a = add_channel("a"); auto& b = add_channel("b");` is safe.
+  static constexpr size_t kStableChannels = 256;
   std::vector<float>& add_channel(const std::string& name);
   int channel_index(const std::string& name) const;  // -1 if absent
   const std::vector<float>& channel(const std::string& name) const;  // throws if absent

@@ -120,8 +120,10 @@ const json& Fields::array(const std::string& key) const {
 void Fields::finish() const {
   for (auto it = j_.begin(); it != j_.end(); ++it) {
     if (used_.count(it.key())) continue;
+    std::set<std::string> allowed = used_;
+    allowed.insert(known_.begin(), known_.end());
     std::string known;
-    for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
+    for (const auto& k : allowed) known += (known.empty() ? "" : ", ") + k;
     fail(it.key(), fmt::format("unknown field (allowed here: {})", known));
   }
 }

@@ -16,7 +16,11 @@ namespace bs {
 class Fields {
  public:
   Fields(const nlohmann::json& j, std::string source, std::string path);
-  bool has(const std::string& key) const { return j_.contains(key); }
+  // Also records key as allowed here, for finish()'s list of allowed fields.
+  bool has(const std::string& key) const {
+    known_.insert(key);
+    return j_.contains(key);
+  }
   double number(const std::string& key) const;
   double number(const std::string& key, double fallback) const;
   long long integer(const std::string& key, long long lo, long long hi) const;
@@ -42,6 +46,7 @@ class Fields {
   const nlohmann::json& j_;
   std::string source_, path_;
   mutable std::set<std::string> used_;
+  mutable std::set<std::string> known_;  // asked about with has(): allowed even if absent
 };
 
 // Range checks that produce the one-line message format.

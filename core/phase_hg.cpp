@@ -26,7 +26,11 @@ class HenyeyGreenstein final : public PhaseFunction {
     const double u = s.next();
     double cos_t;
     if (std::abs(g_) < 1e-4) {
-      cos_t = 1.0 - 2.0 * u;
+      // The map below multiplied out: no division by g, so it stays exact as
+      // g -> 0 (isotropic sampling here would be off by ~3g in density) and
+      // keeps its orientation (u = 1 forward).
+      const double d = 1 - g_ + 2 * g_ * u, q = 1 + g_ * g_;
+      cos_t = (2 * u * (1 - g_) * q + 2 * g_ * u * u * q - (1 - g_) * (1 - g_)) / (d * d);
     } else {
       const double sq = (1 - g_ * g_) / (1 - g_ + 2 * g_ * u);
       cos_t = (1 + g_ * g_ - sq * sq) / (2 * g_);

@@ -23,10 +23,14 @@ double width_to_B(const Fields& f) {
   const double w = f.number("width_deg") * kPi / 180.0;
   require_range(f, "width_deg", f.number("width_deg"), 0, 180, true, false);
   const std::string def = f.choice("width_definition", {"rms", "hwhm", "fwhm", "sigma"}, "");
-  if (def == "rms") return w * w / 4.0;
-  if (def == "hwhm") return w * w / (4.0 * std::log(2.0));
-  if (def == "fwhm") return 0.25 * w * w / (4.0 * std::log(2.0));
-  return w * w / 2.0;
+  double B = w * w / 2.0;
+  if (def == "rms") B = w * w / 4.0;
+  if (def == "hwhm") B = w * w / (4.0 * std::log(2.0));
+  if (def == "fwhm") B = 0.25 * w * w / (4.0 * std::log(2.0));
+  // Name the field the user wrote, not the B derived from it.
+  if (!(B >= 1e-12 && B <= 1e3))
+    f.fail("width_deg", fmt::format("gives B = {} rad^2, outside the allowed [1e-12, 1000]", B));
+  return B;
 }
 
 DensityProfile parse_density(const Fields& f) {
@@ -102,10 +106,10 @@ std::shared_ptr<const PhaseFunction> parse_phase(const Fields& f) {
     if (f.has("B")) {
       if (f.has("width_deg")) f.fail("width_deg", "give either B or width_deg, not both");
       B = f.number("B");
+      require_range(f, "B", B, 1e-12, 1e3, false, false);
     } else {
       B = width_to_B(f);
     }
-    require_range(f, "B", B, 1e-12, 1e3, false, false);
     p = make_gaussian_phase(B);
   } else if (type == "henyey_greenstein") {
     const double g = f.number("g");
@@ -121,13 +125,13 @@ std::shared_ptr<const PhaseFunction> parse_phase(const Fields& f) {
 BeamLight parse_beam(const Fields& f) {
   const Vec3 pos = f.vec3("position");
   const Vec3 dir = f.vec3("direction");
-  if (!(length(dir) > 0)) f.fail("direction", "must be a non-zero vector");
+  if (!(length(dir) > 0) || !std::isfinite(length(dir))) f.fail("direction", "must be a non-zero finite vector");
   double B_l;
   if (f.has("B_l")) {
     if (f.has("width_deg")) f.fail("width_deg", "give either B_l or width_deg, not both");
     B_l = f.number("B_l");
-    if (B_l != 0) require_range(f, "B_l", B_l, 1e-12, 1e3);
-    else require_range(f, "B_l", B_l, 0, 1e3);
+    if (!(B_l == 0 || (B_l >= 1e-12 && B_l <= 1e3)))
+      f.fail("B_l", fmt::format("must be 0 (pencil beam) or in [1e-12, 1000], got {}", B_l));
   } else if (f.has("width_deg")) {
     B_l = width_to_B(f);
   } else {
@@ -241,12 +245,44 @@ void normalise_medium_form(json& med, const std::string& key, const std::string&
   }
 }
 
+// Writes every default that parsing used into the raw scene, so that the
+// recorded scene says everything (a later change of a default cannot change
+// what an old record means). The form the user chose (sigma_t/albedo or
+// sigma_s/sigma_a, B or width_deg) is kept. OBJ paths become absolute so that
+// the record re-loads from any folder.
+void fill_defaults(json& j, const Scene& s) {
+  json& med = j["medium"];
+  const DensityProfile& p = s.medium.density;
+  if (!med.contains("density")) med["density"] = json::object();
+  json& d = med["density"];
+  if (!d.contains("type")) d["type"] = "constant";
+  if (!d.contains("axis")) d["axis"] = {p.axis.x, p.axis.y, p.axis.z};
+  if (p.kind == DensityProfile::Kind::Constant && !d.contains("rho")) d["rho"] = p.rho0;
+  if (p.kind == DensityProfile::Kind::Exponential && !d.contains("h_ref")) d["h_ref"] = p.h_ref;
+  for (size_t i = 0; i < s.beams.size(); ++i)
+    if (!j["beams"][i].contains("power")) j["beams"][i]["power"] = s.beams[i].power();
+  if (s.camera && !j["camera"].contains("up")) j["camera"]["up"] = {0.0, 1.0, 0.0};
+  for (size_t i = 0; i < s.shapes.size(); ++i) {
+    json& g = j["geometry"][i];
+    const ShapeSpec& sh = s.shapes[i];
+    if (!g.contains("albedo")) g["albedo"] = sh.albedo;
+    if (sh.kind == ShapeSpec::Kind::Plane && !g.contains("half_size")) g["half_size"] = sh.half_size;
+    if (sh.kind == ShapeSpec::Kind::Mesh) {
+      std::error_code ec;
+      const fs::path abs = fs::absolute(sh.file, ec);
+      g["file"] = (ec ? fs::path(sh.file) : abs.lexically_normal()).string();
+      if (!g.contains("translate")) g["translate"] = {sh.translate.x, sh.translate.y, sh.translate.z};
+      if (!g.contains("scale")) g["scale"] = sh.scale;
+    }
+  }
+}
+
 }  // namespace
 
 void apply_override(json& j, const std::string& assignment, const std::string& source) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw InputError(fmt::format("--set '{}': expected key.path=value", assignment));
+    throw InputError(fmt::format("{}: --set '{}': expected key.path=value", source, assignment));
   const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   json value = json::parse(text, nullptr, false);
   if (value.is_discarded()) value = text;  // a bare string, e.g. --set phase.type=isotropic
@@ -263,7 +299,7 @@ void apply_override(json& j, const std::string& assignment, const std::string& s
   std::string walked;
   for (size_t i = 0; i < parts.size(); ++i) {
     const std::string& p = parts[i];
-    if (p.empty()) throw InputError(fmt::format("--set '{}': empty key component", assignment));
+    if (p.empty()) throw InputError(fmt::format("{}: --set '{}': empty key component", source, assignment));
     walked += (walked.empty() ? "" : ".") + p;
     const bool last = i + 1 == parts.size();
     if (node->is_array()) {
@@ -314,6 +350,7 @@ Scene parse_scene(json j, const std::string& source, const std::string& base_dir
   j["narrowbeam"] = {{"m2_variant", o.m2_variant}, {"axis_samples", o.axis_samples}, {"axis_length", o.axis_length},
                      {"psi_threshold", o.psi_threshold}, {"tube", o.tube}, {"ms_phase", o.ms_phase},
                      {"march", o.march}, {"steps", o.steps}};
+  fill_defaults(j, s);
   s.effective = j;
   return s;
 }
@@ -328,6 +365,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       (void)again;
     } catch (const json::parse_error& e) {
       throw InputError(fmt::format("{}: not valid JSON (byte {}): {}", path, e.byte, e.what()));
+    } catch (const json::exception& e) {  // e.g. out_of_range.406, a number overflowing a double
+      throw InputError(fmt::format("{}: not valid JSON: {}", path, e.what()));
     }
     throw InputError(fmt::format("{}: not valid JSON", path));
   }

@@ -3,7 +3,37 @@
 #   psi/     the three Psi models (single, direct, proposed), one per file
 #   render/  the three image renderers, one per file
 file(GLOB nb_sources CONFIGURE_DEPENDS theory/*.cpp psi/*.cpp render/*.cpp)
+if(nb_sources)
 add_library(bs_narrowbeam ${nb_sources})
 target_link_libraries(bs_narrowbeam PUBLIC bs_core)
 add_executable(narrowbeam main.cpp)
 target_link_libraries(narrowbeam PRIVATE bs_narrowbeam)
+endif()
+
+# --- render/ (helper nbr): the renderers include "render/..." and "theory/..."
+# relative to this folder; the benchmark bench_narrowbeam_render lives in bench/.
+if(TARGET bs_narrowbeam)
+  target_include_directories(bs_narrowbeam PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  add_executable(bench_narrowbeam_render ${CMAKE_SOURCE_DIR}/bench/narrowbeam_render_bench.cpp)
+  target_link_libraries(bench_narrowbeam_render PRIVATE bs_narrowbeam)
+  target_compile_definitions(bench_narrowbeam_render PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+
+# --- theory/ and psi/ (helper nbt) ---
+if(TARGET bs_narrowbeam)
+  # Pre-process time for n = 1e3 .. 1e7 axis samples, O(n) vs O(n^2), and the
+  # three Psi models on a 200 x 200 grid (bench/narrowbeam_theory_bench.cpp).
+  add_executable(bench_narrowbeam_theory ${CMAKE_SOURCE_DIR}/bench/narrowbeam_theory_bench.cpp)
+  target_link_libraries(bench_narrowbeam_theory PRIVATE bs_narrowbeam)
+  target_compile_definitions(bench_narrowbeam_theory PRIVATE BS_SOURCE_DIR_BENCH="${CMAKE_SOURCE_DIR}")
+  # The long test of `single` against photon counting's order-1 tally
+  # (tests/narrowbeam/test_psi_single_pc_long.cpp) needs bs_photon_count; the
+  # test executables are made later (tests/), so the link is deferred to the
+  # end of the top-level CMakeLists. (Lead: this could move to tests/CMakeLists.txt.)
+  function(bs_nb_link_photon_count)
+    if(TARGET test_narrowbeam_long AND TARGET bs_photon_count)
+      target_link_libraries(test_narrowbeam_long PRIVATE bs_photon_count)
+    endif()
+  endfunction()
+  cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL bs_nb_link_photon_count)
+endif()

@@ -1,1 +1,16 @@
-# pathtracer: filled in by its issue
+# pathtracer: the Embree volumetric path tracer, ground truth for images.
+#   distance samplers (free flight / equiangular / beam profile), beam_line
+#   (light-side points on the beam), integrator (camera paths + MIS), splat
+#   (light tracing of pencil beams), film (passes, variance, resume state),
+#   pathtracer_method (the bs::Method), main (CLI), bench (efficiency table).
+add_library(bs_pathtracer
+  truncated_normal.cpp equiangular.cpp beam_profile.cpp options.cpp tracing_context.cpp beam_line.cpp
+  integrator.cpp splat.cpp film.cpp pathtracer_method.cpp)
+target_link_libraries(bs_pathtracer PUBLIC bs_core)
+add_executable(pathtracer main.cpp)
+target_link_libraries(pathtracer PRIVATE bs_pathtracer)
+if(EXISTS ${CMAKE_SOURCE_DIR}/bench/pathtracer_bench.cpp)
+  add_executable(bench_pathtracer ${CMAKE_SOURCE_DIR}/bench/pathtracer_bench.cpp)
+  target_link_libraries(bench_pathtracer PRIVATE bs_pathtracer)
+  target_compile_definitions(bench_pathtracer PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -30,6 +30,8 @@ struct AxisMedium {
   int beam = 0;
   double rho(double z) const;   // density at depth z
   double zeta(double z) const;  // exact column density, closed form
+  double column(double z0, double z1) const;  // int_{z0}^{z1} rho, exact (length)
+  Vec3 point(double z) const;   // world position of depth z on the axis
 };
 AxisMedium axis_medium(const Scene& scene, int beam);
 
@@ -38,9 +40,13 @@ struct BeamParams {
   M2Variant variant = M2Variant::Paper;
   double dz = 0;
   std::vector<double> z, zeta, M0, M2;
-  std::vector<double> beta;   // length; 0 where M0 = 0
+  std::vector<double> msr;    // M2/M0 = <|r|^2> of the scattered flux, length^2, computed
+                              // without the absorption factor so it stays finite where M0 underflows
+  std::vector<double> beta;   // length; 0 where no light has scattered yet (zeta = 0 or sigma_s = 0),
+                              // finite where M0 merely underflows (optical depths of 1e3 and more)
   std::vector<double> alpha;  // 1/length
   std::vector<double> r_th;   // boundary-tube radius (Eq. 55) for psi_th, length; 0 = no tube
+                              // (alpha = 0: no scattered light); +inf when psi_th = 0 (no threshold)
   double psi_th = 0;          // threshold used for r_th, per unit power, 1/length^2
 
   // Values at any z >= 0 by linear interpolation of the table (clamped at the end).
@@ -53,7 +59,33 @@ struct BeamParams {
 // corresponding running sums for fermi-eyges). length = z_n.
 BeamParams compute_beam_params(const AxisMedium& m, int n, double length, M2Variant variant, double psi_th);
 // O(n^2) direct quadrature of Eq. 24 (the reference the O(n) path is tested against).
+// z must be uniformly spaced from 0 (z_i = i dz), as returned in BeamParams::z; the
+// same per-step rule as the O(n) path is used, so both agree to rounding.
 std::vector<double> M2_direct(const AxisMedium& m, const std::vector<double>& z, M2Variant variant);
+
+// Discretisation shared by both paths (beam_params.cpp): inside each step the
+// density is replaced by its exact mean, so the scattered mass of a step is
+// exact (M0 is the closed form of Eq. 22 at every sample, for any step) and
+// first-scattering positions inside a step follow the resulting exponential.
+// Exact for uniform media, second order in dz for smooth layered ones.
+
+// The paper's literal O(n) form (Eqs. 40-51 as corrected in NOTES.md: cumulative
+// F1..F4 about the origin, M2 = bracket, with E0 in F4), paper variant only.
+// Algebraically equal to compute_beam_params' M2, which keeps the same running
+// sums about the current z instead (only non-negative terms, no cancellation
+// at density jumps). Kept as the form the paper prints, for tests and the benchmark.
+std::vector<double> M2_running_F(const AxisMedium& m, int n, double length);
+
+// Beam parameters of scene beam `beam` with the scene's narrowbeam options
+// (m2_variant, axis_samples, psi_threshold); the axis covers
+// max(narrowbeam.axis_length, min_length) (axis_length 0 = automatic: min_length).
+BeamParams beam_params_for_scene(const Scene& scene, int beam, double min_length);
+
+// Smallest r with psi_heuristic(alpha, beta, r) <= psi_th (Eq. 55; Psi falls
+// monotonically in r). 0 if alpha = 0, +inf if psi_th <= 0.
+double r_threshold(double alpha, double beta, double psi_th);
+// log G(x), finite for every x >= 0 (G underflows near x = 38).
+double log_G(double x);
 
 // G(x) = erfc(x / sqrt 2) / 2 (Eq. 25 corrected).
 double G(double x);

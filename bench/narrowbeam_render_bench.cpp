@@ -1,0 +1,111 @@
+// Run time of the proposed renderer against its own accuracy (issue 6): the
+// paper-like scene (sigma_t = 1, albedo 0.95, one beam) at 640 x 480; the
+// paper reports 160 ms on a GeForce GTX 690, the goal here is <= 160 ms on
+// 2 CPU cores at the step count whose image is within 1% of the converged one.
+//   bench_narrowbeam_render [--scene FILE] [--threads 2] [--steps 4,8,16,...]
+//                           [--converged 4096] [--error-width 160] [--set k=v ...]
+// Error: relative L2 of the "medium" image against the same march at
+// --converged steps (adaptive), measured on an --error-width wide image of the
+// same camera (the per-ray error does not depend on the resolution; this keeps
+// the converged reference affordable). Timing: best of --repeats full-size
+// renders, the pre-process (beam parameters, tube) reported apart.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <ctime>
+
+#include "core/parallel.h"
+#include "core/scene.h"
+#include "render/renderer.h"
+
+namespace {
+
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+struct Err {
+  double rel_l2 = 0, max_rel = 0;
+};
+
+Err error(const std::vector<float>& a, const std::vector<float>& ref) {
+  double num = 0, den = 0, peak = 0;
+  for (float v : ref) peak = std::max(peak, static_cast<double>(v));
+  Err e;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double d = a[i] - ref[i];
+    num += d * d;
+    den += static_cast<double>(ref[i]) * ref[i];
+    if (ref[i] > 0.01 * peak) e.max_rel = std::max(e.max_rel, std::abs(d) / ref[i]);
+  }
+  e.rel_l2 = den > 0 ? std::sqrt(num / den) : 0.0;
+  return e;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_narrowbeam_render: run time vs accuracy of the proposed renderer"};
+  std::string scene_path = std::string(BS_SOURCE_DIR) + "/scenes/paper_like.json";
+  int threads = 2, repeats = 3, width = 640, height = 480, error_width = 160, converged = 4096;
+  std::vector<int> steps{4, 8, 12, 16, 24, 32, 48, 64, 128};
+  std::vector<std::string> sets;
+  app.add_option("--scene", scene_path, "Scene file")->capture_default_str();
+  app.add_option("--threads", threads, "Worker threads")->capture_default_str();
+  app.add_option("--repeats", repeats, "Timed runs per row; the best is reported")->capture_default_str();
+  app.add_option("--steps", steps, "Step counts to measure")->delimiter(',');
+  app.add_option("--converged", converged, "Steps of the converged reference")->capture_default_str();
+  app.add_option("--error-width", error_width, "Width of the image the error is measured on")->capture_default_str();
+  app.add_option("--width", width, "Timed image width")->capture_default_str();
+  app.add_option("--height", height, "Timed image height")->capture_default_str();
+  app.add_option("--set", sets, "Override a scene field");
+  CLI11_PARSE(app, argc, argv);
+  bs::ThreadLimit limit(threads);
+  const auto scene_with = [&](int w, int h, const std::string& march) {
+    std::vector<std::string> s = sets;
+    s.push_back(fmt::format("camera.width={}", w));
+    s.push_back(fmt::format("camera.height={}", h));
+    s.push_back("narrowbeam.march=" + march);
+    return bs::load_scene(scene_path, s);
+  };
+  const int eh = std::max(1, error_width * height / width);
+  const auto method = bs::nb::make_render_method("proposed");
+  bs::RunSettings rs;
+  rs.quiet = true;
+  rs.samples = static_cast<uint64_t>(converged);
+  const bs::RunResult ref = method->run(scene_with(error_width, eh, "adaptive"), rs);
+  fmt::print("# proposed renderer, {} ({}x{} timed, {} threads); error vs adaptive at {} steps on {}x{}\n",
+             scene_path, width, height, threads, converged, error_width, eh);
+  fmt::print("# tube: pixels marched {}, mean marched fraction of the view ray {}\n",
+             ref.out.meta.at("tube_pixels_fraction"), ref.out.meta.at("tube_mean_fraction"));
+  // CPU ms / threads is what the render costs on an otherwise idle machine (the
+  // wall time includes whatever else runs on the cores).
+  fmt::print("| march | steps | rel. L2 error | max rel. error (>1% of peak) | render wall ms | CPU ms / threads (render + pre-process) | pre-process wall ms |\n");
+  fmt::print("|---|---|---|---|---|---|---|\n");
+  for (const std::string march : {"uniform", "adaptive"}) {
+    const bs::Scene small = scene_with(error_width, eh, march), full = scene_with(width, height, march);
+    bool reached = false;
+    for (int n : steps) {
+      rs.samples = static_cast<uint64_t>(n);
+      const bs::RunResult e = method->run(small, rs);
+      const Err err = error(e.out.channel("medium"), ref.out.channel("medium"));
+      double best = 1e30, pre = 1e30, cpu = 1e30;
+      for (int k = 0; k < repeats; ++k) {
+        const double c0 = cpu_seconds();
+        const bs::RunResult r = method->run(full, rs);
+        cpu = std::min(cpu, cpu_seconds() - c0);
+        best = std::min(best, r.run_seconds);
+        pre = std::min(pre, r.preprocess_seconds);
+      }
+      const bool first = !reached && err.rel_l2 <= 0.01;
+      reached = reached || first;
+      fmt::print("| {} | {} | {:.2e} | {:.2e} | {:.1f}{} | {:.1f} | {:.1f} |\n", march, n, err.rel_l2, err.max_rel,
+                 best * 1e3, first ? " (first <= 1%)" : "", cpu / threads * 1e3, pre * 1e3);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}

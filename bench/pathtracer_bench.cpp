@@ -1,0 +1,119 @@
+// Benchmark of the path tracer (not a test: it measures, it does not judge).
+// On the paper-like scene (sigma_t = 1, albedo 0.95, Gaussian phase, beam
+// seen from the side) at 320 x 240 it reports, for a fixed wall time per run:
+//   paths/s       camera paths per second (threads as given, default 2),
+//   rel. var.     relative variance of the image's channel "medium":
+//                 sum_p var_p / sum_p ref_p^2, var_p the variance of the mean,
+//                 ref the full estimator's image (the same for every row),
+//   efficiency    1 / (rel. var. x seconds), and its ratio to the baseline
+//                 (distance sampling with next-event estimation, "dist").
+// Then the full estimator and the baseline over B_l = 0.05 ... 1e-5: relative
+// noise sqrt(rel. var.) at the same fixed time.
+// Output: Markdown tables on stdout (and --csv FILE).
+//
+//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2]
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <fstream>
+
+#include "core/parallel.h"
+#include "core/scene.h"
+#include "pathtracer/pathtracer_method.h"
+
+using namespace bs;
+
+namespace {
+
+struct Row {
+  std::string name;
+  double B_l = 0, paths_per_s = 0, rel_var = 0, seconds = 0;
+  uint64_t passes = 0;
+  double efficiency() const { return 1.0 / (rel_var * seconds); }
+};
+
+Row run(const Scene& sc, const std::string& strategies, double seconds, const std::vector<float>* ref) {
+  pt::PathTracerOptions o;
+  pt::set_strategies(o, strategies);
+  RunSettings rs;
+  rs.seed = 1;
+  rs.time_limit = seconds;
+  rs.quiet = true;
+  const RunResult r = pt::make_pathtracer_method(o)->run(sc, rs);
+  const auto& m = r.out.channel("medium");
+  const auto& v = r.out.channel("medium.var");
+  const auto& base = ref ? *ref : m;
+  double sv = 0, sm = 0;
+  for (size_t i = 0; i < m.size(); ++i) sv += v[i], sm += static_cast<double>(base[i]) * base[i];
+  Row row;
+  row.name = strategies;
+  row.B_l = sc.beams[0].B_l();
+  row.passes = r.samples_done;
+  row.seconds = r.run_seconds;
+  row.paths_per_s = static_cast<double>(r.samples_done) * m.size() / r.run_seconds;
+  row.rel_var = sv / sm;
+  return row;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("Path tracer benchmark: efficiency of the full estimator against distance sampling + NEE");
+  std::string scene_path = std::string(BS_SOURCE_DIR) + "/scenes/paper_like.json", csv;
+  double seconds = 20;
+  int threads = 2, width = 320, height = 240;
+  app.add_option("--scene", scene_path)->capture_default_str();
+  app.add_option("--time", seconds, "Wall time per run, seconds")->capture_default_str();
+  app.add_option("--threads", threads)->capture_default_str();
+  app.add_option("--width", width)->capture_default_str();
+  app.add_option("--height", height)->capture_default_str();
+  app.add_option("--csv", csv, "Also write the rows as CSV");
+  CLI11_PARSE(app, argc, argv);
+  ThreadLimit limit(threads);
+  auto scene = [&](double B_l) {
+    std::vector<std::string> sets = {fmt::format("camera.width={}", width), fmt::format("camera.height={}", height)};
+    if (B_l > 0) sets.push_back(fmt::format("beams.0.B_l={}", B_l));
+    return load_scene(scene_path, sets);
+  };
+  std::vector<Row> rows;
+  const Scene sc = scene(0);
+  fmt::print("scene {} at {}x{}, B_l = {}, {} threads, {} s per run\n\n", scene_path, width, height, sc.beams[0].B_l(),
+             threads, seconds);
+  // The reference image: the full estimator, twice as long.
+  pt::PathTracerOptions full;
+  RunSettings rs;
+  rs.seed = 99;
+  rs.time_limit = 2 * seconds;
+  rs.quiet = true;
+  const Image ref_img = pt::make_pathtracer_method(full)->run(sc, rs).out;
+  const std::vector<float> ref = ref_img.channel("medium");
+
+  fmt::print("| estimator | paths/s | passes | rel. variance | time (s) | efficiency 1/(relvar s) | vs baseline |\n");
+  fmt::print("|---|---|---|---|---|---|---|\n");
+  double base_eff = 0;
+  for (const std::string st : {"dist", "dist+eq", "dist+eq+bp", "dist+eq+bp+line"}) {
+    Row r = run(sc, st, seconds, &ref);
+    if (st == "dist") base_eff = r.efficiency();
+    fmt::print("| {} | {:.0f} | {} | {:.3g} | {:.1f} | {:.3g} | {:.1f}x |\n", st == "dist" ? "baseline (dist)" : st,
+               r.paths_per_s, r.passes, r.rel_var, r.seconds, r.efficiency(), r.efficiency() / base_eff);
+    rows.push_back(r);
+  }
+  fmt::print("\nRelative noise sqrt(rel. variance) of channel medium after {} s, own mean as reference:\n\n", seconds);
+  fmt::print("| B_l | full: rel. noise | full: paths/s | baseline: rel. noise | baseline: paths/s |\n|---|---|---|---|---|\n");
+  for (double B_l : {0.05, 5e-3, 5e-4, 5e-5, 1e-5}) {
+    const Scene s = scene(B_l);
+    Row f = run(s, "dist+eq+bp+line", seconds, nullptr), b = run(s, "dist", seconds, nullptr);
+    fmt::print("| {:g} | {:.3g} | {:.0f} | {:.3g} | {:.0f} |\n", B_l, std::sqrt(f.rel_var), f.paths_per_s,
+               std::sqrt(b.rel_var), b.paths_per_s);
+    rows.push_back(f);
+    rows.push_back(b);
+  }
+  if (!csv.empty()) {
+    std::ofstream o(csv);
+    o << "strategies,B_l,paths_per_s,passes,rel_var,seconds,efficiency\n";
+    for (const Row& r : rows)
+      o << fmt::format("{},{},{},{},{},{},{}\n", r.name, r.B_l, r.paths_per_s, r.passes, r.rel_var, r.seconds,
+                       r.efficiency());
+  }
+  return 0;
+}

@@ -1,0 +1,132 @@
+"""Plans on the submitting side: the compare binary, planning a sweep, which jobs are missing.
+
+A plan is `compare plan`'s JSON (format "beamshaft-compare-plan/1"): "jobs" in
+a fixed order, each with its cache "key"; job i's result is <cache>/<key>.exr.
+A sweep given instead of a plan is planned here with absolute paths, so that
+the plan's base_dir means the same on every worker, and the plan is stored
+under <cache>/plans/ (storage every worker sees) named by its content.
+
+Which jobs are missing: for a sweep, compare's own validated status (`compare
+plan --cache` loads every cached result, checks its key, raster and channels,
+and sets a bad file aside as <key>.exr.bad). For a plan given as a file, a
+result counts as present when its file exists; a present file that turns out
+bad is caught by compare when it is read (run-job and collect validate every
+load) and the executor runs it again (dask_executor.run).
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+
+PLAN_FORMAT = "beamshaft-compare-plan/1"
+REPO = pathlib.Path(__file__).resolve().parents[1]
+
+
+class ClusterError(Exception):
+    """Bad input or a failed step, reported as one line (exit 2)."""
+
+
+def find_compare(explicit: str | None = None) -> str:
+    """The compare binary: --compare, env BS_COMPARE, $BS_BUILD_DIR/compare/compare, build/, PATH."""
+    cands = [explicit, os.environ.get("BS_COMPARE")]
+    if os.environ.get("BS_BUILD_DIR"):
+        cands.append(os.path.join(os.environ["BS_BUILD_DIR"], "compare", "compare"))
+    cands += [str(REPO / "build" / "compare" / "compare"), shutil.which("compare")]
+    for c in cands:
+        if c and os.path.isfile(c) and os.access(c, os.X_OK):
+            return os.path.abspath(c)
+    if explicit:
+        raise ClusterError(f"--compare {explicit}: not an executable file")
+    raise ClusterError("compare binary not found: build it (ninja -C build compare) or give --compare PATH")
+
+
+def result_path(cache: str, key: str) -> str:
+    return os.path.join(cache, key + ".exr")
+
+
+def read_json(path: str) -> dict:
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except OSError as e:
+        raise ClusterError(f"{path}: cannot read: {e.strerror}") from None
+    except json.JSONDecodeError as e:
+        raise ClusterError(f"{path}: not valid JSON: {e}") from None
+
+
+def content_hash(plan: dict) -> str:
+    """Hash of a plan without its cache status (which changes as jobs finish)."""
+    p = dict(plan)
+    p.pop("cache_dir", None)
+    p["jobs"] = [{k: v for k, v in j.items() if k != "cached"} for j in plan["jobs"]]
+    return hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()[:16]
+
+
+@dataclasses.dataclass
+class PlanInfo:
+    path: str            # absolute path of the plan file (what workers read)
+    plan: dict
+    missing: list[int]   # plan indices of the jobs whose results are not in the cache
+    validated: bool      # missing comes from compare's validated status (a sweep planned now)
+
+    @property
+    def jobs(self) -> list[dict]:
+        return self.plan["jobs"]
+
+    @property
+    def name(self) -> str:
+        return self.plan["sweep"]["name"]
+
+
+def run_compare(compare: str, args: list[str], what: str) -> subprocess.CompletedProcess:
+    p = subprocess.run([compare, *args], capture_output=True, text=True)
+    if p.returncode != 0:
+        msg = (p.stderr.strip() or p.stdout.strip() or f"exit {p.returncode}").splitlines()[-1]
+        raise ClusterError(f"{what} failed: {msg}")
+    return p
+
+
+def prepare(path: str, cache: str, compare: str, plan_out: str | None = None) -> PlanInfo:
+    """Loads a plan, or plans a sweep into <cache>/plans/ (or plan_out); finds the missing jobs."""
+    path = os.path.abspath(path)
+    cache = os.path.abspath(cache)
+    j = read_json(path)
+    os.makedirs(cache, exist_ok=True)
+    if isinstance(j, dict) and "jobs" in j:
+        if j.get("format") != PLAN_FORMAT:
+            raise ClusterError(f"{path}: not a compare plan (format {j.get('format')!r}, expected {PLAN_FORMAT!r})")
+        missing = [i for i, job in enumerate(j["jobs"]) if not os.path.isfile(result_path(cache, job["key"]))]
+        return PlanInfo(path, j, missing, validated=False)
+    plans_dir = os.path.dirname(os.path.abspath(plan_out)) if plan_out else os.path.join(cache, "plans")
+    os.makedirs(plans_dir, exist_ok=True)
+    tmp = os.path.join(plans_dir, f".planning-{os.getpid()}.json")
+    try:
+        run_compare(compare, ["plan", path, "--out", tmp, "--cache", cache], f"compare plan {path}")
+        plan = read_json(tmp)
+        final = os.path.abspath(plan_out) if plan_out else os.path.join(
+            plans_dir, f"{plan['sweep']['name']}-{content_hash(plan)}.json")
+        os.replace(tmp, final)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    missing = [i for i, job in enumerate(plan["jobs"]) if not job.get("cached", False)]
+    return PlanInfo(final, plan, missing, validated=True)
+
+
+def present(info: PlanInfo, cache: str) -> list[bool]:
+    return [os.path.isfile(result_path(cache, job["key"])) for job in info.jobs]
+
+
+def job_label(job: dict) -> str:
+    """Same words as compare's Job::label()."""
+    s = f"{job['role']} {job['kind']} {job['method']}"
+    if job.get("budget"):
+        s += f" {job['budget_unit']}={job['budget']}"
+    if not job.get("deterministic"):
+        s += f" seed={job['seed']}"
+    return s

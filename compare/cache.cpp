@@ -1,0 +1,99 @@
+#include "cache.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <beamshaft/version.h>
+#include <cerrno>
+#include <filesystem>
+
+#include "core/error.h"
+#include "methods.h"
+
+namespace bs::cmp {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+Cache::Cache(std::string dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (!fs::is_directory(dir_)) throw InputError(fmt::format("cache folder '{}' cannot be created", dir_));
+}
+
+std::string Cache::path(const std::string& key) const { return (fs::path(dir_) / (key + ".exr")).string(); }
+
+namespace {
+
+// Raster the job's output must have: camera width x height, or nr x nz.
+std::pair<int, int> expected_size(const Job& job) {
+  if (job.kind == "image") {
+    const json& c = job.scene.at("camera");
+    return {c.at("width").get<int>(), c.at("height").get<int>()};
+  }
+  const json& g = job.scene.at("psi");
+  return {g.at("nr").get<int>(), g.at("nz").get<int>()};
+}
+
+double meta_number(const Image& img, const std::string& k) {
+  const auto it = img.meta.find(k);
+  return it == img.meta.end() ? 0.0 : std::stod(it->second);
+}
+
+}  // namespace
+
+std::optional<CachedResult> Cache::load(const Job& job) const {
+  const std::string p = path(job.key);
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return std::nullopt;
+  std::string problem;
+  try {
+    CachedResult r;
+    r.out = read_exr(p);
+    const auto [w, h] = expected_size(job);
+    const auto k = r.out.meta.find("cache_key");
+    if (k == r.out.meta.end() || k->second != job.key) problem = "its key does not match its name";
+    else if (r.out.width != w || r.out.height != h) problem = fmt::format("size {}x{}, expected {}x{}", r.out.width, r.out.height, w, h);
+    else if (r.out.channel_index(value_channel(job.kind)) < 0) problem = "no channel " + value_channel(job.kind);
+    if (problem.empty()) {
+      r.run_seconds = meta_number(r.out, "wall_time_s");
+      r.preprocess_seconds = meta_number(r.out, "preprocess_s");
+      r.samples_done = static_cast<uint64_t>(meta_number(r.out, "samples_done"));
+      return r;
+    }
+  } catch (const std::exception& e) {
+    problem = e.what();
+  }
+  fmt::print(stderr, "compare: warning: cache file {} is unusable ({}); it is set aside and recomputed\n", p, problem);
+  fs::rename(p, p + ".bad", ec);
+  return std::nullopt;
+}
+
+void Cache::store(const Job& job, const RunResult& r) const {
+  Image img = r.out;
+  json record = job_to_json(job);
+  record.erase("configs");  // which sweeps use a result is not part of it
+  img.meta["cache_key"] = job.key;
+  img.meta["job"] = record.dump();
+  img.meta["wall_time_s"] = fmt::format("{:.17g}", r.run_seconds);
+  img.meta["preprocess_s"] = fmt::format("{:.17g}", r.preprocess_seconds);
+  img.meta["samples_done"] = std::to_string(r.samples_done);
+  img.meta["compare_code_version"] = kCodeVersion;
+  write_exr(path(job.key), img);
+}
+
+Cache::Lock::Lock(const Cache& c, const std::string& key) {
+  const std::string p = (fs::path(c.dir()) / (key + ".lock")).string();
+  fd_ = ::open(p.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(fmt::format("cannot create lock file '{}'", p));
+  while (::flock(fd_, LOCK_EX) != 0)
+    if (errno != EINTR) throw std::runtime_error(fmt::format("cannot lock '{}'", p));
+}
+
+Cache::Lock::~Lock() {
+  if (fd_ >= 0) ::close(fd_);  // closing drops the flock
+}
+
+}  // namespace bs::cmp

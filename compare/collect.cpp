@@ -1,0 +1,179 @@
+#include "collect.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <optional>
+
+#include "core/error.h"
+#include "core/fileio.h"
+#include "metrics.h"
+#include "methods.h"
+
+namespace bs::cmp {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& result_columns() {
+  static const std::vector<std::string> c = {
+      "config_id",   "params",       "kind",          "method",     "budget",         "budget_unit",
+      "rel_rms",     "max_rel",      "p95_rel",       "noise_floor", "above_noise",   "region",
+      "wall_time_s", "preprocess_s", "reference",     "reference_time_s", "output",   "reference_output",
+      "seed",        "method_noise", "rel_rms_se",    "elements",   "samples_done"};
+  return c;
+}
+
+namespace {
+
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string output_name(const Row& r) { return fmt::format("{}_{}_{}.exr", r.kind, r.method, r.budget); }
+
+// Places the cache file at dst: a hard link when the file system allows (no
+// copy of large references), else a copy; atomically either way.
+void place(const std::string& src, const std::string& dst) {
+  std::error_code ec;
+  if (fs::exists(dst, ec) && fs::equivalent(src, dst, ec)) return;
+  atomic_write(dst, [&](const std::string& tmp) {
+    std::error_code e2;
+    fs::remove(tmp, e2);
+    fs::create_hard_link(src, tmp, e2);
+    if (e2) fs::copy_file(src, tmp, fs::copy_options::overwrite_existing);
+  });
+}
+
+}  // namespace
+
+json result_row(const Plan& plan, const Row& row, const CachedResult& x, const CachedResult& ref) {
+  const std::string ch = value_channel(row.kind);
+  const Image& xo = x.out;
+  const Image& ro = ref.out;
+  if (xo.width != ro.width || xo.height != ro.height)
+    throw std::runtime_error(fmt::format("{}: {} output is {}x{}, its reference {}x{}", row.config_id, row.method,
+                                         xo.width, xo.height, ro.width, ro.height));
+  const Region region = make_region(row.kind, ro.width, ro.height, plan.metrics);
+  const auto* xv = xo.channel_index(ch + ".var") >= 0 ? &xo.channel(ch + ".var") : nullptr;
+  const auto* rv = ro.channel_index(ch + ".var") >= 0 ? &ro.channel(ch + ".var") : nullptr;
+  const Metrics m = compute_metrics(xo.channel(ch), xv, ro.channel(ch), rv, region, plan.metrics);
+  const std::string dir = "configs/" + row.config_id + "/";
+  return {{"config_id", row.config_id},
+          {"params", row.params},
+          {"kind", row.kind},
+          {"method", row.method},
+          {"budget", row.budget},
+          {"budget_unit", row.budget_unit},
+          {"rel_rms", num(m.rel_rms)},
+          {"max_rel", num(m.max_rel)},
+          {"p95_rel", num(m.p95_rel)},
+          {"noise_floor", num(m.noise_floor)},
+          {"above_noise", m.above_noise},
+          {"region", region.description},
+          {"wall_time_s", x.run_seconds},
+          {"preprocess_s", x.preprocess_seconds},
+          {"reference", row.reference},
+          {"reference_time_s", ref.run_seconds + ref.preprocess_seconds},
+          {"output", dir + output_name(row)},
+          {"reference_output", dir + row.kind + "_reference.exr"},
+          {"seed", row.seed ? json(row.seed) : json(nullptr)},
+          {"method_noise", xv ? num(m.method_noise) : json(nullptr)},
+          {"rel_rms_se", num(m.rel_rms_se)},
+          {"elements", m.elements},
+          {"samples_done", x.samples_done}};
+}
+
+std::string results_csv(const json& table) {
+  std::vector<std::string> params;
+  for (const auto& r : table.at("rows"))
+    for (auto it = r.at("params").begin(); it != r.at("params").end(); ++it)
+      if (std::find(params.begin(), params.end(), it.key()) == params.end()) params.push_back(it.key());
+  auto cell = [](const json& v) -> std::string {
+    if (v.is_null()) return "";
+    if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+    if (v.is_number_float()) return fmt::format("{:.9g}", v.get<double>());
+    std::string s = v.is_string() ? v.get<std::string>() : v.dump();
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  };
+  std::string out;
+  std::vector<std::string> header;
+  for (const auto& c : table.at("columns")) {
+    if (c == "params") {
+      for (const auto& p : params) header.push_back(fmt::format("param:{}", p));
+    } else {
+      header.push_back(c.get<std::string>());
+    }
+  }
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (i) out += ',';
+    out += cell(header[i]);
+  }
+  out += "\n";
+  for (const auto& r : table.at("rows")) {
+    std::vector<std::string> cells;
+    for (const auto& c : table.at("columns")) {
+      if (c == "params") {
+        for (const auto& p : params) cells.push_back(r.at("params").contains(p) ? cell(r.at("params").at(p)) : "");
+      } else {
+        cells.push_back(cell(r.at(c.get<std::string>())));
+      }
+    }
+    for (size_t i = 0; i < cells.size(); ++i) {
+      if (i) out += ',';
+      out += cells[i];
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+CollectReport collect(const Plan& plan, const Cache& cache, const std::string& out_dir, const json& provenance,
+                      bool partial) {
+  CollectReport rep;
+  fs::create_directories(out_dir);
+  json table = {{"columns", result_columns()}, {"rows", json::array()}};
+  std::map<std::string, std::optional<CachedResult>> loaded;
+  auto get = [&](const std::string& key) -> const std::optional<CachedResult>& {
+    auto it = loaded.find(key);
+    if (it == loaded.end()) it = loaded.emplace(key, cache.load(plan.job(key))).first;
+    return it->second;
+  };
+  for (const auto& c : plan.configs) {
+    fs::create_directories(fs::path(out_dir) / "configs" / c.id);
+    atomic_write_text((fs::path(out_dir) / "configs" / c.id / "scene.json").string(), c.scene.dump(2) + "\n");
+  }
+  for (const Row& row : plan.rows) {
+    const auto& x = get(row.job_key);
+    const auto& ref = get(row.ref_key);
+    if (!x || !ref) {
+      const Job& missing = plan.job(!ref ? row.ref_key : row.job_key);
+      if (!partial)
+        throw InputError(fmt::format("result of '{}' for {} is not in the cache {}: run the sweep first",
+                                     missing.label(), row.config_id, cache.dir()));
+      ++rep.missing;
+      continue;
+    }
+    json r = result_row(plan, row, *x, *ref);
+    place(cache.path(row.job_key), (fs::path(out_dir) / r.at("output").get<std::string>()).string());
+    place(cache.path(row.ref_key), (fs::path(out_dir) / r.at("reference_output").get<std::string>()).string());
+    table["rows"].push_back(std::move(r));
+    ++rep.rows;
+    loaded.erase(row.job_key);  // keep memory bounded: references are shared, method outputs are not
+  }
+  json sweep = plan.sweep;
+  atomic_write_text((fs::path(out_dir) / "sweep.json").string(), sweep.dump(2) + "\n");
+  atomic_write_text((fs::path(out_dir) / "provenance.json").string(), provenance.dump(2) + "\n");
+  rep.results_json = (fs::path(out_dir) / "results.json").string();
+  rep.results_csv = (fs::path(out_dir) / "results.csv").string();
+  atomic_write_text(rep.results_json, table.dump(2) + "\n");
+  atomic_write_text(rep.results_csv, results_csv(table));
+  rep.table = std::move(table);
+  return rep;
+}
+
+}  // namespace bs::cmp

@@ -1,0 +1,150 @@
+#include "executor.h"
+
+#include <fmt/format.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+
+namespace bs::cmp {
+
+namespace {
+
+void check_output(const Job& job, const Image& out) {
+  const std::string ch = value_channel(job.kind);
+  if (out.channel_index(ch) < 0) throw std::runtime_error(fmt::format("method output has no channel '{}'", ch));
+  if (!job.deterministic && out.channel_index(ch + ".var") < 0)
+    throw std::runtime_error(fmt::format("Monte Carlo method output has no channel '{}.var'", ch));
+}
+
+}  // namespace
+
+JobOutcome run_job(const Job& job, const MethodRegistry& reg, const Cache& cache, int threads, bool quiet) {
+  JobOutcome o;
+  const double t0 = now_seconds();
+  try {
+    const Cache::Lock lock(cache, job.key);
+    if (cache.has(job)) {
+      o.status = JobStatus::Cached;
+    } else {
+      const Scene scene = parse_scene(job.scene, "job " + job.key, job.base_dir);
+      const auto method = reg.instance(job.kind, job.method);
+      if (method->version() != job.method_version)
+        throw InputError(fmt::format("the plan was made with {} version {}, this build has {}: make the plan again",
+                                     job.method, job.method_version, method->version()));
+      RunSettings st;
+      st.seed = job.seed;
+      st.threads = threads;
+      st.quiet = quiet;
+      st.samples = job.samples;
+      const double r0 = now_seconds();
+      RunResult r = method->run(scene, st);
+      const double wall = now_seconds() - r0;
+      if (r.interrupted || interrupted()) {
+        o.status = JobStatus::Interrupted;
+      } else {
+        check_output(job, r.out);
+        if (!(r.run_seconds > 0)) r.run_seconds = std::max(0.0, wall - r.preprocess_seconds);
+        if (r.samples_done == 0) r.samples_done = job.budget;
+        cache.store(job, r);
+        o.status = JobStatus::Ran;
+      }
+    }
+  } catch (const std::exception& e) {
+    o.status = JobStatus::Failed;
+    o.error = e.what();
+  }
+  o.seconds = now_seconds() - t0;
+  return o;
+}
+
+ExecReport run_jobs(const std::vector<Job>& jobs, const MethodRegistry& reg, const Cache& cache,
+                    const ExecOptions& opt) {
+  ExecReport rep;
+  rep.total = jobs.size();
+  std::vector<const Job*> todo;
+  for (const Job& j : jobs) {
+    if (cache.has(j)) ++rep.cached;
+    else todo.push_back(&j);
+  }
+  if (!opt.quiet)
+    fmt::print(stderr, "compare: {} jobs, {} already in the cache ({}), {} to run\n", rep.total, rep.cached,
+               cache.dir(), todo.size());
+  if (todo.empty()) return rep;
+  const int total_threads = opt.threads > 0 ? opt.threads : ThreadLimit::hardware_threads();
+  const int workers = std::max(1, std::min<int>({opt.jobs, static_cast<int>(todo.size()), total_threads}));
+  const int share = std::max(1, total_threads / workers);
+  std::atomic<size_t> next{0}, done{0};
+  std::mutex mu;
+  // ETA from the times seen so far: each remaining job is estimated by the
+  // mean time of earlier jobs of its kind, method and budget (the other
+  // configurations'), else by the mean of all jobs so far.
+  std::map<std::string, std::pair<double, int>> seen;
+  double seen_total = 0;
+  std::vector<uint8_t> finished(todo.size(), 0);
+  auto klass = [](const Job& j) { return fmt::format("{}/{}/{}", j.kind, j.method, j.budget); };
+  auto eta = [&] {
+    const double mean_all = done > 0 ? seen_total / static_cast<double>(done) : 0.0;
+    double t = 0;
+    for (size_t k = 0; k < todo.size(); ++k) {
+      if (finished[k]) continue;
+      const auto it = seen.find(klass(*todo[k]));
+      t += it != seen.end() ? it->second.first / it->second.second : mean_all;
+    }
+    return t / workers;
+  };
+  const double start = now_seconds();
+  auto worker = [&] {
+    tbb::task_arena arena(share);
+    for (;;) {
+      if (interrupted()) return;
+      const size_t i = next++;
+      if (i >= todo.size()) return;
+      const Job& job = *todo[i];
+      JobOutcome o;
+      arena.execute([&] { o = run_job(job, reg, cache, share, opt.quiet || workers > 1); });
+      std::lock_guard<std::mutex> lock(mu);
+      const std::string where = job.configs.empty() ? "" : " for " + job.configs.front();
+      switch (o.status) {
+        case JobStatus::Ran: ++rep.ran; break;
+        case JobStatus::Cached: ++rep.cached; break;  // another sweep computed it meanwhile
+        case JobStatus::Interrupted: rep.interrupted = true; break;
+        case JobStatus::Failed:
+          ++rep.failed;
+          rep.failures.push_back(fmt::format("{}{}: {}", job.label(), where, o.error));
+          break;
+      }
+      if (o.status == JobStatus::Interrupted) continue;
+      const size_t d = ++done;
+      finished[i] = 1;
+      auto& sc = seen[klass(job)];
+      sc.first += o.seconds;
+      sc.second += 1;
+      seen_total += o.seconds;
+      if (!opt.quiet) {
+        const double t = now_seconds() - start;
+        const char* what = o.status == JobStatus::Ran ? "ran" : o.status == JobStatus::Cached ? "found" : "FAILED";
+        fmt::print(stderr, "compare: [{}/{}] {} {}{} ({:.1f} s); elapsed {:.0f} s, ETA {:.0f} s\n", d, todo.size(),
+                   what, job.label(), where, o.seconds, t, eta());
+        if (o.status == JobStatus::Failed) fmt::print(stderr, "compare:   {}\n", o.error);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  rep.interrupted = rep.interrupted || interrupted();
+  rep.not_run = rep.total - rep.cached - rep.ran - rep.failed;
+  return rep;
+}
+
+}  // namespace bs::cmp

@@ -1,0 +1,222 @@
+// compare: every method against the ground truths over a parameter sweep.
+//   compare run SWEEP.json            plan, run what the cache lacks, collect (the local default)
+//   compare plan SWEEP.json           write the job list with cache keys (for other executors)
+//   compare run-job PLAN.json --index I | --key K    run one job into the cache
+//   compare collect PLAN.json|SWEEP.json             results table from the cache alone
+//   compare regress [--update]        the accuracy regression suite against tests/baselines/
+// Formats: docs/sweep-format.md, docs/compare-output.md.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <beamshaft/version.h>
+#include <chrono>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+
+#include "collect.h"
+#include "core/cli.h"
+#include "core/error.h"
+#include "core/fileio.h"
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "executor.h"
+#include "methods.h"
+#include "regress.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace bs::cmp;
+
+namespace {
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string default_cache() {
+  const char* env = std::getenv("BEAMSHAFT_CACHE");
+  return env && *env ? env : "out/cache";
+}
+
+json read_json(const std::string& path) {
+  const json j = json::parse(bs::read_text_file(path), nullptr, false);
+  if (j.is_discarded()) throw bs::InputError(fmt::format("{}: not valid JSON", path));
+  return j;
+}
+
+// A plan file, or a sweep file planned now.
+Plan load_plan_or_sweep(const std::string& path) {
+  const json j = read_json(path);
+  if (j.contains("jobs")) return plan_from_json(j, path);
+  const Sweep s = parse_sweep(j, path, bs::directory_of(path), default_registry());
+  return make_plan(s, expand(s), default_registry());
+}
+
+json provenance(const std::string& command, const std::string& started, const std::string& cache, const std::string& sweep,
+                int threads) {
+  return {{"code_version", bs::kCodeVersion},
+          {"command", command},
+          {"started", started},
+          {"finished", utc_now()},
+          {"machine", {{"cores", bs::ThreadLimit::hardware_threads()}, {"threads_used", threads > 0 ? threads : bs::ThreadLimit::hardware_threads()}}},
+          {"cache_dir", fs::absolute(cache).string()},
+          {"sweep_file", sweep}};
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"compare: every method against the ground truths over a parameter sweep (docs/sweep-format.md)"};
+  app.require_subcommand(1);
+  std::string command;
+  for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+
+  std::string sweep_path, plan_path, out, cache = default_cache(), key;
+  long long index = -1;
+  int threads = 0, jobs = 1;
+  bool quiet = false, partial = false, report = false;
+  RegressOptions ropt;
+  auto add_exec = [&](CLI::App* c) {
+    c->add_option("--cache", cache, "Result cache folder, shared by sweeps (env BEAMSHAFT_CACHE)")->capture_default_str();
+    c->add_option("--threads", threads, "Worker threads in total (0 = all cores)")->check(CLI::Range(0, 4096));
+    c->add_option("--jobs", jobs, "Jobs run at once, each with threads/jobs workers")->check(CLI::Range(1, 4096))->capture_default_str();
+    c->add_flag("--quiet", quiet, "No progress output");
+  };
+  CLI::App* run = app.add_subcommand("run", "Plan the sweep, run the jobs the cache lacks, collect the results");
+  run->add_option("sweep", sweep_path, "Sweep file (JSON)")->required();
+  run->add_option("--out", out, "Output folder (default: out/<sweep name>)");
+  run->add_flag("--report", report, "Build the HTML report afterwards (python -m reports, from the project's .venv)");
+  add_exec(run);
+  CLI::App* plan = app.add_subcommand("plan", "Write the sweep's job list with cache keys and cache status");
+  plan->add_option("sweep", sweep_path, "Sweep file (JSON)")->required();
+  plan->add_option("--out", out, "Plan file (default: out/<sweep name>/plan.json)");
+  plan->add_option("--cache", cache, "Cache folder whose status is recorded")->capture_default_str();
+  CLI::App* job = app.add_subcommand("run-job", "Run one job of a plan into the cache (no-op if it is there)");
+  job->add_option("plan", plan_path, "Plan file from `compare plan`")->required();
+  auto* ko = job->add_option("--key", key, "Job key");
+  auto* io = job->add_option("--index", index, "Job index in the plan (0-based, e.g. a Slurm array task id)");
+  ko->excludes(io);
+  add_exec(job);
+  CLI::App* col = app.add_subcommand("collect", "Build the output folder from the cache alone");
+  col->add_option("plan", plan_path, "Plan file, or a sweep file (planned again)")->required();
+  col->add_option("--out", out, "Output folder (default: out/<sweep name>)");
+  col->add_option("--cache", cache, "Cache folder")->capture_default_str();
+  col->add_flag("--partial", partial, "Leave out rows whose results are missing instead of failing");
+  CLI::App* reg = app.add_subcommand("regress", "Run the regression sweep cold and compare with the stored baselines");
+  ropt.sweep = default_regress_sweep();
+  ropt.baselines = default_regress_baselines();
+  ropt.out = "out/regress";
+  reg->add_option("--sweep", ropt.sweep, "Regression sweep")->capture_default_str();
+  reg->add_option("--baselines", ropt.baselines, "Baseline file")->capture_default_str();
+  reg->add_option("--out", ropt.out, "Output folder (its cache/ is emptied first)")->capture_default_str();
+  reg->add_flag("--update", ropt.update, "Rewrite the baselines from this run and say what changed");
+  reg->add_option("--threads", threads, "Worker threads in total (0 = all cores)")->check(CLI::Range(0, 4096));
+  reg->add_flag("--quiet", quiet, "No progress output");
+  CLI11_PARSE(app, argc, argv);
+
+  return bs::run_tool("compare", [&]() -> int {
+    bs::install_interrupt_handler();
+    const bs::ThreadLimit limit(threads);
+    const std::string started = utc_now();
+    const ExecOptions ex{threads, jobs, quiet};
+    if (app.got_subcommand(run)) {
+      const Sweep s = load_sweep(sweep_path, default_registry());
+      const Plan p = make_plan(s, expand(s), default_registry());
+      if (out.empty()) out = "out/" + s.name;
+      fs::create_directories(out);
+      bs::check_writable((fs::path(out) / "results.json").string());
+      const Cache c(cache);
+      const ExecReport r = run_jobs(p.jobs, default_registry(), c, ex);
+      const bool complete = !r.interrupted && r.failed == 0;
+      const CollectReport cr = collect(p, c, out, provenance(command, started, cache, sweep_path, threads), !complete);
+      fmt::print("compare: {} rows in {} and {}\n", cr.rows, cr.results_csv, cr.results_json);
+      if (r.interrupted) {
+        fmt::print(stderr, "compare: interrupted with {} of {} jobs done ({} rows left out); run the same command "
+                           "again to continue\n", r.cached + r.ran, r.total, cr.missing);
+        return 130;
+      }
+      if (r.failed) {
+        for (const auto& f : r.failures) fmt::print(stderr, "compare: FAILED {}\n", f);
+        fmt::print(stderr, "compare: {} jobs failed; {} rows left out\n", r.failed, cr.missing);
+        return 1;
+      }
+      const std::string report_dir = (fs::path(out) / "report").string();
+      const std::string py = std::string(BS_SOURCE_DIR) + "/.venv/bin/python";
+      if (report) {
+        const std::string cmd = fmt::format("cd {} && {} -m reports {}", shell_quote(BS_SOURCE_DIR), shell_quote(py),
+                                            shell_quote(fs::absolute(out).string()));
+        if (std::system(cmd.c_str()) != 0) throw std::runtime_error("report builder failed: " + cmd);
+        fmt::print("compare: report in {}/index.html\n", fs::absolute(report_dir).string());
+      } else {
+        fmt::print("compare: build the report with: (cd {} && .venv/bin/python -m reports {}) -> {}/index.html\n",
+                   BS_SOURCE_DIR, fs::absolute(out).string(), fs::absolute(report_dir).string());
+      }
+      return 0;
+    }
+    if (app.got_subcommand(plan)) {
+      const Sweep s = load_sweep(sweep_path, default_registry());
+      const Plan p = make_plan(s, expand(s), default_registry());
+      if (out.empty()) out = "out/" + s.name + "/plan.json";
+      if (!fs::path(out).parent_path().empty()) fs::create_directories(fs::path(out).parent_path());
+      json j = plan_to_json(p);
+      size_t missing = 0;
+      if (fs::is_directory(cache)) {
+        const Cache c(cache);
+        for (size_t i = 0; i < p.jobs.size(); ++i) {
+          const bool have = c.has(p.jobs[i]);
+          j["jobs"][i]["cached"] = have;
+          missing += !have;
+        }
+      } else {
+        missing = p.jobs.size();
+      }
+      j["cache_dir"] = fs::absolute(cache).string();
+      bs::atomic_write_text(out, j.dump(2) + "\n");
+      fmt::print("compare: plan of {} jobs ({} not in the cache {}) and {} rows in {}\n", p.jobs.size(), missing,
+                 cache, p.rows.size(), out);
+      return 0;
+    }
+    if (app.got_subcommand(job)) {
+      const Plan p = plan_from_json(read_json(plan_path), plan_path);
+      const Job* jb = nullptr;
+      if (index >= 0) {
+        if (static_cast<size_t>(index) >= p.jobs.size())
+          throw bs::InputError(fmt::format("--index {}: the plan has {} jobs", index, p.jobs.size()));
+        jb = &p.jobs[static_cast<size_t>(index)];
+      } else if (!key.empty()) {
+        try { jb = &p.job(key); } catch (const std::out_of_range&) { throw bs::InputError("--key " + key + ": no such job in the plan"); }
+      } else {
+        throw bs::InputError("run-job: give --index or --key");
+      }
+      const Cache c(cache);
+      const JobOutcome o = run_job(*jb, default_registry(), c, threads, quiet);
+      if (o.status == JobStatus::Failed) throw std::runtime_error(jb->label() + ": " + o.error);
+      if (o.status == JobStatus::Interrupted) return 130;
+      fmt::print("compare: {} {} -> {} ({:.1f} s)\n", o.status == JobStatus::Ran ? "ran" : "found", jb->label(),
+                 c.path(jb->key), o.seconds);
+      return 0;
+    }
+    if (app.got_subcommand(col)) {
+      const Plan p = load_plan_or_sweep(plan_path);
+      if (out.empty()) out = "out/" + p.sweep.at("name").get<std::string>();
+      const Cache c(cache);
+      const CollectReport cr = collect(p, c, out, provenance(command, started, cache, plan_path, threads), partial);
+      fmt::print("compare: {} rows ({} missing) in {} and {}\n", cr.rows, cr.missing, cr.results_csv, cr.results_json);
+      return 0;
+    }
+    ropt.exec = ex;
+    return run_regress(ropt, default_registry(), command);
+  });
+}

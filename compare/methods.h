@@ -1,0 +1,56 @@
+#pragma once
+// The registry of methods compare can run. Everything in compare sees only
+// bs::Method through it; methods.cpp alone knows the concrete libraries, and
+// tests build their own registry of fake methods with known answers.
+//
+// A method is registered per output kind: "image" (channel "medium", camera
+// raster) or "psi" (channel "psi", nr x nz grid). The same name may exist for
+// both kinds ("proposed" renders images and evaluates Psi).
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "core/estimator.h"
+
+namespace bs::cmp {
+
+struct MethodEntry {
+  std::string kind;         // "image" | "psi"
+  std::string name;         // as in sweep files and results rows
+  std::string budget_unit;  // "spp" | "photons" | "steps" | "axis_samples"
+  // Scene field the budget is written to (e.g. "narrowbeam.steps"), so the
+  // job's scene says everything; "" = the budget goes to RunSettings::samples.
+  std::string budget_field;
+  uint64_t default_budget = 0;  // used when a sweep names no budget and budget_field is ""
+  // Top-level scene blocks the method never reads; left out of its cache key,
+  // so that e.g. a camera change does not recompute a Psi reference.
+  std::vector<std::string> ignored_scene_blocks;
+  std::function<std::shared_ptr<const Method>()> make;
+};
+
+class MethodRegistry {
+ public:
+  void add(MethodEntry e);
+  const MethodEntry* find(const std::string& kind, const std::string& name) const;
+  // Throws InputError naming the methods that exist for `kind`.
+  const MethodEntry& get(const std::string& kind, const std::string& name) const;
+  // One shared instance per entry (Method::run is const and thread-safe).
+  std::shared_ptr<const Method> instance(const std::string& kind, const std::string& name) const;
+  std::vector<std::string> names(const std::string& kind) const;
+
+ private:
+  std::map<std::string, MethodEntry> entries_;  // key "kind/name"
+  mutable std::map<std::string, std::shared_ptr<const Method>> instances_;
+  mutable std::mutex mu_;
+};
+
+// The value channel each kind is scored on.
+std::string value_channel(const std::string& kind);
+
+// The real methods, for whichever libraries were linked into this build.
+const MethodRegistry& default_registry();
+
+}  // namespace bs::cmp

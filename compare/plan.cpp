@@ -1,0 +1,221 @@
+#include "plan.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "core/fileio.h"
+#include "hash.h"
+
+namespace bs::cmp {
+
+using nlohmann::json;
+
+std::string Job::label() const {
+  std::string s = fmt::format("{} {} {}", role, kind, method);
+  if (budget) s += fmt::format(" {}={}", budget_unit, budget);
+  if (!deterministic) s += fmt::format(" seed={}", seed);
+  return s;
+}
+
+const Job& Plan::job(const std::string& key) const {
+  const auto it = job_index.find(key);
+  if (it == job_index.end()) throw std::out_of_range("no job with key " + key);
+  return jobs[it->second];
+}
+
+namespace {
+
+// Reads a dotted field path ("narrowbeam.steps", "beams.0.B_l") from JSON.
+const json* lookup(const json& j, const std::string& path) {
+  const json* node = &j;
+  size_t a = 0;
+  while (node) {
+    const size_t b = path.find('.', a);
+    const std::string part = path.substr(a, b == std::string::npos ? std::string::npos : b - a);
+    if (node->is_object()) {
+      node = node->contains(part) ? &(*node)[part] : nullptr;
+    } else if (node->is_array()) {
+      char* end = nullptr;
+      const unsigned long i = std::strtoul(part.c_str(), &end, 10);
+      node = (*end == '\0' && i < node->size()) ? &(*node)[i] : nullptr;
+    } else {
+      node = nullptr;
+    }
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  return node;
+}
+
+std::string cache_key(const Job& job, const MethodEntry& e, const Scene& scene) {
+  json s = job.scene;
+  s.erase("name");
+  s.erase("description");
+  for (const auto& b : e.ignored_scene_blocks) s.erase(b);
+  json files = json::object();
+  if (s.contains("geometry"))
+    for (const auto& shape : scene.shapes)
+      if (shape.kind == ShapeSpec::Kind::Mesh) files[shape.file] = hash_hex(read_text_file(shape.file));
+  json k = {{"format", kCacheFormat}, {"kind", job.kind},       {"method", job.method},
+            {"method_version", job.method_version},             {"budget", job.budget},
+            {"samples", job.samples},   {"scene", s},           {"files", files}};
+  if (!job.deterministic) k["seed"] = job.seed;
+  return hash_json(k);
+}
+
+Job make_job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget,
+             uint64_t seed, const Config& cfg, const Sweep& sw, const MethodRegistry& reg) {
+  const MethodEntry& e = reg.get(kind, method);
+  const auto m = reg.instance(kind, method);
+  Job j;
+  j.role = role;
+  j.kind = kind;
+  j.method = method;
+  j.method_version = m->version();
+  j.deterministic = m->deterministic();
+  j.budget_unit = e.budget_unit;
+  j.seed = seed;
+  j.base_dir = sw.base_dir;
+  const Scene* scene = &cfg.scene;
+  Scene with_budget;
+  if (!e.budget_field.empty()) {
+    if (budget == 0) {
+      const json* v = lookup(cfg.scene.effective, e.budget_field);
+      if (!v || !v->is_number_integer())
+        throw InputError(fmt::format("{}: {}: the scene has no integer {} to take method '{}''s budget from",
+                                     sw.file, cfg.id, e.budget_field, method));
+      budget = v->get<uint64_t>();
+    }
+    std::vector<std::string> ov = cfg.overrides;
+    ov.push_back(fmt::format("{}={}", e.budget_field, budget));
+    with_budget = parse_scene(sw.base_scene, cfg.scene.source, sw.base_dir, ov);
+    scene = &with_budget;
+    j.samples = 0;
+  } else {
+    if (budget == 0) budget = e.default_budget;
+    j.samples = budget;
+  }
+  j.budget = budget;
+  j.scene = scene->effective;
+  j.configs = {cfg.id};
+  j.key = cache_key(j, e, *scene);
+  return j;
+}
+
+}  // namespace
+
+Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg) {
+  Plan p;
+  p.sweep = s.as_run;
+  p.metrics = s.metrics;
+  auto add_job = [&](Job j) -> std::string {
+    const std::string key = j.key;
+    const auto it = p.job_index.find(j.key);
+    if (it != p.job_index.end()) {
+      auto& c = p.jobs[it->second].configs;
+      if (std::find(c.begin(), c.end(), j.configs.front()) == c.end()) c.push_back(j.configs.front());
+    } else {
+      p.job_index[j.key] = p.jobs.size();
+      p.jobs.push_back(std::move(j));
+    }
+    return key;
+  };
+  for (const Config& cfg : configs) {
+    p.configs.push_back({cfg.id, cfg.index, cfg.params, cfg.scene.effective, s.base_dir});
+    for (const auto& kind : s.kinds) {
+      const auto ref = s.reference.find(kind);
+      if (ref == s.reference.end()) continue;  // no method of this kind
+      if (kind == "image" && !cfg.scene.camera)
+        throw InputError(fmt::format("{}: {}: kind 'image' needs a camera in the scene", s.file, cfg.id));
+      const ReferenceSpec& r = ref->second;
+      Job rj = make_job("reference", kind, r.method, r.budget, r.seed, cfg, s, reg);
+      const std::string ref_label = fmt::format("{} {}={} seed={}", r.method, rj.budget_unit, rj.budget, r.seed);
+      const std::string ref_key = add_job(std::move(rj));
+      for (const auto& m : s.methods) {
+        const auto b = m.budgets.find(kind);
+        if (b == m.budgets.end()) continue;
+        for (uint64_t budget : b->second) {
+          Job mj = make_job("method", kind, m.name, budget, s.seed, cfg, s, reg);
+          Row row{cfg.id, cfg.params, kind, m.name, mj.budget_unit, mj.budget, mj.deterministic ? 0 : mj.seed,
+                  "", ref_key, ref_label};
+          row.job_key = add_job(std::move(mj));
+          p.rows.push_back(std::move(row));
+        }
+      }
+    }
+  }
+  return p;
+}
+
+json job_to_json(const Job& j) {
+  return {{"key", j.key},         {"role", j.role},       {"kind", j.kind},         {"method", j.method},
+          {"method_version", j.method_version},           {"budget_unit", j.budget_unit},
+          {"budget", j.budget},   {"samples", j.samples}, {"seed", j.seed},         {"deterministic", j.deterministic},
+          {"scene", j.scene},     {"base_dir", j.base_dir}, {"configs", j.configs}};
+}
+
+Job job_from_json(const json& v) {
+  Job j;
+  j.key = v.at("key").get<std::string>();
+  j.role = v.at("role").get<std::string>();
+  j.kind = v.at("kind").get<std::string>();
+  j.method = v.at("method").get<std::string>();
+  j.method_version = v.at("method_version").get<std::string>();
+  j.budget_unit = v.at("budget_unit").get<std::string>();
+  j.budget = v.at("budget").get<uint64_t>();
+  j.samples = v.at("samples").get<uint64_t>();
+  j.seed = v.at("seed").get<uint64_t>();
+  j.deterministic = v.at("deterministic").get<bool>();
+  j.scene = v.at("scene");
+  j.base_dir = v.at("base_dir").get<std::string>();
+  j.configs = v.at("configs").get<std::vector<std::string>>();
+  return j;
+}
+
+json plan_to_json(const Plan& p) {
+  json j = {{"format", "beamshaft-compare-plan/1"}, {"sweep", p.sweep}};
+  j["configs"] = json::array();
+  for (const auto& c : p.configs)
+    j["configs"].push_back({{"id", c.id}, {"index", c.index}, {"params", c.params}, {"scene", c.scene},
+                            {"base_dir", c.base_dir}});
+  j["jobs"] = json::array();
+  for (const auto& job : p.jobs) j["jobs"].push_back(job_to_json(job));
+  j["rows"] = json::array();
+  for (const auto& r : p.rows)
+    j["rows"].push_back({{"config_id", r.config_id}, {"params", r.params}, {"kind", r.kind}, {"method", r.method},
+                         {"budget_unit", r.budget_unit}, {"budget", r.budget}, {"seed", r.seed},
+                         {"job_key", r.job_key}, {"ref_key", r.ref_key}, {"reference", r.reference}});
+  return j;
+}
+
+Plan plan_from_json(const json& j, const std::string& source) {
+  try {
+    if (j.at("format") != "beamshaft-compare-plan/1") throw InputError(fmt::format("{}: not a compare plan", source));
+    Plan p;
+    p.sweep = j.at("sweep");
+    const json& m = p.sweep.at("metrics");
+    p.metrics.psi_axis_bins = m.at("psi_axis_bins").get<int>();
+    p.metrics.floor_fraction = m.at("floor_fraction").get<double>();
+    p.metrics.above_noise_factor = m.at("above_noise_factor").get<double>();
+    for (const auto& c : j.at("configs"))
+      p.configs.push_back({c.at("id").get<std::string>(), c.at("index").get<int>(), c.at("params"), c.at("scene"),
+                           c.at("base_dir").get<std::string>()});
+    for (const auto& v : j.at("jobs")) {
+      p.job_index[v.at("key").get<std::string>()] = p.jobs.size();
+      p.jobs.push_back(job_from_json(v));
+    }
+    for (const auto& r : j.at("rows"))
+      p.rows.push_back({r.at("config_id").get<std::string>(), r.at("params"), r.at("kind").get<std::string>(),
+                        r.at("method").get<std::string>(), r.at("budget_unit").get<std::string>(),
+                        r.at("budget").get<uint64_t>(), r.at("seed").get<uint64_t>(),
+                        r.at("job_key").get<std::string>(), r.at("ref_key").get<std::string>(),
+                        r.at("reference").get<std::string>()});
+    return p;
+  } catch (const json::exception& e) {
+    throw InputError(fmt::format("{}: not a valid compare plan: {}", source, e.what()));
+  }
+}
+
+}  // namespace bs::cmp

@@ -1,0 +1,79 @@
+#pragma once
+// A sweep as a plan of independent jobs. A job is one run of one method (a
+// reference or a method under test) on one effective scene with one budget
+// and seed; its result is one file in the cache, named by its key. Jobs never
+// depend on each other, so any executor may run them in any order, on any
+// machine that sees the cache. Rows say which two job results one line of the
+// results table compares; collecting reads only the cache.
+//
+// Cache key = hash of {format, kind, method, Method::version(), budget, the
+// RunSettings samples, seed (Monte Carlo methods only), the effective scene
+// without "name", "description" and the blocks the method never reads, and
+// the content hash of every OBJ file the scene names}. The repository's git
+// version is deliberately not in it: it changes with every unrelated commit
+// and would throw away hours of references; Method::version() is the
+// estimator's own code version and `compare regress` (which always runs cold)
+// catches a change that forgot to bump it.
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "methods.h"
+#include "sweep.h"
+
+namespace bs::cmp {
+
+inline constexpr int kCacheFormat = 1;
+
+struct Job {
+  std::string key;
+  std::string role;         // "reference" | "method"
+  std::string kind;         // "image" | "psi"
+  std::string method;
+  std::string method_version;
+  std::string budget_unit;
+  uint64_t budget = 0;      // what the results row reports
+  uint64_t samples = 0;     // RunSettings::samples (0 when the budget is a scene field)
+  uint64_t seed = 0;
+  bool deterministic = false;
+  nlohmann::json scene;     // effective scene of the run (budget field applied)
+  std::string base_dir;     // relative paths in the scene resolve against it
+  std::vector<std::string> configs;  // configuration ids that use this job
+  std::string label() const;          // "reference psi photon_count photons=200000 seed=1"
+};
+
+struct Row {
+  std::string config_id;
+  nlohmann::json params;
+  std::string kind, method, budget_unit;
+  uint64_t budget = 0, seed = 0;
+  std::string job_key, ref_key;
+  std::string reference;    // "pathtracer spp=4096 seed=1"
+};
+
+struct PlannedConfig {
+  std::string id;
+  int index = 0;
+  nlohmann::json params, scene;  // scene: effective, as the configuration's scene.json
+  std::string base_dir;
+};
+
+struct Plan {
+  nlohmann::json sweep;     // the sweep as run
+  MetricsSpec metrics;
+  std::vector<PlannedConfig> configs;
+  std::vector<Job> jobs;    // unique keys, in sweep order (references first within a configuration)
+  std::vector<Row> rows;
+  std::map<std::string, size_t> job_index;  // key -> position in jobs
+  const Job& job(const std::string& key) const;  // throws std::out_of_range
+};
+
+Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg);
+nlohmann::json plan_to_json(const Plan& p);
+Plan plan_from_json(const nlohmann::json& j, const std::string& source);  // throws InputError
+nlohmann::json job_to_json(const Job& j);
+Job job_from_json(const nlohmann::json& j);
+
+}  // namespace bs::cmp

@@ -1,0 +1,263 @@
+#include "sweep.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/fileio.h"
+#include "core/json_fields.h"
+#include "hash.h"
+
+namespace bs::cmp {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kKinds = {"image", "psi"};
+
+std::vector<uint64_t> parse_budget_list(const Fields& f, const std::string& key, const json& v) {
+  if (!v.is_array() || v.empty()) f.fail(key, "expected a non-empty array of positive integers");
+  std::vector<uint64_t> out;
+  for (const auto& x : v) {
+    if (!x.is_number() || x.get<double>() < 1 || x.get<double>() > 1e15 || x.get<double>() != std::floor(x.get<double>()))
+      f.fail(key, fmt::format("budgets must be integers in [1, 1e15], got {}", x.dump()));
+    out.push_back(x.get<uint64_t>());
+  }
+  return out;
+}
+
+Axis parse_axis(const Fields& f) {
+  Axis a;
+  const json& vals = f.array("values");
+  if (vals.empty() || vals.size() > 10000) f.fail("values", "needs 1 to 10000 values");
+  if (f.has("field")) {
+    if (f.has("fields")) f.fail("fields", "give either field or fields, not both");
+    a.fields.push_back(f.string("field"));
+    for (const auto& v : vals) a.values.push_back({v});
+  } else {
+    const json& names = f.array("fields");
+    if (names.empty()) f.fail("fields", "needs at least one field");
+    for (const auto& n : names) {
+      if (!n.is_string()) f.fail("fields", "expected field names (strings)");
+      a.fields.push_back(n.get<std::string>());
+    }
+    for (const auto& v : vals) {
+      if (!v.is_array() || v.size() != a.fields.size())
+        f.fail("values", fmt::format("each value must be an array of {} entries, one per field", a.fields.size()));
+      a.values.push_back(std::vector<json>(v.begin(), v.end()));
+    }
+  }
+  for (const auto& n : a.fields)
+    if (n.empty() || n.find('=') != std::string::npos) f.fail("field", fmt::format("'{}' is not a field path", n));
+  f.finish();
+  return a;
+}
+
+MethodSpec parse_method(const json& v, const std::string& source, const std::string& path,
+                        const std::vector<std::string>& sweep_kinds, const MethodRegistry& reg) {
+  MethodSpec m;
+  const json obj = v.is_string() ? json{{"name", v}} : v;
+  const Fields f(obj, source, path);
+  m.name = f.string("name");
+  if (f.has("kinds")) {
+    for (const auto& k : f.array("kinds")) {
+      if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
+        f.fail("kinds", "entries must be \"image\" or \"psi\"");
+      reg.get(k.get<std::string>(), m.name);  // throws InputError if absent
+      m.kinds.push_back(k.get<std::string>());
+    }
+  } else {
+    for (const auto& k : sweep_kinds)
+      if (reg.find(k, m.name)) m.kinds.push_back(k);
+    if (m.kinds.empty()) {
+      try {
+        reg.get(sweep_kinds.empty() ? "image" : sweep_kinds.front(), m.name);
+      } catch (const InputError& e) {
+        f.fail("name", e.what());
+      }
+    }
+  }
+  for (const auto& k : m.kinds) {
+    std::vector<uint64_t> b;
+    if (f.has("budgets")) {
+      const json& bj = f.raw("budgets");
+      if (bj.is_object()) {
+        if (bj.contains(k)) b = parse_budget_list(f, "budgets." + k, bj.at(k));
+        for (auto it = bj.begin(); it != bj.end(); ++it)
+          if (std::find(m.kinds.begin(), m.kinds.end(), it.key()) == m.kinds.end())
+            f.fail("budgets", fmt::format("'{}' is not a kind this method runs for", it.key()));
+      } else {
+        b = parse_budget_list(f, "budgets", bj);
+      }
+    }
+    if (b.empty()) b.push_back(0);  // 0: the scene's value (budget_field) or the method's default
+    m.budgets[k] = b;
+  }
+  f.finish();
+  return m;
+}
+
+}  // namespace
+
+Sweep parse_sweep(const json& j, const std::string& file, const std::string& base_dir, const MethodRegistry& reg) {
+  Sweep s;
+  s.file = file;
+  s.base_dir = base_dir;
+  const Fields top(j, file, "");
+  s.name = top.string("name");
+  if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos || s.name == "." || s.name == "..")
+    top.fail("name", "must be a non-empty name without slashes (it names the output folder)");
+  top.string("description", "");
+  top.boolean("paper_table", false);  // read by the report: put the paper's published RMS next to these rows
+  const json& sc = top.raw("scene");
+  if (sc.is_string()) {
+    const fs::path p(sc.get<std::string>());
+    s.scene_source = p.is_absolute() ? p.string() : (fs::path(base_dir) / p).string();
+    const std::string text = read_text_file(s.scene_source);
+    s.base_scene = json::parse(text, nullptr, false);
+    if (s.base_scene.is_discarded()) throw InputError(fmt::format("{}: not valid JSON", s.scene_source));
+    s.base_dir = directory_of(s.scene_source);
+  } else if (sc.is_object()) {
+    s.scene_source = file + ":scene";
+    s.base_scene = sc;
+  } else {
+    top.fail("scene", "expected a scene file name or an inline scene object");
+  }
+  if (top.has("set"))
+    for (const auto& v : top.array("set")) {
+      if (!v.is_string()) top.fail("set", "expected strings \"field=value\"");
+      s.set.push_back(v.get<std::string>());
+    }
+  if (top.has("axes")) {
+    const json& axes = top.array("axes");
+    for (size_t i = 0; i < axes.size(); ++i) s.axes.push_back(parse_axis(Fields(axes[i], file, fmt::format("axes.{}", i))));
+  }
+  if (top.has("kinds")) {
+    for (const auto& k : top.array("kinds")) {
+      if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
+        top.fail("kinds", "entries must be \"image\" or \"psi\"");
+      s.kinds.push_back(k.get<std::string>());
+    }
+  } else {
+    s.kinds = kKinds;
+  }
+  s.seed = static_cast<uint64_t>(top.integer("seed", 0, 1LL << 62, 2));
+  const json& methods = top.array("methods");
+  if (methods.empty()) top.fail("methods", "needs at least one method");
+  for (size_t i = 0; i < methods.size(); ++i) {
+    MethodSpec m = parse_method(methods[i], file, fmt::format("methods.{}", i), s.kinds, reg);
+    for (const auto& k : m.kinds)
+      if (std::find(s.kinds.begin(), s.kinds.end(), k) == s.kinds.end())
+        top.fail(fmt::format("methods.{}.kinds", i), fmt::format("kind '{}' is not in the sweep's kinds", k));
+    s.methods.push_back(std::move(m));
+  }
+  // References: only for the kinds some method needs.
+  const json no_refs = json::object();
+  const Fields refs = top.has("reference") ? top.object("reference") : Fields(no_refs, file, "reference");
+  for (const auto& kind : s.kinds) {
+    bool used = false;
+    for (const auto& m : s.methods) used |= std::find(m.kinds.begin(), m.kinds.end(), kind) != m.kinds.end();
+    if (!refs.has(kind)) {
+      if (used) refs.fail(kind, "required field is missing (the reference method, budget and seed for this kind)");
+      continue;
+    }
+    const Fields r = refs.object(kind);
+    ReferenceSpec rs;
+    rs.method = r.string("method", kind == "image" ? "pathtracer" : "photon_count");
+    try {
+      const MethodEntry& e = reg.get(kind, rs.method);
+      if (e.make()->deterministic()) r.fail("method", "a reference must be a Monte Carlo method (its noise floor comes from its variance)");
+    } catch (const InputError& e) {
+      if (std::string(e.what()).find(file) == 0) throw;
+      r.fail("method", e.what());
+    }
+    rs.budget = static_cast<uint64_t>(r.integer("budget", 1, 1000000000000000LL));
+    rs.seed = static_cast<uint64_t>(r.integer("seed", 0, 1LL << 62, 1));
+    r.finish();
+    if (used) s.reference[kind] = rs;
+  }
+  refs.finish();
+  // A Monte Carlo method run with its reference's seed replays the reference's
+  // first samples: its error against the reference would be too small.
+  for (size_t i = 0; i < s.methods.size(); ++i)
+    for (const auto& k : s.methods[i].kinds) {
+      const auto it = s.reference.find(k);
+      if (it != s.reference.end() && it->second.method == s.methods[i].name && it->second.seed == s.seed)
+        top.fail("seed", fmt::format("equals the {} reference's seed; method '{}' would not be independent of its "
+                                     "reference", k, s.methods[i].name));
+    }
+  if (top.has("metrics")) {
+    const Fields m = top.object("metrics");
+    s.metrics.psi_axis_bins = static_cast<int>(m.integer("psi_axis_bins", 0, 1000000, 1));
+    s.metrics.floor_fraction = m.number("floor_fraction", 1e-2);
+    require_range(m, "floor_fraction", s.metrics.floor_fraction, 0, 1, true, true);
+    s.metrics.above_noise_factor = m.number("above_noise_factor", 3);
+    require_range(m, "above_noise_factor", s.metrics.above_noise_factor, 0, 1e6, true);
+    m.finish();
+  }
+  top.finish();
+
+  // The sweep as run, every default written out.
+  json& a = s.as_run;
+  a = j;
+  a["scene_file"] = s.scene_source;
+  a["scene"] = s.base_scene;
+  a["kinds"] = s.kinds;
+  a["seed"] = s.seed;
+  a["methods"] = json::array();
+  for (const auto& m : s.methods) a["methods"].push_back({{"name", m.name}, {"kinds", m.kinds}, {"budgets", m.budgets}});
+  a["reference"] = json::object();
+  for (const auto& [k, r] : s.reference) a["reference"][k] = {{"method", r.method}, {"budget", r.budget}, {"seed", r.seed}};
+  a["metrics"] = {{"psi_axis_bins", s.metrics.psi_axis_bins}, {"floor_fraction", s.metrics.floor_fraction},
+                  {"above_noise_factor", s.metrics.above_noise_factor}};
+  return s;
+}
+
+Sweep load_sweep(const std::string& path, const MethodRegistry& reg) {
+  const std::string text = read_text_file(path);
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw InputError(fmt::format("{}: not valid JSON", path));
+  return parse_sweep(j, path, directory_of(path), reg);
+}
+
+std::vector<Config> expand(const Sweep& s) {
+  size_t n = 1;
+  for (const auto& a : s.axes) {
+    n *= a.values.size();
+    if (n > 100000) throw InputError(fmt::format("{}: axes: more than 100000 configurations", s.file));
+  }
+  std::vector<Config> out;
+  const int digits = std::max<int>(2, static_cast<int>(std::to_string(n - 1).size()));
+  for (size_t c = 0; c < n; ++c) {
+    Config cfg;
+    cfg.index = static_cast<int>(c);
+    cfg.params = json::object();
+    cfg.overrides = s.set;
+    size_t rest = c;  // the last axis varies fastest
+    std::vector<size_t> pick(s.axes.size());
+    for (size_t i = s.axes.size(); i-- > 0;) {
+      pick[i] = rest % s.axes[i].values.size();
+      rest /= s.axes[i].values.size();
+    }
+    for (size_t i = 0; i < s.axes.size(); ++i)
+      for (size_t f = 0; f < s.axes[i].fields.size(); ++f) {
+        const json& v = s.axes[i].values[pick[i]][f];
+        cfg.params[s.axes[i].fields[f]] = v;
+        cfg.overrides.push_back(s.axes[i].fields[f] + "=" + v.dump());
+      }
+    const std::string source = fmt::format("{} (configuration {})", s.scene_source, c);
+    cfg.scene = parse_scene(s.base_scene, source, s.base_dir, cfg.overrides);
+    json key = cfg.scene.effective;
+    key.erase("name");
+    key.erase("description");
+    cfg.id = fmt::format("c{:0{}d}-{}", c, digits, hash_json(key).substr(0, 8));
+    out.push_back(std::move(cfg));
+  }
+  return out;
+}
+
+}  // namespace bs::cmp

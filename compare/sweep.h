@@ -1,0 +1,71 @@
+#pragma once
+// A sweep file (docs/sweep-format.md) and its expansion into configurations.
+// A configuration is the base scene with the sweep's "set" overrides and one
+// value of every axis applied, in that order, through core's apply_override
+// (so setting medium.sigma_s keeps sigma_a fixed, medium.albedo keeps sigma_t).
+// Every configuration's scene is parsed and validated here, before any work.
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+#include "methods.h"
+
+namespace bs::cmp {
+
+struct Axis {
+  std::vector<std::string> fields;          // one field, or several varied together
+  std::vector<std::vector<nlohmann::json>> values;  // values[k][f]: value k of field f
+};
+
+struct MethodSpec {
+  std::string name;
+  std::vector<std::string> kinds;                      // resolved against the registry
+  std::map<std::string, std::vector<uint64_t>> budgets;  // per kind; never empty after parsing
+};
+
+struct ReferenceSpec {
+  std::string method;    // "pathtracer" (image), "photon_count" (psi)
+  uint64_t budget = 0;   // spp or photons
+  uint64_t seed = 1;
+};
+
+struct MetricsSpec {
+  int psi_axis_bins = 1;        // r bins j < this are left out (the 1/r axis spike)
+  double floor_fraction = 1e-2; // eps_floor = floor_fraction * max |ref| over the region
+  double above_noise_factor = 3;  // above_noise: rel_rms > factor * noise_floor
+};
+
+struct Sweep {
+  std::string name, file, base_dir;
+  nlohmann::json base_scene;        // raw scene JSON (before overrides)
+  std::string scene_source;         // file name or "<sweep>:scene"
+  std::vector<std::string> set;     // overrides applied before the axes
+  std::vector<Axis> axes;
+  std::vector<std::string> kinds;   // "image", "psi"
+  std::vector<MethodSpec> methods;
+  std::map<std::string, ReferenceSpec> reference;  // per kind
+  uint64_t seed = 2;                // seed of every Monte Carlo method run (not the references')
+  MetricsSpec metrics;
+  nlohmann::json as_run;            // the sweep with every default filled in
+};
+
+struct Config {
+  int index = 0;
+  std::string id;                   // "c03-1a2b3c4d": index and a hash of the effective scene
+  nlohmann::json params;            // {"medium.albedo": 0.8, ...}
+  std::vector<std::string> overrides;  // set + axis assignments, in order
+  Scene scene;                      // parsed and validated
+};
+
+// Throws InputError ("file: field: problem") for anything wrong, including a
+// method the registry lacks and a Monte Carlo method run sharing its
+// reference's seed (its error would not be independent of the reference).
+Sweep parse_sweep(const nlohmann::json& j, const std::string& file, const std::string& base_dir,
+                  const MethodRegistry& reg);
+Sweep load_sweep(const std::string& path, const MethodRegistry& reg);
+std::vector<Config> expand(const Sweep& s);
+
+}  // namespace bs::cmp

@@ -1,0 +1,110 @@
+#include "render/boundary_tube.h"
+
+#include <algorithm>
+
+#include "render/quadratic.h"
+#include "render/render_setup.h"
+
+namespace bs::nb {
+
+BoundaryTube::BoundaryTube(const BeamLight& beam, const BeamParams& params, const Medium& medium, double psi_th, int knots)
+    : beam_(beam) {
+  const size_t n = params.z.size();
+  L_ = params.length();
+  std::vector<double> fine(n, 0.0);
+  const GaussianLobe* lobe = beam.lobe();
+  for (size_t i = 0; i < n; ++i) {
+    double r = params.r_th.empty() ? 0.0 : params.r_th[i];
+    const double z = params.z[i];
+    if (lobe && z > 0) {
+      const double arg = std::exp(-medium.sigma_t * params.zeta[i]) / (lobe->normalization() * psi_th * z * z);
+      if (arg > 1) {
+        const double theta = std::min(std::sqrt(4.0 * beam.B_l() * std::log(arg)), 89.0 * kPi / 180.0);
+        r = std::max(r, z * std::tan(theta));
+      }
+    }
+    fine[i] = r;
+  }
+  if (lobe) ball_ = std::sqrt(lobe->eval_theta(0.5 * kPi) / psi_th);
+  const int K = std::max(1, std::min<int>(knots, static_cast<int>(n) - 1));
+  dz_ = L_ / K;
+  R_.assign(K + 1, 0.0);
+  const auto idx = [&](int k) { return static_cast<size_t>(std::llround(static_cast<double>(k) * (n - 1) / K)); };
+  for (int k = 0; k <= K; ++k) {
+    const size_t lo = idx(std::max(k - 1, 0)), hi = idx(std::min(k + 1, K));
+    for (size_t i = lo; i <= hi && i < n; ++i) R_[k] = std::max(R_[k], fine[i]);
+  }
+  R_max_ = *std::max_element(R_.begin(), R_.end());
+}
+
+double BoundaryTube::radius(double z) const {
+  if (!(z >= 0) || z > L_ || R_.size() < 2) return 0.0;
+  const double u = z / dz_;
+  const size_t k = std::min(static_cast<size_t>(u), R_.size() - 2);
+  const double f = u - k;
+  return R_[k] * (1 - f) + R_[k + 1] * f;
+}
+
+bool BoundaryTube::hull(const Ray& ray, double t_end, double* t0, double* t1) const {
+  double lo = kInf, hi = -kInf;
+  double b0, b1;
+  if (ball_ > 0 && clip_to_ball(ray, beam_.position(), ball_, t_end, &b0, &b1)) {
+    lo = b0;
+    hi = b1;
+  }
+  const Frame& fr = beam_.frame();
+  const Vec3 o = fr.to_local(ray.o - beam_.position());
+  const Vec3 d = fr.to_local(ray.d);
+  const double dperp2 = d.x * d.x + d.y * d.y;
+  const double odp = o.x * d.x + o.y * d.y;
+  const double operp2 = o.x * o.x + o.y * o.y;
+  // Cull: the ray is within R_max of the axis only on [ta, tb].
+  double ta = 0, tb = t_end;
+  if (dperp2 > 0) {
+    double r0, r1;
+    if (solve_quadratic(dperp2, 2 * odp, operp2 - R_max_ * R_max_, &r0, &r1) < 2) goto done;
+    ta = std::max(ta, r0);
+    tb = std::min(tb, r1);
+  } else if (operp2 > R_max_ * R_max_) {
+    goto done;
+  }
+  if (!(tb > ta)) goto done;
+  {
+    // Knot segments the culled part of the ray spans in z.
+    const double za = o.z + d.z * ta, zb = o.z + d.z * tb;
+    const int K = static_cast<int>(R_.size()) - 1;
+    const int ka = std::clamp(static_cast<int>(std::floor(std::min(za, zb) / dz_)), 0, K - 1);
+    const int kb = std::clamp(static_cast<int>(std::floor(std::max(za, zb) / dz_)), 0, K - 1);
+    if (std::max(za, zb) < 0 || std::min(za, zb) > L_) goto done;
+    for (int k = ka; k <= kb; ++k) {
+      const double z0 = k * dz_, z1 = (k + 1) * dz_;
+      // Ray parameters where z(t) is inside [z0, z1].
+      double s0 = ta, s1 = tb;
+      if (std::abs(d.z) > 1e-15) {
+        double u0 = (z0 - o.z) / d.z, u1 = (z1 - o.z) / d.z;
+        if (u0 > u1) std::swap(u0, u1);
+        s0 = std::max(s0, u0);
+        s1 = std::min(s1, u1);
+      } else if (o.z < z0 || o.z > z1) {
+        continue;
+      }
+      if (!(s1 > s0)) continue;
+      // Inside the frustum: r^2(t) <= (a + b z(t))^2.
+      const double bs = (R_[k + 1] - R_[k]) / dz_, as = R_[k] - bs * z0;
+      const double c0 = as + bs * o.z, c1 = bs * d.z;  // a + b z(t) = c0 + c1 t
+      const double A = dperp2 - c1 * c1, Bq = 2 * (odp - c0 * c1), C = operp2 - c0 * c0;
+      double in_lo, in_hi;
+      if (quadratic_nonpositive(A, Bq, C, s0, s1, &in_lo, &in_hi)) {
+        lo = std::min(lo, in_lo);
+        hi = std::max(hi, in_hi);
+      }
+    }
+  }
+done:
+  if (!(hi > lo)) return false;
+  *t0 = std::max(lo, 0.0);
+  *t1 = std::min(hi, t_end);
+  return *t1 > *t0;
+}
+
+}  // namespace bs::nb

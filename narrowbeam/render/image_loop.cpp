@@ -1,0 +1,61 @@
+#include "render/image_loop.h"
+
+#include <atomic>
+
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+
+namespace bs::nb {
+
+LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const std::string& label, bool tube_channel,
+                         const std::function<PixelOut(int x, int y)>& pixel) {
+  const double start = now_seconds();
+  const int w = cam.width(), h = cam.height();
+  LoopResult r;
+  r.image = Image(w, h);
+  // add_channel may reallocate the planes: take the references only after the last one.
+  r.image.add_channel("medium");
+  r.image.add_channel("single");
+  r.image.add_channel("multiple");
+  if (tube_channel) r.image.add_channel("tube_fraction");
+  std::vector<float>& med = r.image.data[r.image.channel_index("medium")];
+  std::vector<float>& one = r.image.data[r.image.channel_index("single")];
+  std::vector<float>& mul = r.image.data[r.image.channel_index("multiple")];
+  std::vector<float>* tube = tube_channel ? &r.image.data[r.image.channel_index("tube_fraction")] : nullptr;
+  Progress progress(label, static_cast<uint64_t>(h), settings.quiet);
+  std::atomic<bool> stopped{false};
+  parallel_for(static_cast<size_t>(h), [&](size_t yi) {
+    if (stopped.load(std::memory_order_relaxed) || interrupted()) {
+      stopped = true;
+      return;
+    }
+    const int y = static_cast<int>(yi);
+    for (int x = 0; x < w; ++x) {
+      const PixelOut p = pixel(x, y);
+      const size_t i = static_cast<size_t>(y) * w + x;
+      one[i] = static_cast<float>(p.single);
+      mul[i] = static_cast<float>(p.multiple);
+      med[i] = static_cast<float>(p.single + p.multiple);
+      if (tube) (*tube)[i] = static_cast<float>(p.tube_fraction);
+    }
+    progress.add(1);
+  });
+  progress.finish();
+  r.interrupted = stopped.load();
+  r.seconds = now_seconds() - start;
+  return r;
+}
+
+void add_common_meta(Image& img, const std::string& method, const Scene& scene, uint64_t samples,
+                     double preprocess_s, double wall_s) {
+  img.meta["method"] = method;
+  img.meta["samples"] = std::to_string(samples);
+  img.meta["wall_time_s"] = std::to_string(wall_s);
+  img.meta["preprocess_s"] = std::to_string(preprocess_s);
+  img.meta["pixel_sampling"] = "centre";
+  img.meta["scene"] = scene.effective.dump();
+  img.meta["derived"] = scene.derived().dump();
+}
+
+}  // namespace bs::nb

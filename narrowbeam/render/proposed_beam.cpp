@@ -1,0 +1,224 @@
+#include "render/proposed_beam.h"
+
+#include "core/quadrature.h"
+#include "render/march.h"
+#include "render/quadratic.h"
+
+namespace bs::nb {
+
+namespace {
+BeamParams make_params(const Scene& scene, int beam, const RenderOptions& opt, const BeamExtent& ext) {
+  return compute_beam_params(axis_medium(scene, beam), opt.axis_samples, ext.axis, opt.m2, opt.psi_th);
+}
+}  // namespace
+
+ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int beam, const RenderOptions& opt)
+    : scene_(scene),
+      beam_(scene.beams[beam]),
+      opt_(opt),
+      ext_(beam_extent(scene, geometry, beam, opt)),
+      params_(make_params(scene, beam, opt, ext_)),
+      single_(scene, geometry, beam),
+      ms_(opt.ms, *scene.phase, scene.medium.sigma_s),
+      tube_(beam_, params_, scene.medium, opt.psi_th) {
+  n_nodes_ = static_cast<int>(params_.z.size());
+  nodes_.resize(3 * static_cast<size_t>(n_nodes_));
+  for (int i = 0; i < n_nodes_; ++i) {
+    nodes_[3 * i] = params_.zeta[i];
+    nodes_[3 * i + 1] = params_.alpha[i];
+    nodes_[3 * i + 2] = params_.beta[i];
+  }
+  inv_dz_ = params_.dz > 0 ? 1.0 / params_.dz : 0.0;
+  const Medium& m = scene.medium;
+  homogeneous_ = m.homogeneous();
+  rho0_ = m.density.rho0;
+  sigma_t_rho_ = m.sigma_t * rho0_;
+  if (!beam_.is_delta()) {
+    const double psi_c = std::sqrt(4.0 * beam_.B_l() * std::log(1e10));
+    cos_cone_ = psi_c < kPi ? std::cos(psi_c) : -1.0;
+  }
+}
+
+double ProposedBeam::cam_transmittance(const Ray& ray, double t) const {
+  return homogeneous_ ? std::exp(-sigma_t_rho_ * t) : scene_.medium.transmittance(ray, 0.0, t);
+}
+
+bool ProposedBeam::cone_interval(const Vec3& o, const Vec3& d, double t0, double t1, double* c0, double* c1) const {
+  if (beam_.is_delta()) return false;
+  if (cos_cone_ <= 0) {  // a cone wider than a hemisphere: no restriction
+    *c0 = t0;
+    *c1 = t1;
+    return true;
+  }
+  // Forward nappe: z(t) >= 0 and z^2 >= c^2 |q|^2.
+  if (std::abs(d.z) > 0) {
+    const double tz = -o.z / d.z;
+    if (d.z > 0) t0 = std::max(t0, tz);
+    else t1 = std::min(t1, tz);
+  } else if (o.z < 0) {
+    return false;
+  }
+  if (!(t1 > t0)) return false;
+  const double c2 = cos_cone_ * cos_cone_;
+  const double A = c2 * dot(d, d) - d.z * d.z, B = 2 * (c2 * dot(o, d) - o.z * d.z), C = c2 * dot(o, o) - o.z * o.z;
+  return quadratic_nonpositive(A, B, C, t0, t1, c0, c1);
+}
+
+double ProposedBeam::ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray, double t, bool with_T) const {
+  const double z = q.z;
+  if (!(z > 0) || z > ext_.axis || n_nodes_ < 2) return 0.0;
+  const double rho = homogeneous_ ? rho0_ : scene_.medium.rho(ray.at(t));
+  if (!(rho > 0)) return 0.0;
+  const double u = z * inv_dz_;
+  const int k = std::min(static_cast<int>(u), n_nodes_ - 2);
+  const double f = u - k;
+  const double* a = &nodes_[3 * static_cast<size_t>(k)];
+  const double zeta = a[0] + f * (a[3] - a[0]), alpha = a[1] + f * (a[4] - a[1]), beta = a[2] + f * (a[5] - a[2]);
+  if (!(alpha > 0) || !(beta > 0)) return 0.0;
+  const double r2 = q.x * q.x + q.y * q.y;
+  const double r = std::max(std::sqrt(r2), 1e-9 * beta);  // Psi ~ 1/r: never sample r = 0
+  const double psi = alpha / r * 0.5 * std::erfc(r / beta * 0.70710678118654752440);
+  // P_MS about s_hat = (r_hat - r_z)/|..|, r_z = z/3 on the axis (ms_phase.h).
+  const Vec3 v{q.x, q.y, z * (2.0 / 3.0)};
+  const double vlen = std::sqrt(r2 + v.z * v.z);
+  const double l = ms_.factor() * zeta * (z / 3.0 + vlen) / z;
+  const double theta = std::atan2(length(cross(v, d_local)), -dot(v, d_local));
+  const double c = scene_.medium.sigma_s * rho * beam_.power() * psi;
+  if (!with_T) return c * ms_.eval(theta, l);
+  if (homogeneous_) return c * ms_.eval_scaled(theta, l, -sigma_t_rho_ * t);
+  return c * ms_.eval(theta, l) * cam_transmittance(ray, t);
+}
+
+double ProposedBeam::ms_phase_at(const Vec3& q, const Vec3& d_local, double zeta_z) const {
+  // r_z = (0, 0, z/3): see ms_phase.h.
+  const Vec3 v{q.x, q.y, q.z * (2.0 / 3.0)};
+  const double d2 = length(v);
+  if (!(d2 > 0)) return 0.0;
+  const double d_path = q.z / 3.0 + d2;
+  const double l = ms_.factor() * zeta_z * d_path / q.z;
+  return ms_.eval(angle_between(v / d2, -d_local), l);
+}
+
+double ProposedBeam::ms_in_scatter(const Ray& ray, double t) const {
+  const Frame& fr = beam_.frame();
+  return ms_local(fr.to_local(ray.at(t) - beam_.position()), fr.to_local(ray.d), ray, t, false);
+}
+
+ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
+  Result res;
+  double a0, a1;
+  if (!clip_to_ball(ray, beam_.position(), ext_.reach, t_end, &a0, &a1)) return res;
+  res.untruncated = a1 - a0;
+  double t0 = a0, t1 = a1;
+  if (opt_.tube) {
+    if (!tube_.hull(ray, a1, &t0, &t1)) return res;
+    t0 = std::max(t0, a0);
+    if (!(t1 > t0)) return res;
+  }
+  res.marched = t1 - t0;
+  const Frame& fr = beam_.frame();
+  const Vec3 o = fr.to_local(ray.o - beam_.position()), d = fr.to_local(ray.d);
+  const int n = opt_.steps;
+  // Adaptive: the single term gets half the nodes; its (cone) interval is short.
+  const int n_single = std::max(2, n / 2);
+  // Single scattering times T(e, x) at t.
+  const auto single = [&](double t) {
+    const Vec3 q = o + d * t;
+    if (q.z <= cos_cone_ * length(q)) return 0.0;  // outside the beam cone
+    if (homogeneous_) return single_.homogeneous_integrand(q, d, ray.at(t), t);
+    return cam_transmittance(ray, t) * single_.in_scatter(ray.at(t), ray.d);
+  };
+  double c0 = 0, c1 = 0;
+  const bool cone = cone_interval(o, d, t0, t1, &c0, &c1);
+  if (opt_.march == MarchScheme::Uniform) {
+    // Equal steps; in a homogeneous medium T(e, x) advances by one factor per step.
+    const double w = (t1 - t0) / n;
+    const double step_T = homogeneous_ ? std::exp(-sigma_t_rho_ * w) : 0.0;
+    double T = homogeneous_ ? std::exp(-sigma_t_rho_ * (t0 + 0.5 * w)) : 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double t = t0 + (i + 0.5) * w;
+      const double wt = w * (homogeneous_ ? T : cam_transmittance(ray, t));
+      if (cone && t >= c0 && t <= c1) res.single += w * single(t);
+      res.multiple += wt * ms_local(o + d * t, d, ray, t, false);
+      T *= step_T;
+    }
+    return res;
+  }
+  // Adaptive: composite Gauss-Legendre (8-node panels, march.h) in variables
+  // fitted to each term. Single scattering: the equiangular angle over the
+  // beam cone's part of the interval.
+  if (cone) {
+    const Equiangular e = single_.equiangular(ray);
+    march_gauss(e.theta(c0), e.theta(c1), n_single, [&](double th, double w) {
+      const double sn = std::sin(th), cs = std::cos(th);
+      res.single += w * e.h / (cs * cs) * single(e.delta + e.h * sn / cs);
+    });
+  }
+  // Psi term: the asinh variable about the ray's closest approach t_c to the
+  // axis, on the scale a = max(r_min, beta(z_c)) / sin(gamma) of Psi's core,
+  // with the 1/r singularity subtracted and integrated in closed form:
+  //   f = K w(x) / r + (f - K w(x) / r),  x = t - t_c,  K = r f at t_c,
+  //   r = sqrt(r_min^2 + s^2 x^2) (s = sin gamma),  w = max(0, 1 - x^2 / D^2),
+  // D = the length over which the camera transmittance falls by e (or the interval).
+  const double sin2 = d.x * d.x + d.y * d.y;
+  const auto ms = [&](double t) { return ms_local(o + d * t, d, ray, t, true); };
+  if (sin2 < 1e-12) {  // a ray along the axis: r is constant, no singularity
+    march_gauss(t0, t1, n, [&](double t, double w) { res.multiple += w * ms(t); });
+    return res;
+  }
+  const double sg = std::sqrt(sin2);
+  const double tc = -(o.x * d.x + o.y * d.y) / sin2;
+  const Vec3 qc = o + d * tc;
+  const double rc = std::hypot(qc.x, qc.y);
+  double K = 0;
+  if (tc > t0 && tc < t1 && rc > 0) {
+    const double fc = ms(tc);
+    if (std::isfinite(fc)) K = fc * rc;
+  }
+  const double sigma = homogeneous_ ? sigma_t_rho_ : 0.0;
+  const double D = std::min(sigma > 0 ? 1.0 / sigma : kInf, t1 - t0);
+  const auto singular = [&](double t) {
+    const double x = (t - tc) / D;
+    return x * x < 1 ? K * (1 - x * x) / std::sqrt(rc * rc + sin2 * (t - tc) * (t - tc)) : 0.0;
+  };
+  const double zc = std::clamp(qc.z, params_.dz, std::max(ext_.axis, params_.dz));
+  const double a = std::max(std::max(rc, params_.at(zc).beta) / sg, 1e-9 * (t1 - t0));
+  double sum = 0;
+  march_gauss_asinh(t0, t1, tc, a, n, [&](double t, double w) { sum += w * (ms(t) - (K > 0 ? singular(t) : 0.0)); });
+  if (K > 0) {
+    // int (1 - x^2/D^2) / sqrt(c^2 + s^2 x^2) dx with c = r_min, over x in [t0 - t_c, t1 - t_c] clipped to [-D, D].
+    const auto F = [&](double x) {
+      const double q = std::sqrt(rc * rc + sin2 * x * x), as = std::asinh(sg * x / rc) / sg;
+      return as - (x * q / (2 * sin2) - rc * rc * as / (2 * sin2)) / (D * D);
+    };
+    const double x0 = std::max(t0 - tc, -D), x1 = std::min(t1 - tc, D);
+    if (x1 > x0) sum += K * (F(x1) - F(x0));
+  }
+  res.multiple = sum;
+  return res;
+}
+
+double ProposedBeam::tube_cut_bound(const Ray& ray, double t_end) const {
+  double a0, a1, t0, t1;
+  if (!clip_to_ball(ray, beam_.position(), ext_.reach, t_end, &a0, &a1)) return 0.0;
+  if (!tube_.hull(ray, a1, &t0, &t1)) t0 = t1 = a1;
+  const Medium& m = scene_.medium;
+  const Frame& fr = beam_.frame();
+  const Vec3 d_local = fr.to_local(ray.d);
+  const auto f = [&](double t) {
+    const Vec3 x = ray.at(t);
+    const double rho = m.rho(x);
+    if (!(rho > 0)) return 0.0;
+    const Vec3 wi = normalize(x - beam_.position());
+    double phase = scene_.phase->eval(wi, -ray.d);
+    const Vec3 q = fr.to_local(x - beam_.position());
+    if (q.z > 0 && q.z <= ext_.axis) phase += ms_phase_at(q, d_local, params_.at(q.z).zeta);
+    return m.sigma_s * rho * m.transmittance(ray, 0.0, t) * beam_.power() * opt_.psi_th * phase;
+  };
+  double sum = 0;
+  if (t0 > a0) sum += integrate(f, a0, t0, 1e-4, 0.0, 2000).value;
+  if (a1 > t1) sum += integrate(f, t1, a1, 1e-4, 0.0, 2000).value;
+  return sum;
+}
+
+}  // namespace bs::nb

@@ -1,0 +1,71 @@
+#pragma once
+// One beam of the proposed method (paper section 4, Eqs. 56-59):
+//   I_beam = sum_i exp(-tau(l_i)) sigma_s rho [p(s, s0) I_ri(l_i) + P_MS Psi(z_i, r_i)] delta l,
+// with Psi the heuristic distribution (Eq. 58; alpha, beta from the
+// pre-process, theory/beam_params.h) times the beam power, P_MS the
+// multiply scattered phase function (ms_phase.h, the Eq. 30-33 reading
+// written there) and the single-scattering term exactly as "single"
+// (single_scatter.h), marched with the same nodes. Psi is 0 outside
+// 0 <= z <= axis (the axis is cut at the first surface).
+// The marched interval is the hull of the view ray inside the boundary tube
+// (boundary_tube.h), or with the tube off the ray inside the reach ball.
+// Marching: "uniform" = the paper's equal steps (midpoint rule), both terms
+// at the same nodes; "adaptive" = composite 8-node Gauss-Legendre, the single
+// term in the equiangular variable, the Psi term in the asinh variable about
+// the ray's closest approach to the axis with its 1/r singularity subtracted
+// (proposed_beam.cpp), `steps` nodes each (rounded to a multiple of 8 when
+// above 8). The single term is marched only where the view ray
+// is inside the beam cone psi <= psi_c, exp(-psi_c^2 / (4 B_l)) = 1e-10
+// (outside it the beam's intensity is below 1e-10 of its peak).
+#include "render/boundary_tube.h"
+#include "render/ms_phase.h"
+#include "render/render_setup.h"
+#include "render/single_scatter.h"
+
+namespace bs::nb {
+
+class ProposedBeam {
+ public:
+  ProposedBeam(const Scene& scene, const Geometry& geometry, int beam, const RenderOptions& opt);
+  struct Result {
+    double single = 0, multiple = 0;  // radiance, W/(m^2 sr)
+    double marched = 0, untruncated = 0;  // lengths of the marched and of the untruncated interval
+  };
+  Result render(const Ray& ray, double t_end) const;
+  // The Psi term's integrand at ray parameter t without the camera
+  // transmittance, W/(m^2 sr) per length.
+  double ms_in_scatter(const Ray& ray, double t) const;
+  // Upper bound on the radiance the tube drops from this ray (boundary_tube.h):
+  // int over the untruncated interval minus the hull of
+  //   sigma_s rho T(e, x) power Psi_th (p(theta_1) + P_MS(theta_ms)) dt.
+  double tube_cut_bound(const Ray& ray, double t_end) const;
+  const BeamParams& params() const { return params_; }
+  const BoundaryTube& tube() const { return tube_; }
+  const BeamExtent& extent() const { return ext_; }
+
+ private:
+  double ms_phase_at(const Vec3& local, const Vec3& d_local, double zeta_z) const;
+  // The Psi term's integrand from beam-frame position q and direction d_local,
+  // times the camera transmittance T(e, x) when with_T.
+  double ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray, double t, bool with_T) const;
+  double cam_transmittance(const Ray& ray, double t) const;
+  // Part [c0, c1] of [t0, t1] inside the beam cone; false if none.
+  bool cone_interval(const Vec3& o, const Vec3& d, double t0, double t1, double* c0, double* c1) const;
+  const Scene& scene_;
+  const BeamLight& beam_;
+  RenderOptions opt_;
+  BeamExtent ext_;
+  BeamParams params_;
+  SingleScatter single_;
+  MsPhase ms_;
+  BoundaryTube tube_;
+  // Fast-path copies: node table {zeta, alpha, beta} per axis sample, medium constants.
+  std::vector<double> nodes_;
+  double inv_dz_ = 0;
+  int n_nodes_ = 0;
+  bool homogeneous_ = false;
+  double rho0_ = 1, sigma_t_rho_ = 0;
+  double cos_cone_ = -1;  // cos psi_c; -1 = no cone restriction
+};
+
+}  // namespace bs::nb

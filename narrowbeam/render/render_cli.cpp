@@ -1,0 +1,75 @@
+// `narrowbeam render SCENE.json --method single|direct|proposed --out FILE.exr`
+// Writes the EXR (channels of renderer.h, metadata of core/estimator.h plus
+// the renderer's options) atomically, and a PNG preview of "medium" beside it.
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "core/cli.h"
+#include "core/error.h"
+#include "core/fileio.h"
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "render/render_cli.h"
+#include "render/renderer.h"
+
+namespace bs::nb {
+namespace {
+struct RenderArgs {
+  CommonOptions common;
+  std::string method = "proposed";
+  std::string png;  // "" = out with .png; "none" = no preview
+  uint64_t samples = 0;
+};
+std::string png_path(const std::string& out) {
+  const size_t dot = out.rfind('.');
+  const size_t slash = out.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return out + ".png";
+  return out.substr(0, dot) + ".png";
+}
+}  // namespace
+
+Subcommand add_render_command(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* sub = app.add_subcommand("render", "Render the medium part of the image with a narrow-beam renderer");
+  add_common_options(*sub, args->common, "render.exr");
+  sub->add_option("--method", args->method, "single | direct | proposed")->capture_default_str();
+  sub->add_option("--samples", args->samples, "Steps per view ray for proposed (overrides narrowbeam.steps; 0 = scene)");
+  sub->add_option("--png", args->png, "PNG preview path (default: --out with .png; 'none' for no preview)");
+  Subcommand s;
+  s.app = sub;
+  s.run = [args]() -> int {
+    const CommonOptions& o = args->common;
+    Scene scene = load_common(o);
+    if (o.dump_scene) {
+      fmt::print("{}\n", scene.effective.dump(2));
+      return 0;
+    }
+    std::unique_ptr<Method> method = make_render_method(args->method);
+    scene.require_camera();
+    check_writable(o.out);
+    ThreadLimit limit(o.threads);
+    install_interrupt_handler();
+    RunSettings rs;
+    rs.seed = o.seed;
+    rs.threads = o.threads;
+    rs.quiet = o.quiet;
+    rs.samples = args->samples;
+    RunResult r = method->run(scene, rs);
+    for (auto& [k, v] : common_metadata(scene, o, "narrowbeam render")) r.out.meta.insert_or_assign(k, v);
+    r.out.meta["method"] = method->name();
+    r.out.meta["method_version"] = method->version();
+    r.out.meta["wall_time_s"] = fmt::format("{}", r.run_seconds);
+    r.out.meta["preprocess_s"] = fmt::format("{}", r.preprocess_seconds);
+    r.out.meta["interrupted"] = r.interrupted ? "true" : "false";
+    write_exr(o.out, r.out);
+    if (args->png != "none") write_png_preview(args->png.empty() ? png_path(o.out) : args->png, r.out, "medium");
+    if (!o.quiet)
+      fmt::print(stderr, "narrowbeam render: {} -> {} (pre-process {:.3f} s, render {:.3f} s)\n", method->name(), o.out,
+                 r.preprocess_seconds, r.run_seconds);
+    return r.interrupted ? 130 : 0;
+  };
+  return s;
+}
+
+}  // namespace bs::nb

@@ -1,0 +1,86 @@
+// "proposed": the paper's ray marcher (section 4): pre-process of the beam
+// parameters per beam (timed apart), then per pixel Eq. 56 inside the
+// boundary tube (proposed_beam.h). Several beams add.
+#include <fmt/format.h>
+
+#include "core/progress.h"
+#include "render/image_loop.h"
+#include "render/proposed_beam.h"
+#include "render/render_methods.h"
+
+namespace bs::nb {
+namespace {
+
+class ProposedMethod : public Method {
+ public:
+  std::string name() const override { return "proposed"; }
+  bool produces_psi() const override { return false; }
+  bool deterministic() const override { return true; }
+  std::string version() const override { return "1"; }
+  RunResult run(const Scene& scene, const RunSettings& settings) const override {
+    const Camera& cam = scene.require_camera();
+    const RenderOptions opt = render_options(scene, settings);
+    const double t_pre = now_seconds();
+    const Geometry geometry = scene.make_geometry();
+    std::vector<ProposedBeam> beams;
+    beams.reserve(scene.beams.size());
+    for (size_t b = 0; b < scene.beams.size(); ++b) beams.emplace_back(scene, geometry, static_cast<int>(b), opt);
+    const double pre = now_seconds() - t_pre;
+    LoopResult lr = render_pixels(cam, settings, "proposed", true, [&](int x, int y) {
+      const ViewRay v = view_ray(cam, geometry, x, y);
+      PixelOut p;
+      double marched = 0, full = 0;
+      for (const ProposedBeam& b : beams) {
+        const ProposedBeam::Result r = b.render(v.ray, v.t_end);
+        p.single += r.single;
+        p.multiple += r.multiple;
+        marched += r.marched;
+        full += r.untruncated;
+      }
+      p.tube_fraction = full > 0 ? marched / full : 0.0;
+      return p;
+    });
+    RunResult r;
+    r.out = std::move(lr.image);
+    add_common_meta(r.out, name(), scene, static_cast<uint64_t>(opt.steps), pre, lr.seconds);
+    r.out.meta["steps"] = std::to_string(opt.steps);
+    r.out.meta["march"] = to_string(opt.march);
+    r.out.meta["tube"] = opt.tube ? "on" : "off";
+    r.out.meta["m2_variant"] = to_string(opt.m2);
+    r.out.meta["ms_phase"] = to_string(opt.ms);
+    r.out.meta["ms_phase_reading"] =
+        opt.ms == MsReading::Transport
+            ? "P_MS = exp(-theta^2/(2u))/N, u = 1 - exp(-l), l = sigma_s (1-g) zeta(z) d/z, r_z = z/3, d = z/3 + |r - r_z|"
+            : "P_MS = p(theta/sqrt(u))/N, u = 1 - exp(-l), l = sigma_s zeta(z) d/z, r_z = z/3, d = z/3 + |r - r_z|";
+    r.out.meta["psi_threshold"] = fmt::format("{}", opt.psi_th);
+    r.out.meta["axis_samples"] = std::to_string(opt.axis_samples);
+    std::string axes, reach;
+    for (const ProposedBeam& b : beams) {
+      axes += fmt::format("{}{}", axes.empty() ? "" : ",", b.extent().axis);
+      reach += fmt::format("{}{}", reach.empty() ? "" : ",", b.extent().reach);
+    }
+    r.out.meta["axis_length"] = axes;
+    r.out.meta["reach"] = reach;
+    // Tube statistics: share of pixels marched and mean marched fraction of the view rays.
+    const std::vector<float>& tf = r.out.channel("tube_fraction");
+    double sum = 0;
+    size_t hit = 0;
+    for (float f : tf) {
+      sum += f;
+      hit += f > 0;
+    }
+    r.out.meta["tube_pixels_fraction"] = fmt::format("{}", tf.empty() ? 0.0 : static_cast<double>(hit) / tf.size());
+    r.out.meta["tube_mean_fraction"] = fmt::format("{}", tf.empty() ? 0.0 : sum / tf.size());
+    r.preprocess_seconds = pre;
+    r.run_seconds = lr.seconds;
+    r.samples_done = lr.interrupted ? 0 : static_cast<uint64_t>(opt.steps);
+    r.interrupted = lr.interrupted;
+    return r;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Method> make_proposed_method() { return std::make_unique<ProposedMethod>(); }
+
+}  // namespace bs::nb

@@ -1,0 +1,86 @@
+#include "render/render_setup.h"
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+
+namespace bs::nb {
+
+RenderOptions render_options(const Scene& scene, const RunSettings& settings) {
+  const NarrowBeamOptions& n = scene.narrowbeam;
+  RenderOptions o;
+  o.m2 = parse_m2_variant(n.m2_variant);
+  o.axis_samples = n.axis_samples;
+  if (o.axis_samples < 2) throw InputError(fmt::format("narrowbeam.axis_samples: {} must be >= 2", o.axis_samples));
+  o.axis_length = n.axis_length;
+  if (!(o.axis_length >= 0)) throw InputError("narrowbeam.axis_length: must be >= 0 (0 = automatic)");
+  o.psi_th = n.psi_threshold;
+  if (!(o.psi_th > 0)) throw InputError("narrowbeam.psi_threshold: must be > 0 for the renderers");
+  o.tube = n.tube;
+  o.ms = n.ms_phase == "literal" ? MsReading::Literal : MsReading::Transport;
+  o.march = n.march == "adaptive" ? MarchScheme::Adaptive : MarchScheme::Uniform;
+  o.steps = n.steps;
+  if (settings.samples > 0) {
+    if (settings.samples > 1000000) throw InputError(fmt::format("samples: {} steps per ray is more than 1000000", settings.samples));
+    o.steps = static_cast<int>(settings.samples);
+  }
+  if (o.steps < 1) throw InputError("narrowbeam.steps: must be >= 1");
+  return o;
+}
+
+std::string to_string(MarchScheme m) { return m == MarchScheme::Uniform ? "uniform" : "adaptive"; }
+std::string to_string(MsReading r) { return r == MsReading::Transport ? "transport" : "literal"; }
+
+BeamExtent beam_extent(const Scene& scene, const Geometry& geometry, int beam, const RenderOptions& o) {
+  const BeamLight& b = scene.beams[beam];
+  const Medium& m = scene.medium;
+  BeamExtent e;
+  if (o.axis_length > 0) {
+    e.reach = o.axis_length;
+  } else {
+    const double cam_dist = scene.camera ? length(scene.camera->position() - b.position()) : 0.0;
+    double reach = 100.0 * (cam_dist + (m.sigma_t > 0 ? 1.0 / m.sigma_t : 1.0));
+    const Vec3 w = b.direction();
+    const Vec3 p = b.position();
+    if (m.sigma_a > 0) {
+      const double z = m.density.invert_column(dot(p, m.density.axis), dot(w, m.density.axis), 25.0 / m.sigma_a);
+      reach = std::min(reach, z);
+    }
+    if (m.homogeneous() && m.sigma_t > 0 && m.density.rho0 > 0 && scene.camera)
+      reach = std::min(reach, cam_dist + 25.0 / (m.sigma_t * m.density.rho0));
+    e.reach = std::max(reach, 1e-9);
+  }
+  e.axis = e.reach;
+  if (!geometry.empty()) {
+    if (auto hit = geometry.intersect(Ray{b.position(), b.direction()}, 0.0, e.reach)) e.axis = std::min(e.axis, hit->t);
+  }
+  return e;
+}
+
+bool clip_to_ball(const Ray& r, const Vec3& c, double R, double t_end, double* t0, double* t1) {
+  const Vec3 oc = r.o - c;
+  const double b = dot(oc, r.d);
+  const double q = dot(oc, oc) - R * R;
+  const double disc = b * b - q;
+  if (!(disc > 0)) return false;
+  const double s = std::sqrt(disc);
+  // Stable roots of t^2 + 2 b t + q = 0.
+  const double ta = b > 0 ? -b - s : -b + s;
+  const double tb = ta != 0 ? q / ta : -b;
+  const double lo = std::max(0.0, std::min(ta, tb)), hi = std::min(t_end, std::max(ta, tb));
+  if (!(hi > lo)) return false;
+  *t0 = lo;
+  *t1 = hi;
+  return true;
+}
+
+ViewRay view_ray(const Camera& cam, const Geometry& geo, int x, int y) {
+  ViewRay v;
+  v.ray = cam.generate_ray(x + 0.5, y + 0.5);
+  if (!geo.empty()) {
+    if (auto hit = geo.intersect(v.ray, 0.0, kInf)) v.t_end = hit->t;
+  }
+  return v;
+}
+
+}  // namespace bs::nb

@@ -1,0 +1,58 @@
+#pragma once
+// What the three renderers share: options parsed from the scene's
+// NarrowBeamOptions (+ RunSettings), the camera rays, and per-beam extents.
+//
+// Beam extents (length units, along the beam from its source):
+//  * reach: no light is followed farther than this from the source. It is
+//    narrowbeam.axis_length when set; automatically the smallest of
+//      - the depth at which sigma_a zeta = 25 (multiple scattering, which
+//        only absorption removes, has fallen below e^-25),
+//      - homogeneous medium only: |camera - source| + 25 / (sigma_t rho0)
+//        (anything farther reaches the camera through optical depth >= 25),
+//      - 100 (|camera - source| + 1 / sigma_t) as a last resort (vacuum).
+//  * axis: the pre-processed axis, min(reach, first surface along the axis):
+//    beams are cut at the first surface, as the paper does.
+#include <string>
+#include <vector>
+
+#include "core/estimator.h"
+#include "core/scene.h"
+#include "theory/beam_params.h"
+
+namespace bs::nb {
+
+enum class MarchScheme { Uniform, Adaptive };
+enum class MsReading { Transport, Literal };
+
+struct RenderOptions {
+  M2Variant m2 = M2Variant::Paper;
+  int axis_samples = 4096;
+  double axis_length = 0;  // 0 = automatic (see above)
+  double psi_th = 1e-4;    // per unit beam power, 1/length^2
+  bool tube = true;
+  MsReading ms = MsReading::Transport;
+  MarchScheme march = MarchScheme::Uniform;
+  int steps = 256;  // RunSettings::samples overrides it when non-zero
+};
+RenderOptions render_options(const Scene& scene, const RunSettings& settings);  // throws InputError
+std::string to_string(MarchScheme m);
+std::string to_string(MsReading r);
+
+struct BeamExtent {
+  double reach = 0;  // length
+  double axis = 0;   // length, <= reach
+};
+BeamExtent beam_extent(const Scene& scene, const Geometry& geometry, int beam, const RenderOptions& o);
+
+// The part [t0, t1] of [0, t_end] of a ray inside the ball |x - c| <= R; false if empty.
+bool clip_to_ball(const Ray& r, const Vec3& c, double R, double t_end, double* t0, double* t1);
+
+// Camera ray through the centre of pixel (x, y), ending at the first surface
+// (t_end = +inf when it escapes).
+struct ViewRay {
+  Ray ray;
+  double t_end = kInf;
+};
+ViewRay view_ray(const Camera& cam, const Geometry& geo, int x, int y);
+
+}  // namespace bs::nb

@@ -1,0 +1,64 @@
+#include "step_moments.h"
+
+#include <cmath>
+
+namespace bs::nb::detail {
+
+namespace {
+// L_k by its Taylor series in x (alternating, fast for x < 1).
+double series_L(int k, double x) {
+  // L_k = sum_n (-x)^n / n! * n! k! / (n + k + 1)! = sum_n (-x)^n k! / (n + k + 1)!
+  double kf = 1;
+  for (int i = 2; i <= k; ++i) kf *= i;
+  double term = kf;  // (-x)^0 k! / (k+1)! after the division below
+  double denom = 1;
+  for (int i = 2; i <= k + 1; ++i) denom *= i;
+  term /= denom;
+  double sum = term;
+  for (int n = 1; n < 60; ++n) {
+    term *= -x / (n + k + 1);
+    sum += term;
+    if (std::abs(term) < 1e-18 * std::abs(sum)) break;
+  }
+  return sum;
+}
+}  // namespace
+
+double one_minus_exp(double x) { return -std::expm1(-x); }
+
+double L(int k, double x) {
+  if (x < 1.0) return series_L(k, x);
+  // I_k = int_0^1 t^k e^{-xt} dt by upward recurrence (stable for x >= 1, k <= 2).
+  const double e = std::exp(-x);
+  const double I0 = one_minus_exp(x) / x;
+  const double I1 = (I0 - e) / x;
+  const double I2 = (2 * I1 - e) / x;
+  if (k == 0) return I0;
+  if (k == 1) return I0 - I1;
+  return I0 - 2 * I1 + I2;
+}
+
+double J(int k, double x) {
+  if (x >= 1.0) return 1.0 / (k + 1) - L(k, x);
+  // J_k = sum_{n>=1} (-1)^{n+1} x^n k! / (n + k + 1)!: the n = 0 term of L_k
+  // is 1/(k+1) and cancels analytically, so no digits are lost as x -> 0.
+  double kf = 1;
+  for (int i = 2; i <= k; ++i) kf *= i;
+  double denom = 1;
+  for (int i = 2; i <= k + 2; ++i) denom *= i;
+  double term = x * kf / denom;  // n = 1
+  double sum = term;
+  for (int n = 2; n < 60; ++n) {
+    term *= -x / (n + k + 1);
+    sum += term;
+    if (std::abs(term) < 1e-18 * std::abs(sum)) break;
+  }
+  return sum;
+}
+
+StepMoments step_moments(double x) {
+  const double l0 = L(0, x);
+  return {L(1, x) / l0, L(2, x) / l0};
+}
+
+}  // namespace bs::nb::detail

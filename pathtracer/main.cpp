@@ -1,0 +1,81 @@
+// pathtracer SCENE.json --spp N | --time S [--seed --threads --set --out --resume]
+// Thin main over bs_pathtracer: writes the EXR (atomically, also as periodic
+// checkpoints) and a PNG preview of channel "total". After Ctrl-C / SIGTERM
+// it writes what it has, with its true sample count, and exits 130.
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "core/cli.h"
+#include "core/error.h"
+#include "core/fileio.h"
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "pathtracer/pathtracer_method.h"
+
+int main(int argc, char** argv) {
+  CLI::App app("Volumetric path tracer: the ground-truth images of beamshaft");
+  bs::one_line_errors(app, "pathtracer");
+  bs::CommonOptions common;
+  bs::add_common_options(app, common, "pathtracer.exr");
+  uint64_t spp = 0;
+  double time_limit = 0, checkpoint = 30;
+  std::string resume, strategies = "full", png;
+  bs::pt::PathTracerOptions opt;
+  app.add_option("--spp", spp, "Paths per pixel (passes); default 64 unless --time is given");
+  app.add_option("--time", time_limit, "Render for this many seconds (stops after the pass that crosses it)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--resume", resume, "Continue a partial output of the same scene, seed and options");
+  app.add_option("--strategies", strategies,
+                 "Last-vertex strategies: dist, eq, bp, line joined by '+', or full | baseline (= dist)")
+      ->capture_default_str();
+  app.add_option("--max-depth", opt.max_depth, "Maximum scattering events per path (1 = single scattering)")
+      ->capture_default_str();
+  app.add_option("--rr-depth", opt.rr_depth, "Russian roulette from this many events on")->capture_default_str();
+  app.add_option("--line-splats", opt.line_splats, "Light-traced samples per pixel, pass and beam (strategy line)")
+      ->capture_default_str();
+  app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
+      ->capture_default_str();
+  app.add_option("--png", png, "PNG preview path (default: --out with .png)");
+  CLI11_PARSE(app, argc, argv);
+  return bs::run_tool("pathtracer", [&]() -> int {
+    bs::pt::set_strategies(opt, strategies);
+    const bs::Scene scene = bs::load_common(common);
+    if (common.dump_scene) {
+      fmt::print("{}\n", scene.effective.dump(2));
+      return 0;
+    }
+    scene.require_camera();
+    bs::check_writable(common.out);
+    if (png.empty()) png = std::filesystem::path(common.out).replace_extension(".png").string();
+    bs::check_writable(png);
+    bs::Image previous;
+    if (!resume.empty()) previous = bs::read_exr(resume);
+    const auto meta = bs::common_metadata(scene, common, "pathtracer");
+    auto finish = [&](bs::Image img) {
+      for (const auto& [k, v] : meta)
+        if (!img.meta.count(k)) img.meta[k] = v;
+      bs::write_exr(common.out, img);
+      return img;
+    };
+    opt.checkpoint_seconds = checkpoint;
+    opt.checkpoint = [&](const bs::Image& img) { finish(img); };
+    const auto method = bs::pt::make_pathtracer_method(opt);
+    bs::RunSettings rs;
+    rs.seed = common.seed;
+    rs.threads = common.threads;
+    rs.quiet = common.quiet;
+    rs.samples = spp;
+    rs.time_limit = time_limit;
+    rs.resume = resume.empty() ? nullptr : &previous;
+    bs::ThreadLimit limit(common.threads);
+    bs::install_interrupt_handler();
+    bs::RunResult r = method->run(scene, rs);
+    const bs::Image img = finish(std::move(r.out));
+    bs::write_png_preview(png, img, "total");
+    if (!common.quiet)
+      fmt::print(stderr, "pathtracer: {} paths per pixel in {:.2f} s -> {}{}\n", r.samples_done, r.run_seconds,
+                 common.out, r.interrupted ? " (interrupted)" : "");
+    return r.interrupted ? 130 : 0;
+  });
+}

@@ -1,0 +1,29 @@
+#pragma once
+// Options of the path tracer (the estimator's knobs, recorded in every output).
+#include <functional>
+#include <string>
+
+#include "core/image.h"
+
+namespace bs::pt {
+
+struct PathTracerOptions {
+  // Strategies that sample the last scattering vertex before the light; every
+  // enabled one contributes, weighted by the balance heuristic over all of them.
+  bool distance_nee = true;  // next-event estimation at free-flight vertices
+  bool equiangular = true;   // equiangular points on each segment, per beam
+  bool beam_profile = true;  // points drawn by the beam's angular profile, per beam
+  bool beam_line = true;     // points drawn on the beam itself, connected to the path
+  int max_depth = 1024;      // scattering events (medium or surface) per path; 1 = single scattering
+  int rr_depth = 4;          // Russian roulette from this many events on
+  int line_splats = 1;       // light-traced samples per pixel, pass and beam splatted to the camera (splat.h)
+  double checkpoint_seconds = 0;                  // progressive output period, 0 = none
+  std::function<void(const Image&)> checkpoint;  // called with the partial result
+  std::string strategy_name() const;              // e.g. "dist+eq+bp+line"
+};
+
+// Parses "dist+eq+bp+line" (any subset, or "full" / "baseline" = "dist").
+// Throws InputError naming the option on an unknown strategy.
+void set_strategies(PathTracerOptions& o, const std::string& spec);
+
+}  // namespace bs::pt

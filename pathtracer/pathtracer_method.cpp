@@ -1,0 +1,195 @@
+#include "pathtracer/pathtracer_method.h"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <beamshaft/version.h>
+#include <limits>
+
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "pathtracer/film.h"
+#include "pathtracer/integrator.h"
+#include "pathtracer/splat.h"
+
+namespace bs::pt {
+
+namespace {
+
+constexpr uint64_t kSplatStream = 1ull << 62;  // stream keys of light tracing, apart from pixel indices
+constexpr uint64_t kDefaultPasses = 64;
+
+class PathTracerMethod final : public Method {
+ public:
+  explicit PathTracerMethod(PathTracerOptions o) : opt_(std::move(o)) {
+    if (opt_.max_depth < 1) throw InputError(fmt::format("max_depth = {}: must be >= 1", opt_.max_depth));
+    if (opt_.rr_depth < 0) throw InputError(fmt::format("rr_depth = {}: must be >= 0", opt_.rr_depth));
+    if (opt_.line_splats < 1) throw InputError(fmt::format("line_splats = {}: must be >= 1", opt_.line_splats));
+  }
+  std::string name() const override { return "pathtracer"; }
+  bool produces_psi() const override { return false; }
+  bool deterministic() const override { return false; }
+  std::string version() const override { return kPathTracerVersion; }
+  RunResult run(const Scene& scene, const RunSettings& settings) const override;
+
+ private:
+  std::map<std::string, std::string> option_meta() const {
+    return {{"pt.strategies", opt_.strategy_name()},
+            {"pt.max_depth", std::to_string(opt_.max_depth)},
+            {"pt.rr_depth", std::to_string(opt_.rr_depth)},
+            {"pt.line_splats", std::to_string(opt_.line_splats)}};
+  }
+  PathTracerOptions opt_;
+};
+
+void check_resume(const Image& img, const Scene& scene, uint64_t seed, const std::map<std::string, std::string>& om) {
+  auto get = [&](const std::string& k) {
+    const auto it = img.meta.find(k);
+    return it == img.meta.end() ? std::string("<missing>") : it->second;
+  };
+  if (get("method") != "pathtracer") throw InputError(fmt::format("resume: file was made by '{}', not the pathtracer", get("method")));
+  if (get("pt.version") != kPathTracerVersion)
+    throw InputError(fmt::format("resume: file is from path tracer version {}, this is {}", get("pt.version"), kPathTracerVersion));
+  if (get("seed") != std::to_string(seed))
+    throw InputError(fmt::format("resume: file used --seed {}, this run --seed {}", get("seed"), seed));
+  if (get("scene") != scene.effective.dump())
+    throw InputError("resume: the file's effective scene differs from this run's (scene file or --set changed)");
+  for (const auto& [k, v] : om)
+    if (get(k) != v) throw InputError(fmt::format("resume: option {} was '{}', now '{}'", k, get(k), v));
+}
+
+}  // namespace
+
+RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings) const {
+  const Camera& cam = scene.require_camera();
+  const double t_start = now_seconds();
+  const std::map<std::string, std::string> om = option_meta();
+  Film film(cam.width(), cam.height());
+  double wall_before = 0;
+  if (settings.resume) {
+    check_resume(*settings.resume, scene, settings.seed, om);
+    film.load(*settings.resume);
+    const auto it = settings.resume->meta.find("wall_time_s");
+    if (it != settings.resume->meta.end()) wall_before = std::stod(it->second);
+  }
+  const Geometry geometry = scene.make_geometry();
+  const TracingContext ctx(scene, geometry, opt_);
+  std::vector<BeamLine> lines;
+  lines.reserve(scene.beams.size());
+  for (const BeamLight& b : scene.beams) lines.emplace_back(ctx, b);
+  const size_t npix = film.pixels();
+  const uint64_t n_splat = static_cast<uint64_t>(opt_.line_splats) * npix;
+  const Integrator integrator(ctx, lines, cam, n_splat);
+  std::vector<Splatter> splatters;
+  for (const BeamLine& l : lines) {
+    splatters.emplace_back(ctx, cam, l, n_splat);
+    if (splatters.back().chunks() == 0) splatters.pop_back();
+  }
+  const double preprocess = now_seconds() - t_start;
+
+  uint64_t target = settings.samples;
+  if (target == 0) target = settings.time_limit > 0 ? std::numeric_limits<uint64_t>::max() : kDefaultPasses;
+  const bool timed = settings.time_limit > 0;
+  Progress progress("pathtracer", timed ? static_cast<uint64_t>(settings.time_limit * 1000) : target - std::min(target, film.passes()),
+                    settings.quiet);
+  const double t_run = now_seconds();
+  double last_checkpoint = t_run;
+  bool was_interrupted = false;
+  uint64_t reported_ms = 0;
+
+  auto make_image = [&](double run_seconds) {
+    Image img = film.to_image();
+    img.meta["scene"] = scene.effective.dump();
+    img.meta["derived"] = scene.derived().dump();
+    img.meta["seed"] = std::to_string(settings.seed);
+    img.meta["method"] = "pathtracer";
+    img.meta["pt.version"] = kPathTracerVersion;
+    img.meta["code_version"] = kCodeVersion;
+    img.meta["wall_time_s"] = fmt::format("{:.6f}", wall_before + preprocess + run_seconds);
+    img.meta["preprocess_s"] = fmt::format("{:.6f}", preprocess);
+    img.meta["samples_unit"] = "paths per pixel (passes)";
+    for (const auto& [k, v] : om) img.meta[k] = v;
+    return img;
+  };
+
+  std::vector<double> vals;
+  std::vector<std::vector<Splat>> splat_lists;
+  while (film.passes() < target) {
+    const uint64_t p0 = film.passes();
+    // A round of R passes: enough paths to keep every core busy, few enough
+    // to react to interrupts and time limits within a fraction of a second.
+    const uint64_t R = std::min<uint64_t>(target - p0, std::max<uint64_t>(1, (1u << 15) / npix));
+    vals.assign(R * npix * Channels::kCount, 0.0);
+    std::atomic<bool> aborted{false};
+    const size_t block = 64;
+    parallel_for((npix + block - 1) / block, [&](size_t bi) {
+      for (size_t p = bi * block; p < std::min(npix, (bi + 1) * block); ++p) {
+        if (interrupted()) { aborted = true; return; }
+        const int x = static_cast<int>(p % cam.width()), y = static_cast<int>(p / cam.width());
+        for (uint64_t r = 0; r < R; ++r) {
+          Sampler s(settings.seed, p, p0 + r);
+          const Ray ray = cam.generate_ray(x + s.next(), y + s.next());
+          const Channels c = integrator.trace(ray, s);
+          double* v = &vals[(r * npix + p) * Channels::kCount];
+          for (int k = 0; k < Channels::kCount; ++k) v[k] = c[k];
+        }
+      }
+    });
+    if (aborted || interrupted()) { was_interrupted = true; break; }
+    if (!splatters.empty()) {
+      // Jobs (pass, splatter, chunk), each with its own stream; applied in job order.
+      struct Job { uint64_t r; size_t sp; uint64_t chunk; };
+      std::vector<Job> jobs;
+      for (uint64_t r = 0; r < R; ++r)
+        for (size_t i = 0; i < splatters.size(); ++i)
+          for (uint64_t c = 0; c < splatters[i].chunks(); ++c) jobs.push_back({r, i, c});
+      splat_lists.assign(jobs.size(), {});
+      parallel_for(jobs.size(), [&](size_t j) {
+        const Job& job = jobs[j];
+        Sampler s(settings.seed, kSplatStream + (job.sp << 40) + job.chunk, p0 + job.r);
+        splatters[job.sp].run_chunk(job.chunk, s, splat_lists[j]);
+      });
+      for (size_t j = 0; j < jobs.size(); ++j)
+        for (const Splat& sp : splat_lists[j]) {
+          double* v = &vals[(jobs[j].r * npix + sp.pixel) * Channels::kCount];
+          v[0] += sp.value;
+          v[sp.surface ? 2 : 1] += sp.value;
+          v[3] += sp.value;
+        }
+    }
+    parallel_for((npix + block - 1) / block, [&](size_t bi) {
+      for (size_t p = bi * block; p < std::min(npix, (bi + 1) * block); ++p)
+        for (uint64_t r = 0; r < R; ++r) film.add(p, &vals[(r * npix + p) * Channels::kCount]);
+    });
+    film.set_passes(p0 + R);
+    const double now = now_seconds();
+    if (timed) {
+      const uint64_t ms = static_cast<uint64_t>(std::min(settings.time_limit, now - t_run) * 1000);
+      progress.add(ms - reported_ms);
+      reported_ms = ms;
+    } else {
+      progress.add(R);
+    }
+    if (opt_.checkpoint && opt_.checkpoint_seconds > 0 && now - last_checkpoint >= opt_.checkpoint_seconds) {
+      opt_.checkpoint(make_image(now - t_run));
+      last_checkpoint = now;
+    }
+    if (timed && now - t_run >= settings.time_limit) break;
+  }
+  progress.finish();
+  RunResult res;
+  res.run_seconds = now_seconds() - t_run;
+  res.preprocess_seconds = preprocess;
+  res.samples_done = film.passes();
+  res.interrupted = was_interrupted;
+  res.out = make_image(res.run_seconds);
+  return res;
+}
+
+std::unique_ptr<Method> make_pathtracer_method(const PathTracerOptions& options) {
+  return std::make_unique<PathTracerMethod>(options);
+}
+
+}  // namespace bs::pt

@@ -1,0 +1,99 @@
+// photon_count: the photon-counting ground truth for Psi(z, r).
+//   photon_count SCENE.json --photons N | --rel-error E [--seed S] [--threads T]
+//                [--set key=value ...] [--out FILE.exr]
+// writes FILE.exr (channels of photon_output.h), FILE.json (grid conventions,
+// moments, totals, effective scene, photon count) and FILE.csv (moments).
+// After SIGINT/SIGTERM it writes what is done, with the true photon count, and exits 130.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <beamshaft/version.h>
+
+#include "core/cli.h"
+#include "core/error.h"
+#include "core/fileio.h"
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "photon_count.h"
+#include "photon_output.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"photon_count: photon-counting reference of Psi(z, r) on the scene's cylindrical grid"};
+  bs::CommonOptions o;
+  bs::add_common_options(app, o, "photon_count.exr");
+  bs::pc::PhotonCountSettings s;
+  uint64_t photons = 0;
+  std::string absorption = "weight";
+  app.add_option("--photons", photons, "Photons to trace (with --rel-error: the cap; default 1e6, or 1e11 with --rel-error)");
+  app.add_option("--rel-error", s.rel_error, "Stop once the median relative se of psi over the inner bins is <= E");
+  app.add_option("--absorption", absorption, "weight (implicit capture) | analog (termination)")
+      ->check(CLI::IsMember({"weight", "analog"}))->capture_default_str();
+  app.add_option("--max-order", s.max_order, "End photons after this many scatterings (0 = never; counted in totals)");
+  app.add_option("--batch", s.batch_photons, "Photons per batch (0 = automatic)");
+  app.add_option("--cosine-at", s.cosine_at, "Path lengths for the mean-cosine diagnostic (comma separated)")
+      ->delimiter(',');
+  app.add_option("--world-radius", s.world_radius, "End the medium at a sphere of this radius about the beam (0 = none)");
+  bool no_far = false;
+  app.add_flag("--no-far-roulette", no_far, "No distance roulette far outside the grid (walks must end otherwise)");
+  app.add_option("--far-length", s.far_length, "Length scale of the distance roulette (<= 0: margin / 4)");
+  app.add_option("--time", s.time_limit, "Stop after this many seconds (checked between batch waves)");
+  CLI11_PARSE(app, argc, argv);
+  return bs::run_tool("photon_count", [&] {
+    const bs::Scene scene = bs::load_common(o);
+    if (o.dump_scene) {
+      fmt::print("{}\n", scene.effective.dump(2));
+      return 0;
+    }
+    s.photons = photons > 0 ? photons : (s.rel_error > 0 ? 100000000000ull : 1000000ull);
+    if (app.count("--photons") && photons == 0) throw bs::InputError("--photons: must be at least 1");
+    s.far_roulette = !no_far;
+    s.seed = o.seed;
+    s.threads = o.threads;
+    s.quiet = o.quiet;
+    s.absorption = absorption == "analog" ? bs::pc::Absorption::Analog : bs::pc::Absorption::Weight;
+    bs::pc::validate(scene, s);
+    const std::string json_path = bs::pc::sibling_path(o.out, ".json"), csv_path = bs::pc::sibling_path(o.out, ".csv");
+    bs::check_writable(o.out);
+    bs::install_interrupt_handler();
+    const bs::ThreadLimit limit(o.threads);
+    const bs::pc::PhotonCountResult r = bs::pc::count_photons(scene, s);
+
+    bs::Image img = bs::pc::to_image(r);
+    for (const auto& [k, v] : bs::common_metadata(scene, o, "photon_count")) img.meta[k] = v;
+    img.meta["method"] = "photon_count";
+    img.meta["wall_time_s"] = fmt::format("{}", r.seconds);
+    img.meta["preprocess_s"] = "0";
+    img.meta["samples"] = std::to_string(r.photons);
+    img.meta["interrupted"] = r.interrupted ? "true" : "false";
+    bs::write_exr(o.out, img);
+
+    nlohmann::json j = {{"tool", "photon_count"},
+                        {"code_version", bs::kCodeVersion},
+                        {"scene_file", scene.source},
+                        {"scene", scene.effective},
+                        {"derived", scene.derived()},
+                        {"seed", o.seed},
+                        {"threads", o.threads},
+                        {"photons", r.photons},
+                        {"photons_requested", s.photons},
+                        {"rel_error_target", s.rel_error},
+                        {"absorption", absorption},
+                        {"max_order", s.max_order},
+                        {"world_radius", s.world_radius},
+                        {"far_roulette", s.far_roulette},
+                        {"far_length", s.far_length},
+                        {"batch_photons", bs::pc::batch_size(s)},
+                        {"interrupted", r.interrupted},
+                        {"wall_time_s", r.seconds},
+                        {"grid", bs::pc::grid_json(r.grid)},
+                        {"moments", bs::pc::moments_json(r)},
+                        {"totals", bs::pc::totals_json(r)}};
+    if (!s.cosine_at.empty()) j["mean_cosine"] = bs::pc::mean_cosine_json(r, s.cosine_at);
+    bs::atomic_write_text(json_path, j.dump(2) + "\n");
+    bs::atomic_write_text(csv_path, bs::pc::moments_csv(r));
+    if (!o.quiet)
+      fmt::print(stderr, "photon_count: {} photons in {:.2f} s ({:.3g} photons/s); energy balance residual {:.3g}\n",
+                 r.photons, r.seconds, r.photons / std::max(r.seconds, 1e-9), r.energy_balance());
+    return r.interrupted ? 130 : 0;
+  });
+}

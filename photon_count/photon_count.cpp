@@ -1,0 +1,216 @@
+#include "photon_count.h"
+
+#include <fmt/format.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <optional>
+
+#include "batch_tally.h"
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "transport.h"
+
+namespace bs::pc {
+
+const std::vector<std::string>& PhotonCountResult::total_names() {
+  static const std::vector<std::string> names = {
+      "launched",        "absorbed",        "escaped_z0",       "escaped_z1", "escaped_elsewhere",
+      "roulette_killed", "roulette_gained", "killed_max_order", "collisions"};
+  return names;
+}
+
+namespace {
+size_t total_index(const std::string& name) {
+  const auto& n = PhotonCountResult::total_names();
+  const auto it = std::find(n.begin(), n.end(), name);
+  if (it == n.end()) throw std::out_of_range("no total '" + name + "'");
+  return static_cast<size_t>(it - n.begin());
+}
+}  // namespace
+
+double PhotonCountResult::total(const std::string& name) const { return totals_mean.at(total_index(name)); }
+double PhotonCountResult::total_se(const std::string& name) const { return totals_se.at(total_index(name)); }
+
+double PhotonCountResult::energy_balance() const {
+  const auto& t = totals_mean;
+  return t[kLaunched] - (t[kAbsorbed] + t[kEscapedZ0] + t[kEscapedZ1] + t[kEscapedElsewhere] + t[kRouletteKilled] -
+                         t[kRouletteGained] + t[kKilledMaxOrder]);
+}
+
+uint64_t batch_size(const PhotonCountSettings& s) {
+  if (s.batch_photons > 0) return s.batch_photons;
+  if (s.rel_error > 0) return 16384;
+  return std::clamp<uint64_t>((s.photons + 63) / 64, 1, 65536);
+}
+
+void validate(const Scene& scene, const PhotonCountSettings& s) {
+  if (s.photons < 1) throw InputError("photons: must be at least 1");
+  if (!(s.rel_error >= 0 && s.rel_error < 1)) throw InputError(fmt::format("rel-error: {} must be in [0, 1)", s.rel_error));
+  if (!(s.roulette_weight >= 0 && s.roulette_weight < 1))
+    throw InputError(fmt::format("roulette weight: {} must be in [0, 1)", s.roulette_weight));
+  if (!(s.roulette_survival > 0 && s.roulette_survival <= 1))
+    throw InputError(fmt::format("roulette survival: {} must be in (0, 1]", s.roulette_survival));
+  if (!std::isfinite(s.roulette_margin) || !std::isfinite(s.far_length))
+    throw InputError("distance roulette: margin and length must be finite");
+  if (!(s.world_radius >= 0 && std::isfinite(s.world_radius)))
+    throw InputError(fmt::format("world radius: {} must be finite and >= 0", s.world_radius));
+  if (!(s.time_limit >= 0)) throw InputError("time limit: must be >= 0");
+  for (double c : s.cosine_at)
+    if (!(c >= 0 && std::isfinite(c))) throw InputError(fmt::format("cosine-at: path length {} must be finite and >= 0", c));
+  if (!std::is_sorted(s.cosine_at.begin(), s.cosine_at.end())) throw InputError("cosine-at: path lengths must be sorted");
+  if (scene.psi.beam < 0 || static_cast<size_t>(scene.psi.beam) >= scene.beams.size())
+    throw InputError(fmt::format("{}: psi.beam: no beam with index {}", scene.source, scene.psi.beam));
+  if (!(scene.medium.sigma_t > 0)) throw InputError(fmt::format("{}: medium: sigma_t must be > 0", scene.source));
+  const double bytes = 8.0 * kOrders * (static_cast<double>(scene.psi.nz) * scene.psi.nr + 2.0 * (scene.psi.nz + 1));
+  if (bytes > 2e9)
+    throw InputError(fmt::format("{}: psi: a {} x {} grid needs {:.1f} GB per batch buffer; photon_count allows 2 GB",
+                                 scene.source, scene.psi.nz, scene.psi.nr, bytes / 1e9));
+}
+
+namespace {
+
+// Median relative se of psi over the inner bins (j < ceil(nr/2), mean > 0); +inf if none.
+double median_rel_se(const BatchMoments& psi, int nz, int nr) {
+  std::vector<double> rel;
+  const int inner = (nr + 1) / 2;
+  for (int i = 0; i < nz; ++i)
+    for (int j = 0; j < inner; ++j) {
+      const size_t b = static_cast<size_t>(i) * nr + j;
+      if (psi.mean(b) > 0) rel.push_back(psi.se(b) / psi.mean(b));
+    }
+  if (rel.empty()) return kInf;
+  const size_t k = rel.size() / 2;
+  std::nth_element(rel.begin(), rel.begin() + static_cast<long>(k), rel.end());
+  return rel[k];
+}
+
+}  // namespace
+
+PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s) {
+  validate(scene, s);
+  const double t_start = now_seconds();
+  std::optional<ThreadLimit> limit;
+  if (s.threads > 0) limit.emplace(s.threads);
+  const PhotonTracer tracer(scene, s);
+  const CylGrid& g = tracer.grid();
+  const size_t bins = static_cast<size_t>(g.nz) * g.nr, planes = static_cast<size_t>(g.nz) + 1;
+  const uint64_t per_batch = batch_size(s);
+  const uint64_t n_batches = (s.photons + per_batch - 1) / per_batch;
+  const size_t n_cos = s.cosine_at.size();
+
+  // Reducers, fed batch by batch in index order.
+  BatchMoments fluence(kOrders * bins), psi(bins);
+  BatchMoments planes_scat(planes, true);  // x = M2, y = M0 of orders >= 1
+  BatchMoments planes_in(planes, true);    // the same for crossings at r < r_max
+  BatchMoments m0_order(kOrders * planes), m2_order(kOrders * planes);
+  BatchMoments totals(kNumTotals), cosine(n_cos, true);
+  double total_sums[kNumTotals] = {};
+
+  const int concurrency = std::max(1, tbb::this_task_arena::max_concurrency());
+  const double buffer_bytes = 8.0 * kOrders * (static_cast<double>(bins) + 2.0 * planes);
+  const size_t wave = static_cast<size_t>(std::clamp(1e9 / buffer_bytes, 1.0, 2.0 * concurrency));
+  std::vector<BatchTally> buffers(wave, BatchTally(g.nz, g.nr, n_cos));
+  std::vector<double> psi_sum(bins), m2_scat(planes), m0_scat(planes);
+  Progress progress("photon_count", s.photons, s.quiet);
+  PhotonCountResult res;
+  res.grid = scene.psi;
+
+  for (uint64_t b0 = 0; b0 < n_batches; b0 += wave) {
+    const size_t nw = static_cast<size_t>(std::min<uint64_t>(wave, n_batches - b0));
+    parallel_for(nw, [&](size_t k) {
+      BatchTally& t = buffers[k];
+      t.clear();
+      const uint64_t first = (b0 + k) * per_batch, last = std::min(s.photons, first + per_batch);
+      uint64_t reported = 0;
+      for (uint64_t i = first; i < last; ++i) {
+        if (((i - first) & 255) == 0 && interrupted()) break;
+        tracer.trace(i, t);
+        ++t.photons;
+        if (t.photons - reported >= 1024) { progress.add(t.photons - reported); reported = t.photons; }
+      }
+      progress.add(t.photons - reported);
+    });
+    for (size_t k = 0; k < nw; ++k) {
+      const BatchTally& t = buffers[k];
+      if (t.photons == 0) continue;
+      const double n = static_cast<double>(t.photons);
+      res.photons += t.photons;
+      fluence.add(t.fluence.data(), nullptr, n);
+      for (size_t b = 0; b < bins; ++b) psi_sum[b] = t.fluence[bins + b] + t.fluence[2 * bins + b] +
+                                                   t.fluence[3 * bins + b] + t.fluence[4 * bins + b];
+      psi.add(psi_sum.data(), nullptr, n);
+      for (size_t i = 0; i < planes; ++i) {
+        m0_scat[i] = m2_scat[i] = 0;
+        for (int o = 1; o < kOrders; ++o) {
+          m0_scat[i] += t.m0[o * planes + i];
+          m2_scat[i] += t.m2[o * planes + i];
+        }
+      }
+      planes_scat.add(m2_scat.data(), m0_scat.data(), n);
+      planes_in.add(t.m2_in.data(), t.m0_in.data(), n);
+      m0_order.add(t.m0.data(), nullptr, n);
+      m2_order.add(t.m2.data(), nullptr, n);
+      totals.add(t.totals, nullptr, n);
+      for (int q = 0; q < kNumTotals; ++q) total_sums[q] += t.totals[q];
+      cosine.add(t.cos_wc.data(), t.cos_w.data(), n);
+    }
+    if (interrupted()) { res.interrupted = true; break; }
+    if (s.time_limit > 0 && now_seconds() - t_start >= s.time_limit) break;
+    if (s.rel_error > 0 && psi.batches() >= 16 && median_rel_se(psi, g.nz, g.nr) <= s.rel_error) break;
+  }
+  progress.finish();
+  res.batches = psi.batches();
+
+  // Per photon, per unit volume for the fluence.
+  auto fill = [](Tally& out, const BatchMoments& m, size_t offset, size_t n, auto scale) {
+    out.mean.resize(n);
+    out.se.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      out.mean[i] = m.mean(offset + i) * scale(i);
+      out.se[i] = m.se(offset + i) * scale(i);
+    }
+  };
+  auto per_volume = [&](size_t b) { return 1.0 / g.volume(static_cast<int>(b % g.nr)); };
+  auto one = [](size_t) { return 1.0; };
+  for (int o = 0; o < kOrders; ++o) {
+    fill(res.order[o], fluence, o * bins, bins, per_volume);
+    fill(res.M0_order[o], m0_order, o * planes, planes, one);
+    fill(res.M2_order[o], m2_order, o * planes, planes, one);
+  }
+  fill(res.psi, psi, 0, bins, per_volume);
+  fill(res.M2, planes_scat, 0, planes, one);
+  fill(res.M2_in, planes_in, 0, planes, one);
+  auto fill_pair = [&](Tally& m0, Tally& r2, const BatchMoments& m) {
+    for (Tally* t : {&m0, &r2}) t->mean.resize(planes), t->se.resize(planes);
+    for (size_t i = 0; i < planes; ++i) {
+      m0.mean[i] = m.mean_y(i);
+      m0.se[i] = m.se_y(i);
+      r2.mean[i] = m.ratio(i);
+      r2.se[i] = m.ratio_se(i);
+    }
+  };
+  fill_pair(res.M0, res.r2, planes_scat);
+  fill_pair(res.M0_in, res.r2_in, planes_in);
+  res.totals_mean.resize(kNumTotals);
+  res.totals_se.resize(kNumTotals);
+  for (int q = 0; q < kNumTotals; ++q) {
+    // Plain sums / N keep the energy balance exact to rounding.
+    res.totals_mean[q] = res.photons ? total_sums[q] / static_cast<double>(res.photons) : 0.0;
+    res.totals_se[q] = totals.se(q);
+  }
+  res.mean_cosine.mean.resize(n_cos);
+  res.mean_cosine.se.resize(n_cos);
+  for (size_t k = 0; k < n_cos; ++k) {
+    res.mean_cosine.mean[k] = cosine.ratio(k);
+    res.mean_cosine.se[k] = cosine.ratio_se(k);
+  }
+  res.seconds = now_seconds() - t_start;
+  return res;
+}
+
+}  // namespace bs::pc

@@ -1,0 +1,135 @@
+#pragma once
+// Photon counting: the Monte Carlo ground truth for Psi(z, r) (the paper's Fig. 3).
+//
+// Photons leave the scene's beam psi.beam (B_l = 0: a pencil beam along its
+// axis), fly exact free paths through the scene's medium (layered rho, slab
+// => escape, no refraction), scatter with the scene's phase function and are
+// absorbed by weight (implicit capture) or by termination. Russian roulette
+// keeps every estimate unbiased (weights are raised by 1/survival).
+//
+// Coordinates: the beam frame of core/beam.h, origin at the beam's position,
+// z along its axis, r = distance from the axis (length units).
+//
+// Tallies (all per photon of the beam's power, i.e. in W/... for power W):
+//  * fluence on the PsiGrid, by the track-length estimator with exact
+//    segment / annulus intersection: bin (i, j) is z in [i dz, (i+1) dz],
+//    r in [j dr, (j+1) dr], and its value is
+//        Psi_ij = (1/V_ij) E[ sum over path pieces inside the bin of w * length ],
+//        V_ij = pi ((j+1)^2 - j^2) dr^2 dz,
+//    the average of the fluence over the bin's volume (W/m^2 for the beam's
+//    power), NOT a value at the bin centre. Split by the number of
+//    scatterings k before the piece: k = 0 is the direct (unscattered) light,
+//    then k = 1, 2, 3 and k >= 4; "psi" is the sum over k >= 1.
+//  * plane crossings at the bin edges z_i = i dz, i = 0..nz, over the whole
+//    plane (not only r < r_max): M0(z_i) = E[sum w * sign(d_z)], the net flux
+//    (W), and M2(z_i) = E[sum w * sign(d_z) * r^2], so M2/M0 is the mean square
+//    radius (length^2) of the flux. A piece from z_a to z_b crosses z_i when
+//    z_a <= z_i < z_b (forward) or z_b < z_i <= z_a (backward): the beam's
+//    own start at z = 0 counts as crossing plane 0.
+//  * totals: launched, absorbed, escaped through each slab face (z0: low
+//    layer coordinate, z1: high), escaped elsewhere (the medium thins out to
+//    nothing, or the light left the world sphere), roulette kills and the weight roulette gave to survivors,
+//    killed at the maximum order. Per photon,
+//        launched = absorbed + escaped_z0 + escaped_z1 + escaped_elsewhere
+//                   + roulette_killed - roulette_gained + killed_max_order
+//    holds to rounding (energy_balance() returns the residual).
+// Standard errors come from independent batches of photons (fixed photon
+// ranges, reduced in order), so every number is a pure function of
+// (scene, settings, seed) and does not depend on the thread count.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+
+namespace bs::pc {
+
+enum class Absorption {
+  Weight,  // implicit capture: w *= albedo at each collision (default)
+  Analog,  // the photon ends at a collision with probability 1 - albedo
+};
+
+struct PhotonCountSettings {
+  uint64_t photons = 1000000;  // budget (the cap when rel_error > 0)
+  double rel_error = 0;        // > 0: stop once the median relative standard error
+                               // of psi over the inner bins (j < ceil(nr/2), psi > 0) is <= rel_error
+  uint64_t seed = 1;
+  int threads = 0;             // > 0: limit TBB to this many workers during the run
+  uint64_t batch_photons = 0;  // photons per batch; 0 = automatic (see batch_size())
+  Absorption absorption = Absorption::Weight;
+  double roulette_weight = 1e-3;   // play roulette below this fraction of the launch weight
+  double roulette_survival = 0.1;  // survival probability of that roulette
+  // Distance roulette (a weight window by distance): a photon colliding at
+  // distance d beyond `roulette_margin` outside the grid's cylinder (length;
+  // < 0 = automatic, max(z_max, r_max)) is brought by roulette to the target
+  // weight W(d) = power * exp((d - margin) / far_length) whenever it carries
+  // less (far_length in length; <= 0 = automatic: margin / 4 at albedo >= 0.999,
+  // else infinite, i.e. W = power: beyond the margin absorption turns analog and
+  // no weight exceeds the launch weight). A rising window makes the survival
+  // fall off with the distance reached, and a photon that comes back carries
+  // at most W(d_max), not a weight that grew with every collision out there.
+  // Unbiased. Needed to end walks in an unbounded medium of albedo 1.
+  bool far_roulette = true;
+  double roulette_margin = -1;
+  double far_length = -1;
+  // > 0: the medium ends at the sphere of this radius (length) about the beam's
+  // position; light leaving it escapes (counted in escaped_elsewhere). In an
+  // unbounded medium of albedo 1 the fluence near the source owes a large share
+  // to long excursions, whose returns any roulette turns into rare heavy
+  // weights (unbiased, but converging slowly); a world sphere with
+  // far_roulette = false is the well-conditioned alternative.
+  double world_radius = 0;
+  uint64_t max_order = 0;          // > 0: end photons after this many scatterings (counted, biased)
+  std::vector<double> cosine_at;   // path lengths s (length) for the mean-cosine diagnostic
+  double time_limit = 0;           // seconds; 0 = none; checked between waves of batches
+  bool quiet = true;               // no progress bar
+};
+
+// Per-bin mean and standard error (of the mean) of one tally.
+struct Tally {
+  std::vector<double> mean, se;
+};
+
+struct PhotonCountResult {
+  PsiGrid grid;
+  uint64_t photons = 0;  // photons actually traced (after an interrupt: what was done)
+  uint64_t batches = 0;
+  bool interrupted = false;
+  double seconds = 0;
+  // Fluence grids, row-major nz x nr (index i * nr + j), W/m^2 for the beam's power.
+  Tally psi;                 // scattered light, all orders >= 1
+  Tally order[5];            // order[0] = direct, order[1..3], order[4] = 4 or more
+  const Tally& direct() const { return order[0]; }
+  // Plane crossings at z_i = i dz, i = 0..nz (nz + 1 entries).
+  Tally M0;                  // scattered light (orders >= 1), W
+  Tally M2;                  // scattered light, W length^2
+  Tally r2;                  // M2 / M0 (length^2), se by the delta method from batch covariances
+  // The same, counting only crossings at r < r_max: in diffuse regimes the
+  // whole-plane M2 is dominated by the rare light far off the axis.
+  Tally M0_in, M2_in, r2_in;
+  Tally M0_order[5];         // the same split as the fluence (whole plane)
+  Tally M2_order[5];
+  // Totals per photon (W for the beam's power) with standard errors, in the
+  // order of total_names(): launched, absorbed, escaped_z0, escaped_z1,
+  // escaped_elsewhere, roulette_killed, roulette_gained, killed_max_order,
+  // collisions (mean number of collisions per photon, not an energy).
+  std::vector<double> totals_mean, totals_se;  // in the order of total_names()
+  static const std::vector<std::string>& total_names();
+  double total(const std::string& name) const;
+  double total_se(const std::string& name) const;
+  double energy_balance() const;  // launched - (absorbed + escaped + killed - gained)
+  // Mean cosine with the beam axis of all photons alive at path length cosine_at[k].
+  Tally mean_cosine;
+};
+
+// Photons per batch for a given budget: ceil(photons / 64) clamped to
+// [1, 65536] (16384 in --rel-error mode), independent of the thread count.
+uint64_t batch_size(const PhotonCountSettings& s);
+
+// Throws InputError (before any work) for a scene or settings it cannot handle.
+void validate(const Scene& scene, const PhotonCountSettings& s);
+
+// Runs the photons; polls bs::interrupted() and returns what was done.
+PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s);
+
+}  // namespace bs::pc

@@ -1,0 +1,50 @@
+#include "photon_count_method.h"
+
+#include <beamshaft/version.h>
+
+#include "core/error.h"
+#include "photon_count.h"
+#include "photon_output.h"
+
+namespace bs::pc {
+namespace {
+
+class PhotonCountMethod final : public bs::Method {
+ public:
+  std::string name() const override { return "photon_count"; }
+  bool produces_psi() const override { return true; }
+  bool deterministic() const override { return false; }
+  std::string version() const override { return "1"; }
+
+  RunResult run(const Scene& scene, const RunSettings& rs) const override {
+    if (rs.resume) throw InputError("photon_count: resuming a previous output is not supported");
+    PhotonCountSettings s;
+    s.photons = rs.samples > 0 ? rs.samples : 1000000;
+    s.seed = rs.seed;
+    s.threads = 0;  // the caller installs the ThreadLimit (core/estimator.h)
+    s.quiet = rs.quiet;
+    s.time_limit = rs.time_limit;
+    const PhotonCountResult r = count_photons(scene, s);
+    RunResult out;
+    out.out = to_image(r);
+    // insert_or_assign with std::string values: GCC 12 warns falsely (-Wrestrict,
+    // bug 105329) on assigning string literals into map entries at -O3.
+    const std::map<std::string, std::string> common = {
+        {"scene", scene.effective.dump()},      {"derived", scene.derived().dump()},
+        {"seed", std::to_string(rs.seed)},      {"tool", name()},
+        {"method", name()},                     {"code_version", std::string(kCodeVersion)},
+        {"wall_time_s", std::to_string(r.seconds)}, {"preprocess_s", std::string(1, '0')},
+        {"samples", std::to_string(r.photons)}};
+    for (const auto& [k, v] : common) out.out.meta.insert_or_assign(k, v);
+    out.run_seconds = r.seconds;
+    out.samples_done = r.photons;
+    out.interrupted = r.interrupted;
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<bs::Method> make_photon_count_method() { return std::make_unique<PhotonCountMethod>(); }
+
+}  // namespace bs::pc

@@ -1,0 +1,116 @@
+#include "photon_output.h"
+
+#include <fmt/format.h>
+
+#include "batch_tally.h"
+
+namespace bs::pc {
+
+using nlohmann::json;
+
+json grid_json(const PsiGrid& g) {
+  return {{"beam", g.beam},
+          {"nz", g.nz},
+          {"nr", g.nr},
+          {"z_max", g.z_max},
+          {"r_max", g.r_max},
+          {"dz", g.dz()},
+          {"dr", g.dr()},
+          {"frame", "beam frame: origin at the beam position, z along its axis, r = distance from the axis"},
+          {"bins", "row i, column j: z in [i dz, (i+1) dz], r in [j dr, (j+1) dr] (exact annuli)"},
+          {"values", "bin-volume averages of the fluence (track-length estimator), W/m^2 for the beam's power; "
+                     "not values at the bin centre"},
+          {"var", "<channel>.var is the squared standard error of the bin mean, from independent photon batches"},
+          {"planes", "moments at the bin edges z_i = i dz, i = 0..nz, over the whole plane"}};
+}
+
+json moments_json(const PhotonCountResult& r) {
+  const double dz = r.grid.dz();
+  json z = json::array();
+  for (size_t i = 0; i < r.M0.mean.size(); ++i) z.push_back(static_cast<double>(i) * dz);
+  json by_order = json::object();
+  const char* names[kOrders] = {"direct", "order1", "order2", "order3", "order4plus"};
+  for (int o = 0; o < kOrders; ++o)
+    by_order[names[o]] = {{"M0", r.M0_order[o].mean}, {"M0_se", r.M0_order[o].se},
+                          {"M2", r.M2_order[o].mean}, {"M2_se", r.M2_order[o].se}};
+  return {{"z", z},
+          {"definition", "scattered light (orders >= 1): M0 = net flux through the plane z (W), M2 = net flux "
+                         "weighted by r^2 (W length^2), r2 = M2/M0 (length^2); by_order splits them like the "
+                         "fluence channels (direct = unscattered)"},
+          {"M0", r.M0.mean},
+          {"M0_se", r.M0.se},
+          {"M2", r.M2.mean},
+          {"M2_se", r.M2.se},
+          {"r2", r.r2.mean},
+          {"r2_se", r.r2.se},
+          {"within_r_max", {{"definition", "the same, counting only crossings at r < r_max"},
+                            {"M0", r.M0_in.mean}, {"M0_se", r.M0_in.se}, {"M2", r.M2_in.mean},
+                            {"M2_se", r.M2_in.se}, {"r2", r.r2_in.mean}, {"r2_se", r.r2_in.se}}},
+          {"by_order", by_order}};
+}
+
+json totals_json(const PhotonCountResult& r) {
+  json t = json::object();
+  const auto& names = PhotonCountResult::total_names();
+  for (size_t q = 0; q < names.size(); ++q) t[names[q]] = {{"mean", r.totals_mean[q]}, {"se", r.totals_se[q]}};
+  t["energy_balance_residual"] = r.energy_balance();
+  t["definition"] = "per photon, W for the beam's power: launched = absorbed + escaped_z0 + escaped_z1 + "
+                    "escaped_elsewhere + roulette_killed - roulette_gained + killed_max_order; collisions is "
+                    "the mean number of collisions per photon";
+  t["photons"] = r.photons;
+  t["batches"] = r.batches;
+  return t;
+}
+
+json mean_cosine_json(const PhotonCountResult& r, const std::vector<double>& cosine_at) {
+  return {{"s", cosine_at}, {"mean_cosine", r.mean_cosine.mean}, {"se", r.mean_cosine.se},
+          {"definition", "weighted mean of dot(direction, beam axis) over the light alive at path length s"}};
+}
+
+std::string moments_csv(const PhotonCountResult& r) {
+  std::string out =
+      "z,M0,M0_se,M2,M2_se,r2,r2_se,M0_direct,M0_direct_se,M0_order1,M0_order2,M0_order3,M0_order4plus,"
+      "M0_in,M0_in_se,r2_in,r2_in_se\n";
+  for (size_t i = 0; i < r.M0.mean.size(); ++i) {
+    out += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+                       static_cast<double>(i) * r.grid.dz(), r.M0.mean[i], r.M0.se[i], r.M2.mean[i], r.M2.se[i],
+                       r.r2.mean[i], r.r2.se[i], r.M0_order[0].mean[i], r.M0_order[0].se[i]);
+    for (int o = 1; o < kOrders; ++o) out += fmt::format(",{:.17g}", r.M0_order[o].mean[i]);
+    out += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g}", r.M0_in.mean[i], r.M0_in.se[i], r.r2_in.mean[i], r.r2_in.se[i]);
+    out += "\n";
+  }
+  return out;
+}
+
+Image to_image(const PhotonCountResult& r) {
+  Image img(r.grid.nr, r.grid.nz);
+  auto put = [&](const std::string& name, const Tally& t) {
+    img.add_channel(name);
+    img.add_channel(name + ".var");  // (invalidates references into img.data: index afterwards)
+    auto& v = img.data[img.data.size() - 2];
+    auto& var = img.data.back();
+    for (size_t i = 0; i < v.size(); ++i) {
+      v[i] = static_cast<float>(t.mean[i]);
+      var[i] = static_cast<float>(t.se[i] * t.se[i]);
+    }
+  };
+  put("psi", r.psi);
+  put("order1", r.order[1]);
+  put("order2", r.order[2]);
+  put("order3", r.order[3]);
+  put("order4plus", r.order[4]);
+  put("direct", r.order[0]);
+  img.meta["grid"] = grid_json(r.grid).dump();
+  img.meta["moments"] = moments_json(r).dump();
+  img.meta["totals"] = totals_json(r).dump();
+  return img;
+}
+
+std::string sibling_path(const std::string& exr_path, const std::string& ext) {
+  const std::string suffix = ".exr";
+  if (exr_path.size() > suffix.size() && exr_path.compare(exr_path.size() - suffix.size(), suffix.size(), suffix) == 0)
+    return exr_path.substr(0, exr_path.size() - suffix.size()) + ext;
+  return exr_path + ext;
+}
+
+}  // namespace bs::pc

@@ -1,0 +1,32 @@
+#pragma once
+// The files photon_count writes, shared by the tool and the Method:
+//  * an EXR of nr columns x nz rows (row i = z bin i, column j = r bin j) with
+//    the channels "psi", "order1", "order2", "order3", "order4plus", "direct",
+//    each with "<name>.var" = (standard error of the bin mean)^2; values are
+//    bin-volume averages in W/m^2 for the beam's power (photon_count.h);
+//  * JSON documents of the grid conventions, the plane-crossing moments and
+//    the totals, stored as strings under Image::meta "grid", "moments",
+//    "totals" and written beside the EXR as FILE.json;
+//  * a CSV of the moments, one line per plane z_i.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/image.h"
+#include "photon_count.h"
+
+namespace bs::pc {
+
+nlohmann::json grid_json(const PsiGrid& g);
+nlohmann::json moments_json(const PhotonCountResult& r);
+nlohmann::json totals_json(const PhotonCountResult& r);
+nlohmann::json mean_cosine_json(const PhotonCountResult& r, const std::vector<double>& cosine_at);
+std::string moments_csv(const PhotonCountResult& r);
+
+// The Psi image with the fluence channels and meta "grid", "moments", "totals"
+// (the caller adds the run's common metadata).
+Image to_image(const PhotonCountResult& r);
+
+// "out.exr" -> "out.json" / "out.csv" (any other name gets the suffix appended).
+std::string sibling_path(const std::string& exr_path, const std::string& ext);
+
+}  // namespace bs::pc

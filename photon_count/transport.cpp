@@ -1,0 +1,144 @@
+#include "transport.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace bs::pc {
+
+PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s)
+    : scene_(scene),
+      beam_(scene.beams.at(static_cast<size_t>(scene.psi.beam))),
+      density_(scene.medium.density),
+      grid_(scene.psi),
+      seed_(s.seed),
+      sigma_t_(scene.medium.sigma_t),
+      albedo_(scene.medium.albedo()),
+      analog_(s.absorption == Absorption::Analog),
+      rr_weight_(s.roulette_weight * beam_.power()),
+      rr_survival_(s.roulette_survival),
+      far_roulette_(s.far_roulette),
+      world_r2_(s.world_radius * s.world_radius),
+      max_order_(s.max_order),
+      cosine_at_(s.cosine_at) {
+  axis_local_ = beam_.frame().to_local(density_.axis);
+  h_offset_ = dot(beam_.position(), density_.axis);
+  margin_ = s.roulette_margin >= 0 ? s.roulette_margin : std::max(grid_.z_max, grid_.r_max);
+  margin2_ = margin_ * margin_;
+  // Automatic length: below albedo 0.999 the weight roulette ends the walks, and
+  // a flat window (W = power: analog absorption beyond the margin) keeps every
+  // weight <= power, so the totals stay well conditioned. At albedo ~1 nothing
+  // else ends the walks and the window must rise with distance.
+  if (s.far_length > 0) inv_far_length_ = 1.0 / s.far_length;
+  else inv_far_length_ = albedo_ >= 0.999 ? 1.0 / std::max(0.25 * margin_, 1e-300) : 0.0;
+  const std::string name = scene.phase->name();
+  if (name == "henyey_greenstein") {
+    phase_kind_ = std::abs(scene.phase->mean_cosine()) < 1e-4 ? PhaseKind::Isotropic : PhaseKind::HG;
+    g_ = scene.phase->mean_cosine();
+  } else if (name == "isotropic") {
+    phase_kind_ = PhaseKind::Isotropic;
+  }
+}
+
+Vec3 PhotonTracer::scatter(const Vec3& d, Sampler& s) const {
+  double cos_t, sin_t;
+  if (phase_kind_ == PhaseKind::HG) {
+    const double u = s.next(), g = g_;
+    const double sq = (1 - g * g) / (1 - g + 2 * g * u);
+    cos_t = std::clamp((1 + g * g - sq * sq) / (2 * g), -1.0, 1.0);
+    sin_t = std::sqrt(std::max(0.0, (1 - cos_t) * (1 + cos_t)));
+  } else if (phase_kind_ == PhaseKind::Isotropic) {
+    cos_t = std::clamp(1.0 - 2.0 * s.next(), -1.0, 1.0);
+    sin_t = std::sqrt(std::max(0.0, (1 - cos_t) * (1 + cos_t)));
+  } else {
+    // From theta itself: sin(theta) stays accurate for the tiny angles of B = 1e-8.
+    const double theta = scene_.phase->sample_theta(s);
+    cos_t = std::cos(theta);
+    sin_t = std::sin(theta);
+  }
+  const double phi = 2.0 * kPi * s.next();
+  return normalize(spherical_direction(Frame(d), cos_t, sin_t, phi));
+}
+
+void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
+  Sampler s(seed_, index, 0);
+  Vec3 p(0, 0, 0), d(0, 0, 1);
+  double w = beam_.power();
+  if (!beam_.is_delta()) {
+    const EmissionSample e = beam_.sample_emission(s);
+    d = normalize(beam_.frame().to_local(e.w));
+    w = e.weight;
+  }
+  double* totals = tally.totals;
+  totals[kLaunched] += w;
+  uint64_t order = 0;
+  double path = 0;  // path length travelled so far, length
+  size_t next_cos = 0;
+  const size_t n_cos = cosine_at_.size();
+  for (;;) {
+    const int k = static_cast<int>(std::min<uint64_t>(order, kOrders - 1));
+    const double mu = dot(d, axis_local_);
+    const double h0 = h_offset_ + dot(p, axis_local_);
+    const double tau = -std::log1p(-s.next());  // optical depth to the next collision
+    double t = density_.invert_column(h0, mu, tau / sigma_t_);
+    bool left_world = false;
+    if (world_r2_ > 0) {
+      // Distance to the world sphere from inside, in the form without cancellation.
+      const double b = dot(p, d), c = std::min(0.0, dot(p, p) - world_r2_), q = std::sqrt(b * b - c);
+      const double t_exit = b > 0 ? -c / (b + q) : q - b;
+      if (!(t <= t_exit)) t = t_exit, left_world = true;
+    }
+    score_track(grid_, p, d, t, w, tally.fluence_of(k));
+    score_planes(grid_, p, d, t, w, tally.m0_of(k), tally.m2_of(k), k > 0 ? tally.m0_in.data() : nullptr,
+                 tally.m2_in.data());
+    while (next_cos < n_cos && cosine_at_[next_cos] < path + t) {
+      if (cosine_at_[next_cos] >= path) {
+        tally.cos_w[next_cos] += w;
+        tally.cos_wc[next_cos] += w * d.z;
+      }
+      ++next_cos;
+    }
+    if (left_world) { totals[kEscapedElsewhere] += w; return; }
+    if (!std::isfinite(t)) {
+      // Leaves for good: a slab is convex and the flight is straight.
+      if (mu > 0 && std::isfinite(density_.h_max)) totals[kEscapedZ1] += w;
+      else if (mu < 0 && std::isfinite(density_.h_min)) totals[kEscapedZ0] += w;
+      else totals[kEscapedElsewhere] += w;
+      return;
+    }
+    path += t;
+    p += d * t;
+    totals[kCollisions] += 1;
+    if (analog_) {
+      if (s.next() >= albedo_) { totals[kAbsorbed] += w; return; }
+    } else {
+      totals[kAbsorbed] += w * (1 - albedo_);
+      w *= albedo_;
+      if (!(w > 0)) return;  // albedo 0: all of it was absorbed above
+    }
+    if (max_order_ > 0 && order >= max_order_) { totals[kKilledMaxOrder] += w; return; }
+    if (w < rr_weight_) {
+      if (s.next() >= rr_survival_) { totals[kRouletteKilled] += w; return; }
+      const double w_new = w / rr_survival_;
+      totals[kRouletteGained] += w_new - w;
+      w = w_new;
+    }
+    const double r2 = p.x * p.x + p.y * p.y;
+    if (far_roulette_ && (p.z < 0 || p.z > grid_.z_max || r2 > grid_.r_max2)) {
+      const double oz = std::max({0.0, -p.z, p.z - grid_.z_max});
+      const double orr = std::max(0.0, std::sqrt(r2) - grid_.r_max);
+      const double out2 = oz * oz + orr * orr;
+      if (out2 > margin2_) {
+        const double target = beam_.power() * std::exp((std::sqrt(out2) - margin_) * inv_far_length_);
+        if (w < target) {
+          if (s.next() * target >= w) { totals[kRouletteKilled] += w; return; }
+          totals[kRouletteGained] += target - w;
+          w = target;
+        }
+      }
+    }
+    d = scatter(d, s);
+    ++order;
+  }
+}
+
+}  // namespace bs::pc

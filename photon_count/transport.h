@@ -1,0 +1,55 @@
+#pragma once
+// One photon's random walk, scored into a BatchTally. Everything happens in
+// the beam frame (origin at the beam's position, z = its axis); the medium's
+// layer coordinate is h = h_offset + dot(x_local, axis_local), which is the
+// world h = dot(x_world, axis) of core/density.h after the rigid change of frame.
+//
+// Photon `index` draws all its numbers from Sampler(seed, index, 0), so its
+// walk does not depend on which thread runs it or when.
+//
+// Order of events at a collision: absorption (weight or analog), the order cap,
+// weight roulette, distance roulette, then the new direction from the phase
+// function. With max_order = K the tallies of orders <= K stay exact; only the
+// light that would have scattered more than K times is ended (and counted).
+#include <cstdint>
+#include <memory>
+
+#include "batch_tally.h"
+#include "core/scene.h"
+#include "cyl_tally.h"
+#include "photon_count.h"
+
+namespace bs::pc {
+
+class PhotonTracer {
+ public:
+  PhotonTracer(const Scene& scene, const PhotonCountSettings& s);
+  void trace(uint64_t index, BatchTally& tally) const;
+  const CylGrid& grid() const { return grid_; }
+
+ private:
+  Vec3 scatter(const Vec3& d, Sampler& s) const;
+
+  const Scene& scene_;
+  const BeamLight& beam_;
+  const DensityProfile& density_;
+  CylGrid grid_;
+  uint64_t seed_;
+  Vec3 axis_local_;       // density axis in the beam frame, unit
+  double h_offset_;       // layer coordinate of the beam's position, length
+  double sigma_t_, albedo_;
+  bool analog_;
+  double rr_weight_, rr_survival_;    // weight roulette threshold (W) and survival
+  bool far_roulette_;
+  double margin_, margin2_, inv_far_length_;  // distance roulette: margin (length), its square, 1/far_length
+  double world_r2_;                   // squared world radius (0 = none), length^2
+  uint64_t max_order_;
+  std::vector<double> cosine_at_;
+  // Henyey-Greenstein and isotropic are sampled in cos(theta) directly (the
+  // formulas of core/phase_hg.cpp and phase_isotropic.cpp), which avoids an
+  // acos/cos round trip per collision; others go through sample_theta().
+  enum class PhaseKind { Generic, HG, Isotropic } phase_kind_ = PhaseKind::Generic;
+  double g_ = 0;
+};
+
+}  // namespace bs::pc

@@ -1,0 +1,96 @@
+// Sweep parsing and expansion into configurations.
+#include <catch2/catch.hpp>
+
+#include "compare/plan.h"
+#include "compare/sweep.h"
+#include "core/error.h"
+#include "fakes.h"
+
+using namespace bs::cmp;
+using nlohmann::json;
+
+TEST_CASE("sweep: axes expand to their product, last axis fastest, with stable ids", "[compare][sweep]") {
+  auto f = test::make_fakes();
+  const Sweep s = parse_sweep(test::test_sweep(), "t.json", ".", f->reg);
+  const auto c = expand(s);
+  REQUIRE(c.size() == 4);
+  CHECK(c[0].params == json({{"medium.albedo", 0.5}, {"phase.B", 0.02}}));
+  CHECK(c[1].params == json({{"medium.albedo", 0.5}, {"phase.B", 0.05}}));
+  CHECK(c[2].params == json({{"medium.albedo", 0.9}, {"phase.B", 0.02}}));
+  CHECK(c[2].scene.medium.sigma_s == Approx(0.9));
+  CHECK(c[0].id.rfind("c00-", 0) == 0);
+  CHECK(c[3].id.rfind("c03-", 0) == 0);
+  const auto again = expand(parse_sweep(test::test_sweep(), "t.json", ".", f->reg));
+  for (size_t i = 0; i < c.size(); ++i) CHECK(again[i].id == c[i].id);
+  // Methods without explicit kinds run for every sweep kind they exist for.
+  CHECK(s.methods[0].kinds == std::vector<std::string>{"image", "psi"});
+  CHECK(s.methods[3].kinds == std::vector<std::string>{"image"});  // pathtracer: images only
+}
+
+TEST_CASE("sweep: medium axes keep their partner fixed (core's medium-form rule)", "[compare][sweep]") {
+  auto f = test::make_fakes();
+  json j = test::test_sweep();
+  j["axes"] = json::parse(R"([{"field": "medium.sigma_s", "values": [0.2, 0.4]}])");
+  j["scene"]["medium"] = {{"sigma_t", 1.0}, {"albedo", 0.5}};  // sigma_a = 0.5
+  auto c = expand(parse_sweep(j, "t.json", ".", f->reg));
+  REQUIRE(c.size() == 2);
+  CHECK(c[0].scene.medium.sigma_a == Approx(0.5));
+  CHECK(c[1].scene.medium.sigma_t == Approx(0.9));
+  j["axes"] = json::parse(R"([{"field": "medium.albedo", "values": [0.2, 0.8]}])");
+  j["scene"]["medium"] = {{"sigma_s", 0.5}, {"sigma_a", 1.5}};  // sigma_t = 2
+  c = expand(parse_sweep(j, "t.json", ".", f->reg));
+  CHECK(c[0].scene.medium.sigma_t == Approx(2.0));
+  CHECK(c[1].scene.medium.sigma_s == Approx(1.6));
+}
+
+TEST_CASE("sweep: linked axes vary several fields together", "[compare][sweep]") {
+  auto f = test::make_fakes();
+  json j = test::test_sweep();
+  j["axes"] = json::parse(R"([{"fields": ["phase.B", "beams.0.B_l"], "values": [[0.02, 0.001], [0.05, 0.004]]},
+                             {"field": "narrowbeam.m2_variant", "values": ["paper", "fermi-eyges"]}])");
+  const auto c = expand(parse_sweep(j, "t.json", ".", f->reg));
+  REQUIRE(c.size() == 4);
+  CHECK(c[3].scene.beams[0].B_l() == Approx(0.004));
+  CHECK(c[3].scene.narrowbeam.m2_variant == "fermi-eyges");
+  CHECK(c[3].params.at("narrowbeam.m2_variant") == "fermi-eyges");
+}
+
+TEST_CASE("sweep: bad sweeps are refused before any work", "[compare][sweep]") {
+  auto f = test::make_fakes();
+  auto refused = [&](json j, const std::string& needle) {
+    try {
+      const Sweep s = parse_sweep(j, "t.json", ".", f->reg);
+      const auto c = expand(s);
+      make_plan(s, c, f->reg);
+    } catch (const bs::InputError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(needle) != std::string::npos);
+      return;
+    }
+    FAIL("accepted: " << j.dump());
+  };
+  json j = test::test_sweep();
+  j["methods"].push_back("nonexistent");
+  refused(j, "nonexistent");
+  j = test::test_sweep();
+  j["axes"][0]["field"] = "medium.no_such_field";
+  refused(j, "no_such_field");
+  j = test::test_sweep();
+  j["seed"] = 1;  // the references' seed: the pathtracer rows would replay the reference
+  refused(j, "independent");
+  j = test::test_sweep();
+  j["scene"].erase("camera");
+  refused(j, "camera");
+  j = test::test_sweep();
+  j["reference"].erase("psi");
+  refused(j, "reference.psi");
+  j = test::test_sweep();
+  j["reference"]["image"]["method"] = "good";
+  refused(j, "Monte Carlo");
+  j = test::test_sweep();
+  j["bogus"] = 1;
+  refused(j, "bogus");
+  j = test::test_sweep();
+  j["methods"][2]["budgets"]["image"] = json::array({0});
+  refused(j, "budgets");
+}

@@ -1,0 +1,140 @@
+// EXR write/read round trip with channels and metadata; atomic writes never
+// leave a partial file (or a temporary) behind.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/fileio.h"
+#include "core/image.h"
+#include "tmpdir.h"
+
+using namespace bs;
+namespace fs = std::filesystem;
+
+namespace {
+std::vector<std::string> listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+std::string slurp(const std::string& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST_CASE("EXR round trip keeps channels, orientation, values and metadata", "[image]") {
+  test::TempDir dir("exr");
+  Image img(7, 5);  // not square: catches a transposed read
+  auto& a = img.add_channel("total");
+  auto& v = img.add_channel("total.var");
+  auto& c = img.add_channel("psi");
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 7; ++x) {
+      const size_t i = static_cast<size_t>(y) * 7 + x;
+      a[i] = static_cast<float>(x + 100 * y);
+      v[i] = 1e-30f * static_cast<float>(i + 1);  // tiny values survive (float32, lossless ZIP)
+      c[i] = i == 3 ? std::numeric_limits<float>::infinity() : -0.5f * static_cast<float>(i);
+    }
+  img.meta["scene"] = R"({"medium": {"sigma_t": 1}})";
+  img.meta["seed"] = "42";
+  img.meta["method"] = "unit-test";
+  img.meta["wall_time_s"] = "0.125";
+  CHECK_THROWS(img.add_channel("psi"));  // duplicate
+  const std::string f = dir.file("out.exr");
+  write_exr(f, img);
+  CHECK(listing(dir.path()) == std::vector<std::string>{"out.exr"});  // no temporary left
+  const Image r = read_exr(f);
+  CHECK(r.width == 7);
+  CHECK(r.height == 5);
+  REQUIRE(r.channels.size() == 3);
+  for (const char* name : {"total", "total.var", "psi"}) {
+    INFO(name);
+    REQUIRE(r.channel_index(name) >= 0);
+    CHECK(r.channel(name) == img.channel(name));  // bit-exact floats
+  }
+  CHECK(r.channel_index("nope") == -1);
+  CHECK_THROWS(r.channel("nope"));
+  for (const auto& [k, val] : img.meta) {
+    INFO(k);
+    REQUIRE(r.meta.count(k) == 1);
+    CHECK(r.meta.at(k) == val);
+  }
+}
+
+TEST_CASE("EXR read refuses missing and corrupt files with the file name", "[image]") {
+  test::TempDir dir("exrbad");
+  for (const std::string& text : {std::string(), std::string("not an exr at all"), std::string("\x76\x2f\x31\x01", 4)}) {
+    const std::string f = dir.write("bad.exr", text);
+    try {
+      (void)read_exr(f);
+      FAIL("no error");
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find(f) != std::string::npos);
+    }
+  }
+  CHECK_THROWS_AS(read_exr(dir.file("absent.exr")), InputError);
+}
+
+TEST_CASE("PNG preview is written atomically", "[image]") {
+  test::TempDir dir("png");
+  Image img(4, 3);
+  auto& a = img.add_channel("medium");
+  for (size_t i = 0; i < a.size(); ++i) a[i] = static_cast<float>(i);
+  write_png_preview(dir.file("p.png"), img, "medium");
+  CHECK(listing(dir.path()) == std::vector<std::string>{"p.png"});
+  CHECK(fs::file_size(dir.file("p.png")) > 0);
+}
+
+TEST_CASE("atomic_write leaves no partial file on exception", "[fileio]") {
+  test::TempDir dir("atomic");
+  const std::string f = dir.file("result.exr");
+  // Fresh name: a writer that fails half way leaves nothing at all.
+  std::string tmp_seen;
+  CHECK_THROWS_AS(atomic_write(f,
+                               [&](const std::string& tmp) {
+                                 tmp_seen = tmp;
+                                 std::ofstream(tmp) << "half of the data";
+                                 throw std::runtime_error("disk full");
+                               }),
+                  std::runtime_error);
+  CHECK(fs::path(tmp_seen).parent_path() == fs::path(f).parent_path());  // same folder: rename is atomic
+  CHECK(fs::path(tmp_seen).extension() == ".exr");  // writers choose the format from it
+  CHECK(tmp_seen != f);
+  CHECK(listing(dir.path()).empty());
+  // Existing file: a failed rewrite leaves the old content untouched.
+  atomic_write_text(f, "version 1");
+  CHECK(slurp(f) == "version 1");
+  CHECK_THROWS(atomic_write(f, [&](const std::string& tmp) {
+    std::ofstream(tmp) << "version 2, trunc";
+    throw std::runtime_error("killed");
+  }));
+  CHECK(slurp(f) == "version 1");
+  CHECK(listing(dir.path()) == std::vector<std::string>{"result.exr"});
+  // Success replaces it.
+  atomic_write_text(f, "version 2");
+  CHECK(slurp(f) == "version 2");
+  CHECK(listing(dir.path()) == std::vector<std::string>{"result.exr"});
+  // A failing EXR write (unwritable channel data: none) leaves nothing either.
+  Image empty(0, 0);
+  CHECK_THROWS(write_exr(dir.file("empty.exr"), empty));
+  CHECK(listing(dir.path()) == std::vector<std::string>{"result.exr"});
+}
+
+TEST_CASE("check_writable and read_text_file refuse bad paths before work", "[fileio]") {
+  test::TempDir dir("paths");
+  CHECK_NOTHROW(check_writable(dir.file("x.exr")));
+  CHECK(listing(dir.path()).empty());  // the probe is removed
+  CHECK_THROWS_AS(check_writable(dir.file("no/such/folder/x.exr")), InputError);
+  CHECK_THROWS_AS(check_writable(dir.path().string()), InputError);
+  CHECK_THROWS_AS(check_writable(""), InputError);
+  CHECK_THROWS_AS(read_text_file(dir.file("absent.txt")), InputError);
+  CHECK(read_text_file(dir.write("t.txt", std::string("a\0b", 3))) == std::string("a\0b", 3));
+  CHECK(directory_of("a/b/c.json") == "a/b");
+  CHECK(directory_of("c.json") == ".");
+}

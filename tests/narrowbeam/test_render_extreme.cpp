@@ -1,0 +1,116 @@
+// The extreme cases of the theory issue, rendered by all three renderers: no
+// NaN or Inf pixels and no negative radiance; plus thread-count determinism
+// and the geometry cut (a wall across the beam darkens what lies behind it).
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "core/parallel.h"
+#include "render/renderer.h"
+#include "render_test_scenes.h"
+
+using namespace bs;
+using namespace bs::nb;
+
+namespace {
+
+void check_finite_nonnegative(const Scene& s, const std::string& what) {
+  for (const std::string& m : render_method_names()) {
+    const RunResult r = make_render_method(m)->run(s, test::quiet(m == "proposed" ? 32 : 0));
+    for (const std::string c : {"medium", "single", "multiple"}) {
+      const std::vector<float>& v = r.out.channel(c);
+      int bad = 0;
+      for (float x : v) bad += !(std::isfinite(x) && x >= 0);
+      INFO(what << ": " << m << " channel " << c);
+      CHECK(bad == 0);
+    }
+  }
+}
+
+nlohmann::json small() { return test::side_scene(10, 8); }
+
+}  // namespace
+
+TEST_CASE("renderers: extreme cases give finite, non-negative radiance", "[render][extreme]") {
+  SECTION("camera on the beam axis, in front of the source, looking back at it") {
+    nlohmann::json j = small();
+    j["camera"]["position"] = {2, 0, 0};
+    j["camera"]["look_at"] = {-4, 0, 0};
+    check_finite_nonnegative(test::make(j), "on axis, looking at the source");
+  }
+  SECTION("camera on the beam axis looking along the beam") {
+    nlohmann::json j = small();
+    j["camera"]["position"] = {-2, 0, 0};
+    j["camera"]["look_at"] = {4, 0, 0};
+    check_finite_nonnegative(test::make(j), "on axis, looking along");
+  }
+  SECTION("camera inside the boundary tube, off axis") {
+    nlohmann::json j = small();
+    j["camera"]["position"] = {0, 0.05, 0.02};
+    check_finite_nonnegative(test::make(j), "inside the tube");
+  }
+  SECTION("beam pointing at the camera") {
+    nlohmann::json j = small();
+    j["beams"][0]["direction"] = {4, 0, 8};
+    check_finite_nonnegative(test::make(j), "beam at the camera");
+  }
+  SECTION("camera at the source") {
+    nlohmann::json j = small();
+    j["camera"]["position"] = {-4, 0, 0};
+    j["camera"]["look_at"] = {0, 0, 0};
+    check_finite_nonnegative(test::make(j), "camera at the source");
+  }
+  SECTION("pencil beam, wide beam, wide phase, thick and thin media") {
+    check_finite_nonnegative(test::make(small(), {"beams.0.B_l=0"}), "pencil beam");
+    check_finite_nonnegative(test::make(small(), {"beams.0.B_l=2"}), "wide beam");
+    check_finite_nonnegative(test::make(small(), {"phase.B=0.5"}), "wide phase");
+    check_finite_nonnegative(test::make(small(), {"phase.B=1e-8"}), "needle phase");
+    check_finite_nonnegative(test::make(small(), {"medium.sigma_t=30"}), "optically thick");
+    check_finite_nonnegative(test::make(small(), {"medium.sigma_t=1e-4"}), "optically thin");
+    check_finite_nonnegative(test::make(small(), {"medium.albedo=1"}), "no absorption");
+    check_finite_nonnegative(test::make(small(), {"medium.albedo=0"}), "no scattering");
+  }
+  SECTION("fermi-eyges M2 and the literal P_MS reading") {
+    check_finite_nonnegative(test::make(small(), {"narrowbeam.m2_variant=fermi-eyges", "narrowbeam.ms_phase=literal"}),
+                             "fermi-eyges + literal");
+  }
+}
+
+TEST_CASE("renderers: output does not depend on the thread count", "[render][determinism]") {
+  const Scene s = test::make(test::side_scene(12, 9), {"narrowbeam.march=adaptive"});
+  for (const std::string& m : render_method_names()) {
+    std::vector<float> one, two;
+    {
+      ThreadLimit limit(1);
+      one = make_render_method(m)->run(s, test::quiet(16)).out.channel("medium");
+    }
+    {
+      ThreadLimit limit(2);
+      two = make_render_method(m)->run(s, test::quiet(16)).out.channel("medium");
+    }
+    INFO(m);
+    CHECK(one == two);
+  }
+}
+
+TEST_CASE("renderers: a wall across the beam cuts it", "[render][geometry]") {
+  // A black wall at x = 0 facing the source: behind it (x > 0) no beam light
+  // is scattered. The camera sees both sides from above the wall's edge plane.
+  nlohmann::json j = test::side_scene(24, 6);
+  j["geometry"] = nlohmann::json::array({{{"type", "box"}, {"min", {0, -20, -20}}, {"max", {0.1, 20, 1}}, {"albedo", 0}}});
+  const Scene s = test::make(j);
+  const Scene open = test::make(test::side_scene(24, 6));
+  for (const std::string m : {"single", "proposed"}) {
+    const RunResult a = make_render_method(m)->run(s, test::quiet(32));
+    const RunResult b = make_render_method(m)->run(open, test::quiet(32));
+    // Right half of the image = the part of the beam beyond the wall.
+    double cut = 0, full = 0;
+    for (int y = 0; y < 6; ++y)
+      for (int x = 18; x < 24; ++x) {
+        cut += a.out.channel("medium")[y * 24 + x];
+        full += b.out.channel("medium")[y * 24 + x];
+      }
+    INFO(m << ": beyond the wall " << cut << " vs " << full << " without it");
+    CHECK(full > 0);
+    CHECK(cut < 0.05 * full);
+  }
+}

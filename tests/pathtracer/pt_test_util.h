@@ -1,0 +1,37 @@
+#pragma once
+// Shared helpers of the path tracer tests: render a scene in-process and read
+// channels back as doubles.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/parallel.h"
+#include "core/scene.h"
+#include "pathtracer/pathtracer_method.h"
+
+namespace bs::ptt {
+
+inline Scene scene_from(const nlohmann::json& j) { return parse_scene(j, "test-scene", BS_SOURCE_DIR); }
+
+inline RunResult render(const Scene& s, const pt::PathTracerOptions& o, uint64_t spp, uint64_t seed = 7, int threads = 2,
+                        const Image* resume = nullptr) {
+  ThreadLimit limit(threads);
+  RunSettings rs;
+  rs.seed = seed;
+  rs.samples = spp;
+  rs.quiet = true;
+  rs.resume = resume;
+  return pt::make_pathtracer_method(o)->run(s, rs);
+}
+
+inline std::vector<double> chan(const Image& img, const std::string& name) {
+  const auto& c = img.channel(name);
+  return {c.begin(), c.end()};
+}
+inline std::vector<double> se_of(const Image& img, const std::string& name) {
+  std::vector<double> v = chan(img, name + ".var");
+  for (double& x : v) x = std::sqrt(std::max(0.0, x));
+  return v;
+}
+
+}  // namespace bs::ptt

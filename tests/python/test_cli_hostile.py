@@ -1,0 +1,148 @@
+"""Hostile input for every command-line tool (issue 8): each bad input must
+give a non-zero exit, one clear line on stderr naming the problem, within a
+second, and leave an existing output file untouched."""
+import json
+import os
+import pathlib
+import subprocess
+import time
+
+import pytest
+
+from conftest_tools import REPO, TOOLS  # noqa: E402
+
+BASE = json.loads((REPO / "scenes" / "paper_like.json").read_text())
+
+# tool label -> argv prefix (after the binary) and the flag that names the output
+INVOCATIONS = {
+    "bs_scene": (["bs_scene"], [], None),
+    "pathtracer": (["pathtracer"], ["--spp", "1"], "--out"),
+    "photon_count": (["photon_count"], ["--photons", "1000"], "--out"),
+    "narrowbeam psi": (["narrowbeam", "psi"], ["--model", "proposed"], "--out"),
+    "narrowbeam render": (["narrowbeam", "render"], ["--method", "proposed"], "--out"),
+}
+
+
+def scene_with(tmp_path, mutate=None, text=None, name="scene.json"):
+    p = tmp_path / name
+    if text is not None:
+        p.write_text(text)
+        return p
+    s = json.loads(json.dumps(BASE))
+    if mutate:
+        mutate(s)
+    p.write_text(json.dumps(s))
+    return p
+
+
+def set_path(obj, path, value):
+    keys = path.split(".")
+    for k in keys[:-1]:
+        obj = obj[int(k)] if isinstance(obj, list) else obj.setdefault(k, {})
+    obj[keys[-1]] = value
+
+
+CASES = {
+    "missing file": lambda t: t / "does-not-exist.json",
+    "truncated json": lambda t: scene_with(t, text=json.dumps(BASE)[:-17]),
+    "not json": lambda t: scene_with(t, text="\x00\x01 this is not json"),
+    "wrong type": lambda t: scene_with(t, lambda s: set_path(s, "medium.sigma_t", "one")),
+    "unknown key": lambda t: scene_with(t, lambda s: set_path(s, "medium.sigma_x", 1.0)),
+    "negative sigma_t": lambda t: scene_with(t, lambda s: set_path(s, "medium.sigma_t", -1.0)),
+    "albedo above 1": lambda t: scene_with(t, lambda s: set_path(s, "medium.albedo", 1.5)),
+    "zero beam direction": lambda t: scene_with(t, lambda s: set_path(s, "beams.0.direction", [0, 0, 0])),
+    "fov 180": lambda t: scene_with(t, lambda s: set_path(s, "camera.fov_deg", 180)),
+    "huge image": lambda t: scene_with(t, lambda s: (set_path(s, "camera.width", 10**6),
+                                                     set_path(s, "camera.height", 10**6))),
+    "huge grid": lambda t: scene_with(t, lambda s: (set_path(s, "psi.nz", 10**6), set_path(s, "psi.nr", 10**6))),
+    "missing obj": lambda t: scene_with(t, lambda s: set_path(s, "geometry", [{"type": "obj", "file": "nope.obj"}])),
+    "corrupt obj": lambda t: (
+        (t / "bad.obj").write_text("v 0 0 0\nf 1 2 3\n"),
+        scene_with(t, lambda s: set_path(s, "geometry", [{"type": "obj", "file": "bad.obj"}])))[1],
+}
+
+
+def available(label):
+    exe = TOOLS[INVOCATIONS[label][0][0]]
+    return exe.exists()
+
+
+def run(argv, timeout=10):
+    t0 = time.monotonic()
+    p = subprocess.run(argv, capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL)
+    return p, time.monotonic() - t0
+
+
+def check_refusal(p, elapsed, what):
+    assert p.returncode != 0, f"{what}: exit 0; stdout={p.stdout!r}"
+    lines = [l for l in p.stderr.splitlines() if l.strip()]
+    assert len(lines) == 1, f"{what}: expected one line on stderr, got {lines!r}"
+    assert "error" in lines[0].lower(), f"{what}: {lines[0]!r}"
+    assert elapsed < 1.0, f"{what}: took {elapsed:.2f} s"
+
+
+@pytest.mark.parametrize("label", list(INVOCATIONS))
+@pytest.mark.parametrize("case", list(CASES))
+def test_bad_scene_refused(tmp_path, label, case):
+    if not available(label):
+        pytest.skip(f"{label} not built")
+    prefix, extra, out_flag = INVOCATIONS[label]
+    scene = CASES[case](tmp_path)
+    argv = [str(TOOLS[prefix[0]])] + prefix[1:] + [str(scene)] + extra
+    out = tmp_path / "existing.exr"
+    out.write_bytes(b"precious")
+    if out_flag:
+        argv += [out_flag, str(out)]
+    p, elapsed = run(argv)
+    check_refusal(p, elapsed, f"{label} / {case}")
+    assert out.read_bytes() == b"precious", f"{label} / {case}: touched the existing output"
+    leftovers = [f.name for f in tmp_path.iterdir() if ".tmp-" in f.name]
+    assert not leftovers, f"temporary files left behind: {leftovers}"
+
+
+@pytest.mark.parametrize("label", [l for l, v in INVOCATIONS.items() if v[2]])
+def test_unwritable_output_refused(tmp_path, label):
+    if not available(label):
+        pytest.skip(f"{label} not built")
+    prefix, extra, out_flag = INVOCATIONS[label]
+    argv = [str(TOOLS[prefix[0]])] + prefix[1:] + [str(REPO / "scenes" / "paper_like.json")] + extra
+    p, elapsed = run(argv + [out_flag, str(tmp_path / "no" / "such" / "dir" / "out.exr")])
+    check_refusal(p, elapsed, f"{label} / missing output folder")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    os.chmod(ro, 0o555)
+    if os.access(ro, os.W_OK):  # root ignores permission bits: use /proc instead
+        target = "/proc/beamshaft-cannot-write/out.exr"
+    else:
+        target = str(ro / "out.exr")
+    p, elapsed = run(argv + [out_flag, target])
+    check_refusal(p, elapsed, f"{label} / unwritable output")
+
+
+@pytest.mark.parametrize("label,argv_extra", [
+    ("photon_count", ["--photons", str(10**12)]),
+    ("pathtracer", ["--spp", str(10**12)]),
+])
+def test_huge_budget_refused(tmp_path, label, argv_extra):
+    if not available(label):
+        pytest.skip(f"{label} not built")
+    prefix, _, out_flag = INVOCATIONS[label]
+    argv = [str(TOOLS[prefix[0]])] + prefix[1:] + [str(REPO / "scenes" / "paper_like.json")] + argv_extra
+    p, elapsed = run(argv + [out_flag, str(tmp_path / "out.exr")])
+    check_refusal(p, elapsed, f"{label} / huge budget")
+    assert not (tmp_path / "out.exr").exists()
+
+
+@pytest.mark.parametrize("label", ["pathtracer", "photon_count"])
+def test_corrupt_resume_refused(tmp_path, label):
+    if not available(label):
+        pytest.skip(f"{label} not built")
+    prefix, extra, out_flag = INVOCATIONS[label]
+    bad = tmp_path / "partial.exr"
+    bad.write_bytes(b"v/1\x01" + b"\x00" * 100)
+    out = tmp_path / "out.exr"
+    out.write_bytes(b"precious")
+    argv = [str(TOOLS[prefix[0]])] + prefix[1:] + [str(REPO / "scenes" / "paper_like.json")] + extra
+    p, elapsed = run(argv + ["--resume", str(bad), out_flag, str(out)])
+    check_refusal(p, elapsed, f"{label} / corrupt resume")
+    assert out.read_bytes() == b"precious"

@@ -1,0 +1,269 @@
+"""The report builder on fixture compare folders written by conftest.make_compare_folder.
+
+Checks: every figure file is produced and is a real PNG, the page references
+only files that exist, every number in the results and paper tables equals the
+fixture's value, and bad input gives one clear line (exit 2), not a traceback.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from html.parser import HTMLParser
+
+import pytest
+
+from conftest import ROOT
+
+import reports
+from reports.loader import load
+from reports.paper import MATCH_TOL, PUBLISHED
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+NUM_FIELDS = ("rel_rms", "noise_floor", "max_rel", "p95_rel", "wall_time_s", "preprocess_s", "reference_time_s")
+
+
+class Page(HTMLParser):
+    """Collects referenced files and the data-* cells of the tables."""
+
+    def __init__(self):
+        super().__init__()
+        self.refs, self.rows, self.paper = [], {}, []
+        self._row = None
+        self._table = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            self.refs.append(a["src"])
+        if tag == "a" and not a.get("href", "#").startswith("#"):
+            self.refs.append(a["href"])
+        if tag == "table":
+            self._table = a.get("id")
+        if tag == "tr" and self._table == "results" and "id" in a:
+            self._row = self.rows.setdefault(a["id"], {"attrs": a, "cells": {}})
+        elif tag == "tr" and self._table == "paper-table" and "data-method" in a:
+            self._row = {"attrs": a, "cells": {}}
+            self.paper.append(self._row)
+        elif tag == "tr":
+            self._row = None
+        if tag == "td" and self._row is not None and "data-field" in a:
+            self._row["cells"][a["data-field"]] = a["data-value"]
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "reports", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=120)
+
+
+def parse(index_html: str) -> Page:
+    p = Page()
+    with open(index_html, encoding="utf-8") as f:
+        p.feed(f.read())
+    return p
+
+
+@pytest.fixture(scope="session")
+def built(compare_folder, tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("report"))
+    return compare_folder, reports.build(compare_folder["folder"], out)
+
+
+@pytest.fixture(scope="session")
+def built_paper(paper_folder, tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("paper_report"))
+    res = run_cli(paper_folder["folder"], "--out", out)
+    assert res.returncode == 0, res.stderr
+    return paper_folder, res, out
+
+
+def expected_figures(rows):
+    cids = list(dict.fromkeys(r["config_id"] for r in rows))
+    files = [f"map_{k}_{c}.png" for k in ("psi", "image") for c in cids]
+    files += ["time_psi.png", "time_image.png", "param_psi_medium.albedo.png", "param_image_medium.albedo.png"]
+    return files
+
+
+def test_every_figure_is_produced_and_is_a_png(built):
+    fx, index = built
+    out = os.path.dirname(index)
+    for name in expected_figures(fx["rows"]):
+        path = os.path.join(out, name)
+        assert os.path.isfile(path), name
+        with open(path, "rb") as f:
+            head = f.read(24)
+        assert head[:8] == PNG_MAGIC, name
+        w, h = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+        assert w >= 300 and h >= 200, (name, w, h)
+
+
+def test_html_references_only_existing_files_and_every_figure(built):
+    fx, index = built
+    out = os.path.dirname(index)
+    page = parse(index)
+    assert page.refs, "page references no figure"
+    for ref in page.refs:
+        assert "://" not in ref and not os.path.isabs(ref), ref  # self-contained folder
+        assert os.path.isfile(os.path.join(out, ref)), ref
+    assert set(expected_figures(fx["rows"])) <= set(page.refs)
+    assert sorted(p for p in os.listdir(out) if p.endswith(".png")) == sorted(set(page.refs))
+
+
+def test_results_table_equals_fixture_rows(built):
+    fx, index = built
+    page = parse(index)
+    assert len(page.rows) == len(fx["rows"])
+    for i, want in enumerate(fx["rows"]):
+        got = page.rows[f"row-{i + 1}"]
+        a = got["attrs"]
+        assert (a["data-config"], a["data-kind"], a["data-method"], a["data-budget"]) == \
+               (want["config_id"], want["kind"], want["method"], str(want["budget"]))
+        for k in NUM_FIELDS:
+            assert float(got["cells"][k]) == want[k], (i, k)
+        assert float(got["cells"]["ratio"]) == pytest.approx(want["rel_rms"] / want["noise_floor"], rel=1e-12)
+        assert a["data-flag"] == ("above" if want["above_noise"] else "not above"), i
+    # The fixture has rows on both sides of the 3x noise-floor rule, so the flag is exercised.
+    assert {r["above_noise"] for r in fx["rows"]} == {True, False}
+
+
+def test_provenance_on_the_page(built):
+    fx, index = built
+    text = open(index, encoding="utf-8").read()
+    prov = json.load(open(os.path.join(fx["folder"], "provenance.json")))
+    assert prov["command"] in text and prov["code_version"] in text
+    for r in fx["rows"]:
+        assert r["output"] in text and r["reference"] in text  # every EXR with its metadata, every reference
+
+
+def test_not_paper_sweep_has_no_paper_table(built):
+    _, index = built
+    page = parse(index)
+    assert page.paper == []
+    assert "Not shown" in open(index, encoding="utf-8").read()
+
+
+def test_paper_table_equals_measured_and_states_verdicts(built_paper):
+    fx, res, out = built_paper
+    index = res.stdout.strip().splitlines()[-1]
+    assert index == os.path.join(out, "index.html") and os.path.isfile(index)
+    page = parse(index)
+    # The paper configuration is sigma_t = 1, albedo 0.95: config c01; each method at its largest budget.
+    best = {}
+    for r in fx["rows"]:
+        if r["params"]["medium.albedo"] == 0.95:
+            k = (r["kind"], r["method"])
+            if k not in best or r["budget"] > best[k]["budget"]:
+                best[k] = r
+    assert len(page.paper) == len(PUBLISHED)
+    text = open(index, encoding="utf-8").read()
+    for line in page.paper:
+        k = (line["attrs"]["data-kind"], line["attrs"]["data-method"])
+        assert float(line["cells"]["published"]) == PUBLISHED[k]
+        assert float(line["cells"]["measured"]) == best[k]["rel_rms"]
+        matched = abs(best[k]["rel_rms"] - PUBLISHED[k]) <= MATCH_TOL
+        what = "Ψ" if k[0] == "psi" else "image"
+        sentence = f"{what} RMS of {k[1]}: measured {best[k]['rel_rms']:.3f}, paper {PUBLISHED[k]:.2f}: " + \
+                   ("matches" if matched else "does not match")
+        assert sentence in text
+    order = best[("psi", "proposed")]["rel_rms"] < best[("psi", "direct")]["rel_rms"] < best[("psi", "single")]["rel_rms"]
+    assert ("proposed &lt; direct &lt; single, " + ("holds" if order else "does NOT hold")) in text
+
+
+def test_csv_is_read_when_json_is_absent(compare_folder, tmp_path):
+    folder = str(tmp_path / "out")
+    shutil.copytree(compare_folder["folder"], folder)
+    os.remove(os.path.join(folder, "results.json"))
+    ds = load(folder)
+    assert ds.source == "results.csv" and len(ds.rows) == len(compare_folder["rows"])
+    for got, want in zip(ds.rows, compare_folder["rows"]):
+        assert got.params == want["params"] and got.above_noise == want["above_noise"]
+        for k in NUM_FIELDS:
+            assert getattr(got, k) == want[k]
+
+
+def _broken(compare_folder, tmp_path, how):
+    folder = str(tmp_path / "out")
+    shutil.copytree(compare_folder["folder"], folder)
+    row = compare_folder["rows"][5]
+    if how == "missing exr":
+        os.remove(os.path.join(folder, row["output"]))
+        return folder, row["output"], "missing"
+    if how == "corrupt exr":
+        p = os.path.join(folder, row["reference_output"])
+        data = open(p, "rb").read()
+        open(p, "wb").write(data[: len(data) // 2])
+        return folder, row["reference_output"], "corrupt"
+    if how == "empty table":
+        for f in ("results.json", "results.csv"):
+            os.remove(os.path.join(folder, f))
+        json.dump({"columns": [], "rows": []}, open(os.path.join(folder, "results.json"), "w"))
+        return folder, "results.json", "empty"
+    if how == "missing field":
+        t = json.load(open(os.path.join(folder, "results.json")))
+        del t["rows"][3]["noise_floor"]
+        json.dump(t, open(os.path.join(folder, "results.json"), "w"))
+        return folder, "row 4", "noise_floor"
+    raise AssertionError(how)
+
+
+@pytest.mark.parametrize("how", ["missing exr", "corrupt exr", "empty table", "missing field"])
+def test_bad_input_gives_one_clear_line(compare_folder, tmp_path, how):
+    folder, names, says = _broken(compare_folder, tmp_path, how)
+    res = run_cli(folder)
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert "Traceback" not in res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("reports: "), res.stderr
+    assert names in lines[0] and says in lines[0], lines[0]
+    assert not os.path.exists(os.path.join(folder, "report", "index.html"))
+
+
+def test_signed_error_map_carries_the_tables_rms(compare_folder):
+    """mean(e^2) of the drawn error map over the scored region equals rel_rms^2 (up to the region's share of ||ref||)."""
+    from reports.exr import read_exr
+    from reports.maps import signed_error
+
+    import numpy as np
+
+    for r in compare_folder["rows"][:6] + compare_folder["rows"][-6:]:
+        ch = "psi" if r["kind"] == "psi" else "medium"
+        x = read_exr(os.path.join(compare_folder["folder"], r["output"])).channel(ch)
+        ref = read_exr(os.path.join(compare_folder["folder"], r["reference_output"])).channel(ch)
+        mask = np.ones(ref.shape, bool)
+        if r["kind"] == "psi":
+            mask[:, 0] = False
+        e = signed_error(x, ref)
+        # e = (x - ref) / rms(ref over all), so over the region: ||x - ref||_R / ||ref||_R = ||e||_R / ||ref/rms||_R.
+        got = np.linalg.norm(e[mask]) / np.linalg.norm((ref / np.sqrt(np.mean(ref ** 2)))[mask])
+        assert got == pytest.approx(r["rel_rms"], rel=1e-5)  # float32 EXR round trip
+
+
+def test_paper_sweep_without_the_paper_medium_says_so(tmp_path):
+    from conftest import make_compare_folder
+
+    fx = make_compare_folder(str(tmp_path / "out"), name="paper-variant", sigma_s_values=(0.5,))
+    from reports.paper import compare as paper_compare
+
+    res = paper_compare(load(fx["folder"]))
+    assert res.applies and res.lines == []
+    assert "No configuration of this sweep has sigma_t = 1, sigma_s = 0.95" in res.statements[0]
+
+
+def test_contradicting_noise_flag_is_reported_and_factor_is_the_sweeps(compare_folder, tmp_path):
+    from reports.builder import Report, _check_consistency
+
+    folder = str(tmp_path / "out")
+    shutil.copytree(compare_folder["folder"], folder)
+    t = json.load(open(os.path.join(folder, "results.json")))
+    t["rows"][0]["above_noise"] = not t["rows"][0]["above_noise"]  # contradicts rel_rms vs 3 x noise_floor
+    t["rows"][1]["above_noise"] = None                              # left to the report: computed from the numbers
+    json.dump(t, open(os.path.join(folder, "results.json"), "w"))
+    rep = Report(ds=load(folder), out_dir=str(tmp_path / "r"), exrs={})
+    _check_consistency(rep)
+    assert len(rep.notes) == 1 and rep.notes[0].startswith("row 1 ")
+    r1 = compare_folder["rows"][1]
+    assert rep.flag(rep.ds.rows[1]) == ("above" if r1["rel_rms"] > 3 * r1["noise_floor"] else "not above")
+    rep.ds.sweep["metrics"]["above_noise_factor"] = r1["rel_rms"] / r1["noise_floor"] * 1.01
+    assert rep.flag(rep.ds.rows[1]) == "not above"

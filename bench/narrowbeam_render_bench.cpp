@@ -62,6 +62,10 @@ int main(int argc, char** argv) {
   app.add_option("--width", width, "Timed image width")->capture_default_str();
   app.add_option("--height", height, "Timed image height")->capture_default_str();
   app.add_option("--set", sets, "Override a scene field");
+  bool skip_table = false;
+  int tube_steps = 8;
+  app.add_flag("--skip-table", skip_table, "Only the boundary-tube comparison");
+  app.add_option("--tube-steps", tube_steps, "Adaptive steps of the tube on/off timing")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   bs::ThreadLimit limit(threads);
   const auto scene_with = [&](int w, int h, const std::string& march) {
@@ -86,6 +90,7 @@ int main(int argc, char** argv) {
   fmt::print("| march | steps | rel. L2 error | max rel. error (>1% of peak) | render wall ms | CPU ms / threads (render + pre-process) | pre-process wall ms |\n");
   fmt::print("|---|---|---|---|---|---|---|\n");
   for (const std::string march : {"uniform", "adaptive"}) {
+    if (skip_table) break;
     const bs::Scene small = scene_with(error_width, eh, march), full = scene_with(width, height, march);
     bool reached = false;
     for (int n : steps) {
@@ -106,6 +111,37 @@ int main(int argc, char** argv) {
                  best * 1e3, first ? " (first <= 1%)" : "", cpu / threads * 1e3, pre * 1e3);
       std::fflush(stdout);
     }
+  }
+  // What the boundary tube saves and what it costs: converged images with the
+  // tube on and off (difference = the accuracy cost), and the run time at
+  // --tube-steps adaptive steps.
+  {
+    std::vector<std::string> off_sets = sets;
+    off_sets.push_back("narrowbeam.tube=false");
+    const auto with = [&](const std::vector<std::string>& base, int w, int h) {
+      std::vector<std::string> s2 = base;
+      s2.push_back(fmt::format("camera.width={}", w));
+      s2.push_back(fmt::format("camera.height={}", h));
+      s2.push_back("narrowbeam.march=adaptive");
+      return bs::load_scene(scene_path, s2);
+    };
+    rs.samples = static_cast<uint64_t>(converged);
+    const bs::RunResult off = method->run(with(off_sets, error_width, eh), rs);
+    const Err cost = error(ref.out.channel("medium"), off.out.channel("medium"));
+    rs.samples = static_cast<uint64_t>(tube_steps);
+    double t_on = 1e30, t_off = 1e30, c_on = 1e30, c_off = 1e30;
+    for (int k = 0; k < repeats; ++k) {
+      double c0 = cpu_seconds();
+      t_on = std::min(t_on, method->run(with(sets, width, height), rs).run_seconds);
+      c_on = std::min(c_on, cpu_seconds() - c0);
+      c0 = cpu_seconds();
+      t_off = std::min(t_off, method->run(with(off_sets, width, height), rs).run_seconds);
+      c_off = std::min(c_off, cpu_seconds() - c0);
+    }
+    fmt::print("\n# boundary tube (psi_threshold {}): converged tube-on vs tube-off image: rel. L2 {:.2e}, max rel. {:.2e}\n",
+               ref.out.meta.at("psi_threshold"), cost.rel_l2, cost.max_rel);
+    fmt::print("# adaptive {} steps: tube on {:.1f} ms wall / {:.1f} CPU ms per thread, tube off {:.1f} ms wall / {:.1f} CPU ms per thread\n",
+               tube_steps, t_on * 1e3, c_on / threads * 1e3, t_off * 1e3, c_off / threads * 1e3);
   }
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/parallel.h"
 #include "core/progress.h"
@@ -17,6 +18,7 @@
 #include "theory/beam_params.h"
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // one CSV line at a time, also into a pipe
   CLI::App app{"bench_narrowbeam_theory: pre-process scaling and Psi model run times"};
   std::string scene_path = std::string(BS_SOURCE_DIR_BENCH) + "/scenes/paper_like.json";
   long long max_n = 10000000, max_direct_n = 30000;
@@ -26,7 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-n", max_n, "Largest n for the O(n) pre-process")->capture_default_str();
   app.add_option("--max-direct-n", max_direct_n, "Largest n for the O(n^2) reference")->capture_default_str();
   app.add_option("--grid", grid, "Psi grid side (nz = nr)")->capture_default_str();
-  app.add_option("--models", models, "Psi models to time (empty: none)")->capture_default_str();
+  app.add_option("--models", models, "Psi models to time ('none': skip)")->capture_default_str();
   app.add_option("--threads", threads, "Worker threads (0 = all)");
   CLI11_PARSE(app, argc, argv);
   const bs::ThreadLimit limit(threads);
@@ -64,6 +66,7 @@ int main(int argc, char** argv) {
   s.psi.nz = grid;
   s.psi.nr = grid;
   for (const auto& name : models) {
+    if (name == "none") continue;
     bs::RunSettings rs;
     rs.quiet = true;
     const auto r = bs::nb::make_psi_method(name)->run(s, rs);

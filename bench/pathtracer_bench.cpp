@@ -7,8 +7,10 @@
 //                 ref the full estimator's image (the same for every row),
 //   efficiency    1 / (rel. var. x seconds), and its ratio to the baseline
 //                 (distance sampling with next-event estimation, "dist").
-// Then the full estimator and the baseline over B_l = 0.05 ... 1e-5: relative
-// noise sqrt(rel. var.) at the same fixed time.
+// Rows: dist (baseline), dist+eq, full (dist+eq+bp+line for every beam), auto
+// (the default: bp and line only for beams with B_l < 1e-3). Then auto and the
+// baseline over B_l = 0.05 ... 1e-5: relative noise sqrt(rel. var.) at the
+// same fixed time.
 // Output: Markdown tables on stdout (and --csv FILE).
 //
 //   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2]
@@ -29,6 +31,7 @@ struct Row {
   std::string name;
   double B_l = 0, paths_per_s = 0, rel_var = 0, seconds = 0;
   uint64_t passes = 0;
+  double sum_rse[3] = {0, 0, 0};  // relative se of the image sum: medium, single, multiple
   double efficiency() const { return 1.0 / (rel_var * seconds); }
 };
 
@@ -52,6 +55,12 @@ Row run(const Scene& sc, const std::string& strategies, double seconds, const st
   row.seconds = r.run_seconds;
   row.paths_per_s = static_cast<double>(r.samples_done) * m.size() / r.run_seconds;
   row.rel_var = sv / sm;
+  const char* chs[3] = {"medium", "single", "multiple"};
+  for (int k = 0; k < 3; ++k) {
+    double a = 0, b = 0;
+    for (size_t i = 0; i < m.size(); ++i) a += r.out.channel(chs[k])[i], b += r.out.channel(std::string(chs[k]) + ".var")[i];
+    row.sum_rse[k] = a > 0 ? std::sqrt(b) / a : 0.0;
+  }
   return row;
 }
 
@@ -68,6 +77,8 @@ int main(int argc, char** argv) {
   app.add_option("--width", width)->capture_default_str();
   app.add_option("--height", height)->capture_default_str();
   app.add_option("--csv", csv, "Also write the rows as CSV");
+  bool sweep_only = false;
+  app.add_flag("--sweep-only", sweep_only, "Only the B_l sweep");
   CLI11_PARSE(app, argc, argv);
   ThreadLimit limit(threads);
   auto scene = [&](double B_l) {
@@ -79,32 +90,38 @@ int main(int argc, char** argv) {
   const Scene sc = scene(0);
   fmt::print("scene {} at {}x{}, B_l = {}, {} threads, {} s per run\n\n", scene_path, width, height, sc.beams[0].B_l(),
              threads, seconds);
-  // The reference image: the full estimator, twice as long.
-  pt::PathTracerOptions full;
-  RunSettings rs;
-  rs.seed = 99;
-  rs.time_limit = 2 * seconds;
-  rs.quiet = true;
-  const Image ref_img = pt::make_pathtracer_method(full)->run(sc, rs).out;
-  const std::vector<float> ref = ref_img.channel("medium");
+  if (!sweep_only) {
+    // The reference image: the default estimator, twice as long.
+    pt::PathTracerOptions full;
+    pt::set_strategies(full, "auto");
+    RunSettings rs;
+    rs.seed = 99;
+    rs.time_limit = 2 * seconds;
+    rs.quiet = true;
+    const Image ref_img = pt::make_pathtracer_method(full)->run(sc, rs).out;
+    const std::vector<float> ref = ref_img.channel("medium");
 
-  fmt::print("| estimator | paths/s | passes | rel. variance | time (s) | efficiency 1/(relvar s) | vs baseline |\n");
-  fmt::print("|---|---|---|---|---|---|---|\n");
-  double base_eff = 0;
-  for (const std::string st : {"dist", "dist+eq", "dist+eq+bp", "dist+eq+bp+line"}) {
-    Row r = run(sc, st, seconds, &ref);
-    if (st == "dist") base_eff = r.efficiency();
-    fmt::print("| {} | {:.0f} | {} | {:.3g} | {:.1f} | {:.3g} | {:.1f}x |\n", st == "dist" ? "baseline (dist)" : st,
-               r.paths_per_s, r.passes, r.rel_var, r.seconds, r.efficiency(), r.efficiency() / base_eff);
-    rows.push_back(r);
+    fmt::print("| estimator | paths/s | passes | rel. variance | time (s) | efficiency 1/(relvar s) | vs baseline |\n");
+    fmt::print("|---|---|---|---|---|---|---|\n");
+    double base_eff = 0;
+    for (const std::string st : {"dist", "dist+eq", "full", "auto"}) {
+      Row r = run(sc, st, seconds, &ref);
+      if (st == "dist") base_eff = r.efficiency();
+      fmt::print("| {} | {:.0f} | {} | {:.3g} | {:.1f} | {:.3g} | {:.1f}x |\n", st == "dist" ? "baseline (dist)" : st,
+                 r.paths_per_s, r.passes, r.rel_var, r.seconds, r.efficiency(), r.efficiency() / base_eff);
+      rows.push_back(r);
+    }
   }
-  fmt::print("\nRelative noise sqrt(rel. variance) of channel medium after {} s, own mean as reference:\n\n", seconds);
-  fmt::print("| B_l | full: rel. noise | full: paths/s | baseline: rel. noise | baseline: paths/s |\n|---|---|---|---|---|\n");
+  fmt::print("\nRelative standard error of the image sum (all pixels) after {} s, per channel\n"
+             "(a per-pixel measure saturates at 1 when single samples dominate pixels):\n\n", seconds);
+  fmt::print("| B_l | auto: medium | auto: single | auto: multiple | auto: paths/s | baseline: medium | baseline: single | "
+             "baseline: multiple | baseline: paths/s |\n|---|---|---|---|---|---|---|---|---|\n");
   for (double B_l : {0.05, 5e-3, 5e-4, 5e-5, 1e-5}) {
     const Scene s = scene(B_l);
-    Row f = run(s, "dist+eq+bp+line", seconds, nullptr), b = run(s, "dist", seconds, nullptr);
-    fmt::print("| {:g} | {:.3g} | {:.0f} | {:.3g} | {:.0f} |\n", B_l, std::sqrt(f.rel_var), f.paths_per_s,
-               std::sqrt(b.rel_var), b.paths_per_s);
+    Row f = run(s, "auto", seconds, nullptr), b = run(s, "dist", seconds, nullptr);
+    fmt::print("| {:g} | {:.3g} | {:.3g} | {:.3g} | {:.0f} | {:.3g} | {:.3g} | {:.3g} | {:.0f} |\n", B_l, f.sum_rse[0],
+               f.sum_rse[1], f.sum_rse[2], f.paths_per_s, b.sum_rse[0], b.sum_rse[1], b.sum_rse[2], b.paths_per_s);
+    std::fflush(stdout);
     rows.push_back(f);
     rows.push_back(b);
   }

@@ -2,7 +2,8 @@
 
 Exit status: 0 every result present and collected; 1 some jobs failed (the
 results table then holds the rows that could be computed); 2 bad input or a
-step that could not start (one line on stderr, before any work).
+step that could not start (one line on stderr, before any work); 130
+interrupted.
 """
 from __future__ import annotations
 
@@ -60,6 +61,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"cluster: all {len(info.jobs)} results are in the cache {cache}; nothing to submit. Collect "
                       f"with: {slurm.collect_command(compare, info, cache, os.path.abspath(out))}")
                 return 0
+            if info.plan.get("pending_references", 0):
+                print(f"cluster: note: {info.plan['pending_references']} references have a target noise and wait "
+                      "for their pilot runs (in this array): when it is done, generate the script again and submit "
+                      "the next array", file=sys.stderr)
             collect = slurm.write(info, cache, compare, a.script, out, log_dir=a.log_dir,
                                   threads=a.threads_per_job or 1, max_parallel=a.max_parallel,
                                   partition=a.partition, time_limit=a.time_limit, mem=a.mem, extra=a.sbatch)
@@ -69,9 +74,26 @@ def main(argv: list[str] | None = None) -> int:
         from . import dask_executor
         rep = dask_executor.run(info, a.scheduler, cache, compare, out, a.threads_per_job, a.retries,
                                 a.wait_workers, a.quiet)
+        keys = {j["key"] for j in info.jobs}
+        # References with a target noise wait for their pilot runs: plan the sweep again (at most 3 waves,
+        # as compare run does) once the pilots are in the cache.
+        while info.plan.get("pending_references", 0) and info.validated and not rep.failures and rep.waves < 3:
+            print(f"cluster: {info.plan['pending_references']} references had their pilot runs; planning again",
+                  file=sys.stderr)
+            info = plans.prepare(a.plan, a.cache, compare, a.plan_out)
+            keys |= {j["key"] for j in info.jobs}
+            rep.merge(dask_executor.run(info, a.scheduler, cache, compare, out, a.threads_per_job, a.retries,
+                                        a.wait_workers, a.quiet), keys)
+        if info.plan.get("pending_references", 0):
+            hint = "" if info.validated else ": give the sweep file, not a plan, to plan again"
+            print(f"cluster: warning: {info.plan['pending_references']} references still wait for their pilot "
+                  f"runs; their rows are left out{hint}", file=sys.stderr)
     except ClusterError as e:
         print(f"cluster: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("cluster: interrupted; results already in the cache stay: the same command continues", file=sys.stderr)
+        return 130
     if a.summary:
         with open(a.summary, "w", encoding="utf-8") as f:
             json.dump(rep.as_json(), f, indent=1)

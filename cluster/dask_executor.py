@@ -43,12 +43,25 @@ class Report:
     outcomes: dict = dataclasses.field(default_factory=dict)   # key -> last outcome record
     failures: dict = dataclasses.field(default_factory=dict)   # key -> message
     rounds: int = 0
+    waves: int = 1                    # plans made (a sweep with target-noise references needs 2 or 3)
     rows: int = 0
     out: str = ""
     seconds: float = 0.0
 
     def count(self, status: str) -> int:
         return sum(1 for o in self.outcomes.values() if o.get("status") == status)
+
+    def merge(self, later: "Report", keys: set) -> None:
+        """Adds a later wave's run (the sweep planned again after its pilot runs); keys: every job key of
+        every wave's plan so far."""
+        self.submitted += later.submitted
+        self.rounds += later.rounds
+        self.waves += later.waves
+        self.outcomes.update(later.outcomes)
+        self.failures.update(later.failures)
+        self.total = len(keys)
+        self.already = len(keys - set(self.outcomes) - set(self.failures))
+        self.rows, self.out, self.seconds = later.rows, later.out, self.seconds + later.seconds
 
     def as_json(self) -> dict:
         d = dataclasses.asdict(self)

@@ -52,8 +52,9 @@ def script(info: PlanInfo, cache: str, compare: str, out: str, log_dir: str, thr
     lines = [
         "#!/bin/bash",
         f"# beamshaft sweep \"{info.name}\" as a Slurm job array (python -m cluster slurm, {now}).",
-        f"# {len(info.missing)} array tasks: the jobs of {len(info.jobs)} whose results were missing from the cache",
-        "# when this was generated. The array task id is the job's index in the plan.",
+        f"# {len(info.missing)} array tasks, one per job whose result was missing from the cache when this was",
+        f"# generated ({len(info.missing)} of the plan's {len(info.jobs)} jobs). The array task id is the job's index in",
+        "# the plan; relative paths in the plan resolve against the folder it was generated in.",
         "#",
         "# Submit:   sbatch THIS_SCRIPT                  -> \"Submitted batch job JOBID\"",
         "# Collect:  sbatch --dependency=afterany:JOBID --wrap " + q(collect),
@@ -77,6 +78,7 @@ def script(info: PlanInfo, cache: str, compare: str, out: str, log_dir: str, thr
     lines += [
         "set -euo pipefail",
         ': "${SLURM_ARRAY_TASK_ID:?submit with sbatch, or set SLURM_ARRAY_TASK_ID to a job index of the plan}"',
+        f"cd {q(os.getcwd())}",
         f"exec {q(compare)} run-job {q(info.path)} --index \"$SLURM_ARRAY_TASK_ID\" --cache {q(cache)} "
         f"--threads \"${{SLURM_CPUS_PER_TASK:-{threads}}}\" --quiet",
         "",

@@ -25,10 +25,7 @@ Cache::Cache(std::string dir) : dir_(std::move(dir)) {
 
 std::string Cache::path(const std::string& key) const { return (fs::path(dir_) / (key + ".exr")).string(); }
 
-namespace {
-
-// Raster the job's output must have: camera width x height, or nr x nz.
-std::pair<int, int> expected_size(const Job& job) {
+std::pair<int, int> expected_raster(const Job& job) {
   if (job.kind == "image") {
     const json& c = job.scene.at("camera");
     return {c.at("width").get<int>(), c.at("height").get<int>()};
@@ -36,6 +33,8 @@ std::pair<int, int> expected_size(const Job& job) {
   const json& g = job.scene.at("psi");
   return {g.at("nr").get<int>(), g.at("nz").get<int>()};
 }
+
+namespace {
 
 double meta_number(const Image& img, const std::string& k) {
   const auto it = img.meta.find(k);
@@ -52,7 +51,7 @@ std::optional<CachedResult> Cache::load(const Job& job) const {
   try {
     CachedResult r;
     r.out = read_exr(p);
-    const auto [w, h] = expected_size(job);
+    const auto [w, h] = expected_raster(job);
     const auto k = r.out.meta.find("cache_key");
     if (k == r.out.meta.end() || k->second != job.key) problem = "its key does not match its name";
     else if (r.out.width != w || r.out.height != h) problem = fmt::format("size {}x{}, expected {}x{}", r.out.width, r.out.height, w, h);

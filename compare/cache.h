@@ -19,6 +19,9 @@ struct CachedResult {
   uint64_t samples_done = 0;
 };
 
+// Raster a job's output must have: camera width x height (image) or nr x nz (psi).
+std::pair<int, int> expected_raster(const Job& job);
+
 class Cache {
  public:
   explicit Cache(std::string dir);  // creates the folder; throws InputError if it cannot

@@ -21,6 +21,9 @@ namespace {
 void check_output(const Job& job, const Image& out) {
   const std::string ch = value_channel(job.kind);
   if (out.channel_index(ch) < 0) throw std::runtime_error(fmt::format("method output has no channel '{}'", ch));
+  const auto [w, h] = expected_raster(job);
+  if (out.width != w || out.height != h)
+    throw std::runtime_error(fmt::format("method output is {}x{}, the scene asks for {}x{}", out.width, out.height, w, h));
   if (!job.deterministic && out.channel_index(ch + ".var") < 0)
     throw std::runtime_error(fmt::format("Monte Carlo method output has no channel '{}.var'", ch));
 }
@@ -145,6 +148,28 @@ ExecReport run_jobs(const std::vector<Job>& jobs, const MethodRegistry& reg, con
   rep.interrupted = rep.interrupted || interrupted();
   rep.not_run = rep.total - rep.cached - rep.ran - rep.failed;
   return rep;
+}
+
+SweepRun run_sweep(const Sweep& s, const MethodRegistry& reg, const Cache& cache, const ExecOptions& opt) {
+  SweepRun out;
+  const std::vector<Config> configs = expand(s);
+  for (int wave = 0;; ++wave) {
+    out.plan = make_plan(s, configs, reg, &cache);
+    const ExecReport r = run_jobs(out.plan.jobs, reg, cache, opt);
+    out.exec.ran += r.ran;
+    out.exec.failed += r.failed;
+    out.exec.failures.insert(out.exec.failures.end(), r.failures.begin(), r.failures.end());
+    out.exec.interrupted = out.exec.interrupted || r.interrupted;
+    out.exec.total = r.total;
+    out.exec.not_run = r.not_run;
+    out.exec.cached = r.total - r.not_run - r.failed - r.ran;
+    if (r.interrupted || r.failed || out.plan.pending_references == 0 || wave >= 2) break;
+    if (!opt.quiet)
+      fmt::print(stderr, "compare: {} pilot runs measured the references' noise; planning their final budgets\n",
+                 out.plan.pending_references);
+  }
+  out.exec.cached = out.exec.total - out.exec.not_run - out.exec.failed - std::min(out.exec.ran, out.exec.total);
+  return out;
 }
 
 }  // namespace bs::cmp

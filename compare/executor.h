@@ -51,4 +51,12 @@ struct ExecReport {
 ExecReport run_jobs(const std::vector<Job>& jobs, const MethodRegistry& reg, const Cache& cache,
                     const ExecOptions& opt);
 
+// The local default (`compare run`): plan, run what the cache lacks, and
+// plan again while target-noise references wait for their pilot runs.
+struct SweepRun {
+  Plan plan;         // the final plan (rows complete unless interrupted or failed)
+  ExecReport exec;   // summed over the waves; total = the final plan's jobs
+};
+SweepRun run_sweep(const Sweep& s, const MethodRegistry& reg, const Cache& cache, const ExecOptions& opt);
+
 }  // namespace bs::cmp

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 
 #include "collect.h"
 #include "core/cli.h"
@@ -51,11 +52,11 @@ json read_json(const std::string& path) {
 }
 
 // A plan file, or a sweep file planned now.
-Plan load_plan_or_sweep(const std::string& path) {
+Plan load_plan_or_sweep(const std::string& path, const Cache& cache) {
   const json j = read_json(path);
   if (j.contains("jobs")) return plan_from_json(j, path);
   const Sweep s = parse_sweep(j, path, bs::directory_of(path), default_registry());
-  return make_plan(s, expand(s), default_registry());
+  return make_plan(s, expand(s), default_registry(), &cache);
 }
 
 json provenance(const std::string& command, const std::string& started, const std::string& cache, const std::string& sweep,
@@ -133,12 +134,14 @@ int main(int argc, char** argv) {
     const ExecOptions ex{threads, jobs, quiet};
     if (app.got_subcommand(run)) {
       const Sweep s = load_sweep(sweep_path, default_registry());
-      const Plan p = make_plan(s, expand(s), default_registry());
+      make_plan(s, expand(s), default_registry());  // every configuration valid before any work
       if (out.empty()) out = "out/" + s.name;
       fs::create_directories(out);
       bs::check_writable((fs::path(out) / "results.json").string());
       const Cache c(cache);
-      const ExecReport r = run_jobs(p.jobs, default_registry(), c, ex);
+      const SweepRun sr = run_sweep(s, default_registry(), c, ex);
+      const Plan& p = sr.plan;
+      const ExecReport& r = sr.exec;
       const bool complete = !r.interrupted && r.failed == 0;
       const CollectReport cr = collect(p, c, out, provenance(command, started, cache, sweep_path, threads), !complete);
       fmt::print("compare: {} rows in {} and {}\n", cr.rows, cr.results_csv, cr.results_json);
@@ -167,7 +170,9 @@ int main(int argc, char** argv) {
     }
     if (app.got_subcommand(plan)) {
       const Sweep s = load_sweep(sweep_path, default_registry());
-      const Plan p = make_plan(s, expand(s), default_registry());
+      std::optional<Cache> pc;
+      if (fs::is_directory(cache)) pc.emplace(cache);
+      const Plan p = make_plan(s, expand(s), default_registry(), pc ? &*pc : nullptr);
       if (out.empty()) out = "out/" + s.name + "/plan.json";
       if (!fs::path(out).parent_path().empty()) fs::create_directories(fs::path(out).parent_path());
       json j = plan_to_json(p);
@@ -186,6 +191,9 @@ int main(int argc, char** argv) {
       bs::atomic_write_text(out, j.dump(2) + "\n");
       fmt::print("compare: plan of {} jobs ({} not in the cache {}) and {} rows in {}\n", p.jobs.size(), missing,
                  cache, p.rows.size(), out);
+      if (p.pending_references)
+        fmt::print("compare: {} references wait for their pilot runs: run these jobs, then plan again\n",
+                   p.pending_references);
       return 0;
     }
     if (app.got_subcommand(job)) {
@@ -209,9 +217,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (app.got_subcommand(col)) {
-      const Plan p = load_plan_or_sweep(plan_path);
-      if (out.empty()) out = "out/" + p.sweep.at("name").get<std::string>();
       const Cache c(cache);
+      const Plan p = load_plan_or_sweep(plan_path, c);
+      if (out.empty()) out = "out/" + p.sweep.at("name").get<std::string>();
       const CollectReport cr = collect(p, c, out, provenance(command, started, cache, plan_path, threads), partial);
       fmt::print("compare: {} rows ({} missing) in {} and {}\n", cr.rows, cr.missing, cr.results_csv, cr.results_json);
       return 0;

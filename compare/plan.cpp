@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/error.h"
 #include "core/fileio.h"
+#include "cache.h"
 #include "hash.h"
+#include "metrics.h"
 
 namespace bs::cmp {
 
@@ -106,7 +109,29 @@ Job make_job(const std::string& role, const std::string& kind, const std::string
 
 }  // namespace
 
-Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg) {
+namespace {
+
+// Reference budget reaching the target noise, from the pilot's noise floor;
+// 0 while the pilot is not in the cache.
+uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* cache, const MetricsSpec& m) {
+  if (!cache) return 0;
+  const auto res = cache->load(pilot);
+  if (!res) return 0;
+  const std::string ch = value_channel(pilot.kind);
+  const Image& im = res->out;
+  if (im.channel_index(ch + ".var") < 0) return r.budget;
+  const Region region = make_region(pilot.kind, im.width, im.height, m);
+  const double nf0 = compute_metrics(im.channel(ch), nullptr, im.channel(ch), &im.channel(ch + ".var"), region, m).noise_floor;
+  uint64_t b = r.budget;
+  const double t2 = r.target_noise * r.target_noise;
+  while (std::isfinite(nf0) && nf0 * nf0 * static_cast<double>(r.budget) / static_cast<double>(b) > t2 && b < r.max_budget)
+    b = std::min(b * 4, r.max_budget);
+  return b;
+}
+
+}  // namespace
+
+Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg, const Cache* cache) {
   Plan p;
   p.sweep = s.as_run;
   p.metrics = s.metrics;
@@ -131,8 +156,19 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
         throw InputError(fmt::format("{}: {}: kind 'image' needs a camera in the scene", s.file, cfg.id));
       const ReferenceSpec& r = ref->second;
       Job rj = make_job("reference", kind, r.method, r.budget, r.seed, cfg, s, reg);
+      bool pending = false;
+      if (r.target_noise > 0) {
+        const uint64_t b = target_budget(r, rj, cache, s.metrics);
+        if (b == 0) {
+          add_job(rj);  // the pilot
+          pending = true;
+          ++p.pending_references;
+        } else if (b != r.budget) {
+          rj = make_job("reference", kind, r.method, b, r.seed, cfg, s, reg);
+        }
+      }
       const std::string ref_label = fmt::format("{} {}={} seed={}", r.method, rj.budget_unit, rj.budget, r.seed);
-      const std::string ref_key = add_job(std::move(rj));
+      const std::string ref_key = pending ? std::string() : add_job(std::move(rj));
       for (const auto& m : s.methods) {
         const auto b = m.budgets.find(kind);
         if (b == m.budgets.end()) continue;
@@ -141,7 +177,7 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
           Row row{cfg.id, cfg.params, kind, m.name, mj.budget_unit, mj.budget, mj.deterministic ? 0 : mj.seed,
                   "", ref_key, ref_label};
           row.job_key = add_job(std::move(mj));
-          p.rows.push_back(std::move(row));
+          if (!pending) p.rows.push_back(std::move(row));
         }
       }
     }
@@ -175,7 +211,7 @@ Job job_from_json(const json& v) {
 }
 
 json plan_to_json(const Plan& p) {
-  json j = {{"format", "beamshaft-compare-plan/1"}, {"sweep", p.sweep}};
+  json j = {{"format", "beamshaft-compare-plan/1"}, {"sweep", p.sweep}, {"pending_references", p.pending_references}};
   j["configs"] = json::array();
   for (const auto& c : p.configs)
     j["configs"].push_back({{"id", c.id}, {"index", c.index}, {"params", c.params}, {"scene", c.scene},
@@ -195,6 +231,7 @@ Plan plan_from_json(const json& j, const std::string& source) {
     if (j.at("format") != "beamshaft-compare-plan/1") throw InputError(fmt::format("{}: not a compare plan", source));
     Plan p;
     p.sweep = j.at("sweep");
+    p.pending_references = j.value("pending_references", size_t{0});
     const json& m = p.sweep.at("metrics");
     p.metrics.psi_axis_bins = m.at("psi_axis_bins").get<int>();
     p.metrics.floor_fraction = m.at("floor_fraction").get<double>();

@@ -60,8 +60,14 @@ struct PlannedConfig {
   std::string base_dir;
 };
 
+class Cache;
+
 struct Plan {
   nlohmann::json sweep;     // the sweep as run
+  // References with a target noise whose pilot run is not in the cache yet:
+  // their rows are left out until the pilot has run and the plan is made
+  // again (compare run does both; other executors run plan -> jobs twice).
+  size_t pending_references = 0;
   MetricsSpec metrics;
   std::vector<PlannedConfig> configs;
   std::vector<Job> jobs;    // unique keys, in sweep order (references first within a configuration)
@@ -70,7 +76,9 @@ struct Plan {
   const Job& job(const std::string& key) const;  // throws std::out_of_range
 };
 
-Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg);
+// cache: where pilot runs of target-noise references are looked up (may be null).
+Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg,
+               const Cache* cache = nullptr);
 nlohmann::json plan_to_json(const Plan& p);
 Plan plan_from_json(const nlohmann::json& j, const std::string& source);  // throws InputError
 nlohmann::json job_to_json(const Job& j);

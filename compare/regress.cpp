@@ -160,7 +160,14 @@ std::vector<std::string> write_baseline(const json& old_baseline, const std::str
     if (refs_done[ref_id]) continue;
     refs_done[ref_id] = true;
     const std::string file = sub + "/" + ref_id + "_reference.exr";
-    write_exr((dir / file).string(), read_exr((fs::path(out_dir) / r.at("reference_output").get<std::string>()).string()));
+    // Only the scored channel and its variance: baselines live in the repository.
+    const Image full = read_exr((fs::path(out_dir) / r.at("reference_output").get<std::string>()).string());
+    const std::string ch = r.at("kind") == "psi" ? "psi" : "medium";
+    Image slim(full.width, full.height);
+    slim.meta = full.meta;
+    for (const std::string& c : {ch, ch + ".var"})
+      if (full.channel_index(c) >= 0) slim.add_channel(c) = full.channel(c);
+    write_exr((dir / file).string(), slim);
     b["references"].push_back({{"config", cfg}, {"params", r.at("params")}, {"kind", r.at("kind")},
                                {"reference", r.at("reference")}, {"file", file}});
   }
@@ -194,7 +201,7 @@ std::string default_regress_baselines() { return std::string(BS_SOURCE_DIR) + "/
 
 int run_regress(const RegressOptions& opt, const MethodRegistry& reg, const std::string& command) {
   const Sweep sweep = load_sweep(opt.sweep, reg);
-  const Plan plan = make_plan(sweep, expand(sweep), reg);
+  make_plan(sweep, expand(sweep), reg);  // every configuration valid before any work
   json baseline = json::object();
   const bool have_baseline = fs::is_regular_file(opt.baselines);
   if (have_baseline) {
@@ -208,7 +215,9 @@ int run_regress(const RegressOptions& opt, const MethodRegistry& reg, const std:
   const std::string cache_dir = (fs::path(opt.out) / "cache").string();
   fs::remove_all(cache_dir);
   const Cache cache(cache_dir);
-  const ExecReport ex = run_jobs(plan.jobs, reg, cache, opt.exec);
+  const SweepRun sr = run_sweep(sweep, reg, cache, opt.exec);
+  const Plan& plan = sr.plan;
+  const ExecReport& ex = sr.exec;
   if (ex.interrupted) {
     fmt::print(stderr, "compare regress: interrupted\n");
     return 130;

@@ -177,6 +177,12 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
     }
     rs.budget = static_cast<uint64_t>(r.integer("budget", 1, 1000000000000000LL));
     rs.seed = static_cast<uint64_t>(r.integer("seed", 0, 1LL << 62, 1));
+    rs.target_noise = r.number("target_noise", 0.0);
+    require_range(r, "target_noise", rs.target_noise, 0, 1, false, true);
+    rs.max_budget = static_cast<uint64_t>(r.integer("max_budget", 1, 1000000000000000LL, 0));
+    if (rs.target_noise > 0 && rs.max_budget == 0) r.fail("max_budget", "required with target_noise (the most the reference may cost)");
+    if (rs.target_noise == 0 && rs.max_budget != 0) r.fail("max_budget", "only meaningful with target_noise");
+    if (rs.max_budget && rs.max_budget < rs.budget) r.fail("max_budget", "must be at least budget (the pilot's)");
     r.finish();
     if (used) s.reference[kind] = rs;
   }
@@ -211,7 +217,13 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   a["methods"] = json::array();
   for (const auto& m : s.methods) a["methods"].push_back({{"name", m.name}, {"kinds", m.kinds}, {"budgets", m.budgets}});
   a["reference"] = json::object();
-  for (const auto& [k, r] : s.reference) a["reference"][k] = {{"method", r.method}, {"budget", r.budget}, {"seed", r.seed}};
+  for (const auto& [k, r] : s.reference) {
+    a["reference"][k] = {{"method", r.method}, {"budget", r.budget}, {"seed", r.seed}};
+    if (r.target_noise > 0) {
+      a["reference"][k]["target_noise"] = r.target_noise;
+      a["reference"][k]["max_budget"] = r.max_budget;
+    }
+  }
   a["metrics"] = {{"psi_axis_bins", s.metrics.psi_axis_bins}, {"floor_fraction", s.metrics.floor_fraction},
                   {"above_noise_factor", s.metrics.above_noise_factor}};
   return s;

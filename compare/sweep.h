@@ -28,8 +28,14 @@ struct MethodSpec {
 
 struct ReferenceSpec {
   std::string method;    // "pathtracer" (image), "photon_count" (psi)
-  uint64_t budget = 0;   // spp or photons
+  uint64_t budget = 0;   // spp or photons; with target_noise: the pilot run's budget
   uint64_t seed = 1;
+  // Target noise floor (relative, docs/compare-output.md): a pilot run at
+  // `budget` measures the noise floor nf0, and the reference is run at
+  // budget * 4^k, the smallest such that nf0^2 / 4^k <= target^2 (noise falls
+  // as 1/sqrt(budget)), at most max_budget. 0 = a fixed budget.
+  double target_noise = 0;
+  uint64_t max_budget = 0;
 };
 
 struct MetricsSpec {

@@ -15,6 +15,23 @@ void one_line_errors(CLI::App& app, const std::string& tool) {
   });
 }
 
+int parse_cli(CLI::App& app, int argc, char** argv, const std::string& tool) {
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    for (char& c : what)
+      if (c == '\n' || c == '\r') c = ' ';
+    fmt::print(stderr, "{}: error: {} (run with --help)\n", tool, what);
+    return kExitBadInput;
+  }
+}
+
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out) {
   o.out = default_out;
   app.add_option("scene", o.scene_path, "Scene file (JSON, docs/scene-format.md)")->required();

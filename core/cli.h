@@ -24,9 +24,12 @@ struct CommonOptions {
 
 // Makes CLI11 report a usage error as one line ("<what> (run with --help)").
 void one_line_errors(CLI::App& app, const std::string& tool);
+// Parses argv. Returns -1 to go on, or the exit code to return at once:
+// 0 after --help, kExitBadInput after a usage error (printed as one line).
+int parse_cli(CLI::App& app, int argc, char** argv, const std::string& tool);
 // Adds the shared options to app (or a subcommand).
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out);
-// Loads the scene with overrides; with --dump-scene prints it (returns false).
+// Loads the scene with overrides (the tool itself handles --dump-scene).
 Scene load_common(const CommonOptions& o);
 // Runs body and maps exceptions to one line and an exit code.
 int run_tool(const std::string& tool, const std::function<int()>& body);

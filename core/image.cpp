@@ -14,7 +14,6 @@ namespace bs {
 
 std::vector<float>& Image::add_channel(const std::string& name) {
   if (channel_index(name) >= 0) throw std::logic_error("duplicate channel " + name);
-  if (data.capacity() < kStableChannels) data.reserve(kStableChannels);  // no reallocation: references stay valid
   channels.push_back(name);
   data.emplace_back(static_cast<size_t>(width) * height, 0.0f);
   return data.back();

@@ -3,6 +3,7 @@
 // metadata through OpenImageIO. Channel data are row-major, row 0 at the top
 // (for Psi grids: row = z bin, column = r bin). Files are written to a
 // temporary name and renamed, so a final name never holds a partial file.
+#include <deque>
 #include <map>
 #include <string>
 #include <vector>
@@ -12,15 +13,15 @@ namespace bs {
 struct Image {
   int width = 0, height = 0;
   std::vector<std::string> channels;         // names, e.g. "total", "total.var"
-  std::vector<std::vector<float>> data;      // one plane per channel, width*height
+  // One plane per channel, width*height. A deque, so the reference that
+  // add_channel returns stays valid when more channels are added.
+  std::deque<std::vector<float>> data;
   std::map<std::string, std::string> meta;   // written as string attributes "beamshaft:<key>"
 
   Image() = default;
   Image(int w, int h) : width(w), height(h) {}
-  // The returned plane stays valid while more channels are added (storage
-  // for kStableChannels planes is reserved up front), so
-  // `auto& a = add_channel("a"); auto& b = add_channel("b");` is safe.
-  static constexpr size_t kStableChannels = 256;
+  // The returned plane stays valid while more channels are added (data is a
+  // deque), so `auto& a = add_channel("a"); auto& b = add_channel("b");` is safe.
   std::vector<float>& add_channel(const std::string& name);
   int channel_index(const std::string& name) const;  // -1 if absent
   const std::vector<float>& channel(const std::string& name) const;  // throws if absent

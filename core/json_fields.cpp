@@ -102,6 +102,10 @@ std::vector<double> Fields::numbers(const std::string& key) const {
 Vec3 Fields::vec3(const std::string& key) const {
   const auto v = numbers(key);
   if (v.size() != 3) fail(key, fmt::format("expected 3 numbers, got {}", v.size()));
+  // Scene coordinates beyond 1e9 lengths leave no precision for the
+  // 1e-6-sized beams and pixels the methods resolve.
+  for (double x : v)
+    if (std::abs(x) > 1e9) fail(key, fmt::format("components must be within [-1e9, 1e9], got {}", x));
   return {v[0], v[1], v[2]};
 }
 Vec3 Fields::vec3(const std::string& key, const Vec3& fallback) const {

@@ -356,6 +356,9 @@ Scene parse_scene(json j, const std::string& source, const std::string& base_dir
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > (64u << 20)) throw InputError(fmt::format("{}: scene file is larger than 64 MiB", path));
   const std::string text = read_text_file(path);
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded()) {

@@ -37,3 +37,11 @@ if(TARGET bs_narrowbeam)
   endfunction()
   cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL bs_nb_link_photon_count)
 endif()
+# --- render/ (helper nbr), continued: the long renderer test compares `single`
+# with the path tracer; link it once the test targets exist (made after this folder).
+function(bs_nbr_long_test_deps)
+  if(TARGET test_narrowbeam_long AND TARGET bs_pathtracer)
+    target_link_libraries(test_narrowbeam_long PRIVATE bs_pathtracer)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL bs_nbr_long_test_deps)

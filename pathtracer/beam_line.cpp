@@ -3,6 +3,10 @@
 namespace bs::pt {
 
 BeamLine::BeamLine(const TracingContext& ctx, const BeamLight& beam) : ctx_(&ctx), beam_(&beam) {
+  const PathTracerOptions& o = ctx.options;
+  const bool narrow = o.narrow_B_l <= 0 || beam.B_l() < o.narrow_B_l;
+  use_bp_ = o.beam_profile && narrow && !beam.is_delta();
+  use_line_ = beam.is_delta() || (o.beam_line && narrow);
   if (!beam.is_delta()) return;
   pencil_extent_ = extent(beam.direction());
   if (ctx.geometry.empty()) return;

@@ -40,12 +40,17 @@ class BeamLine {
   // Scattering-medium extent [s0, s1] of the beam ray in direction w.
   std::pair<double, double> extent(const Vec3& w) const;
   const std::optional<PencilSpot>& spot() const { return spot_; }
+  // Which narrow-beam strategies serve this beam (options.h, narrow_B_l);
+  // a pencil beam always uses the line (nothing else can reach it).
+  bool use_bp() const { return use_bp_; }
+  bool use_line() const { return use_line_; }
 
  private:
   const TracingContext* ctx_;
   const BeamLight* beam_;
   std::pair<double, double> pencil_extent_{0, 0};
   std::optional<PencilSpot> spot_;
+  bool use_bp_ = false, use_line_ = false;
 };
 
 }  // namespace bs::pt

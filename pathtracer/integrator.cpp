@@ -84,20 +84,20 @@ double Integrator::connect_medium(const Origin& o, const BeamLine& l, const Vec3
     if (opt.distance_nee) seg_pdf += m.sigma_t * rho * T_xy;
     if (seg) {
       seg_pdf += seg->pdf(t);
-    } else if (opt.equiangular || opt.beam_profile) {
+    } else if (opt.equiangular || l.use_bp()) {
       const Ray r{o.x, w_path};
       if (opt.equiangular) seg_pdf += Equiangular(r, seg_t0, seg_t1, b.position()).pdf(t);
-      if (opt.beam_profile) seg_pdf += BeamProfile(r, seg_t0, seg_t1, b).pdf(t);
+      if (l.use_bp()) seg_pdf += BeamProfile(r, seg_t0, seg_t1, b).pdf(t);
     }
     seg_pdf *= o.q * o.pdir(w_path, ctx_.phase());
   }
   double line_pdf = 0;
-  if (opt.beam_line && o.kind == Origin::Kind::Camera) {
+  if (l.use_line() && o.kind == Origin::Kind::Camera) {
     // Light tracing (splat.h): n_splat points per pass, in this pixel's measure
     // (the camera ray's direction density is 1 / (pixel_area cos^3)).
     const double c = dot(w_path, cam_.forward());
     line_pdf = n_splat_ * l.pdf(o.x, y) * cam_.pixel_area() * c * c * c * t * t;
-  } else if (opt.beam_line) {
+  } else if (l.use_line()) {
     if (line) {
       line_pdf = line->pdf;
     } else {
@@ -159,7 +159,7 @@ void Integrator::vertex_strategies(const Origin& o, Sampler& s, Channels& out, b
         out.add(connect_pencil(o, l, p), first_medium, o.depth + 1);
       }
       if (l.spot()) out.add(connect_spot(o, *l.spot()), first_medium, o.depth + 1);
-    } else if (ctx_.options.beam_line && ctx_.medium_present) {
+    } else if (l.use_line() && ctx_.medium_present) {
       const LinePoint p = l.sample(o.x, s);
       if (p.pdf > 0) out.add(connect_medium(o, l, p.y, &p, nullptr), first_medium, o.depth + 1);
     }
@@ -189,7 +189,7 @@ Channels Integrator::trace(const Ray& primary, Sampler& s) const {
       const BeamLight& b = lines_[i].beam();
       if (!scatter || b.is_delta()) continue;
       if (opt.equiangular) seg[i].eq.emplace(ray, t0, t1, b.position());
-      if (opt.beam_profile) seg[i].bp.emplace(ray, t0, t1, b);
+      if (lines_[i].use_bp()) seg[i].bp.emplace(ray, t0, t1, b);
       if (seg[i].eq && seg[i].eq->valid()) {
         const double t = seg[i].eq->sample(s.next());
         out.add(connect_medium(o, lines_[i], ray.at(t), nullptr, &seg[i]), fm_next, o.depth + 1);

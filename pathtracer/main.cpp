@@ -20,14 +20,14 @@ int main(int argc, char** argv) {
   bs::add_common_options(app, common, "pathtracer.exr");
   uint64_t spp = 0;
   double time_limit = 0, checkpoint = 30;
-  std::string resume, strategies = "full", png;
+  std::string resume, strategies = "auto", png;
   bs::pt::PathTracerOptions opt;
   app.add_option("--spp", spp, "Paths per pixel (passes); default 64 unless --time is given");
   app.add_option("--time", time_limit, "Render for this many seconds (stops after the pass that crosses it)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--resume", resume, "Continue a partial output of the same scene, seed and options");
   app.add_option("--strategies", strategies,
-                 "Last-vertex strategies: dist, eq, bp, line joined by '+', or full | baseline (= dist)")
+                 "Last-vertex strategies: dist, eq, bp, line joined by '+' (every beam), auto (all, bp and line for B_l < 1e-3), full (all, every beam), baseline (= dist)")
       ->capture_default_str();
   app.add_option("--max-depth", opt.max_depth, "Maximum scattering events per path (1 = single scattering)")
       ->capture_default_str();

@@ -17,13 +17,17 @@ std::string PathTracerOptions::strategy_name() const {
   add(equiangular, "eq");
   add(beam_profile, "bp");
   add(beam_line, "line");
-  return s.empty() ? "none" : s;
+  if (s.empty()) return "none";
+  if (narrow_B_l > 0 && (beam_profile || beam_line)) s += fmt::format(" (bp, line for B_l < {:g})", narrow_B_l);
+  return s;
 }
 
 void set_strategies(PathTracerOptions& o, const std::string& spec) {
   o.distance_nee = o.equiangular = o.beam_profile = o.beam_line = false;
-  if (spec == "full") {
+  o.narrow_B_l = 0;
+  if (spec == "full" || spec == "auto") {
     o.distance_nee = o.equiangular = o.beam_profile = o.beam_line = true;
+    if (spec == "auto") o.narrow_B_l = 1e-3;
     return;
   }
   if (spec == "baseline") {
@@ -40,7 +44,7 @@ void set_strategies(PathTracerOptions& o, const std::string& spec) {
     else if (part == "line") o.beam_line = true;
     else
       throw InputError(fmt::format("--strategies '{}': unknown strategy '{}' (use dist, eq, bp, line joined by '+', "
-                                   "or full / baseline)", spec, part));
+                                   "or auto / full / baseline)", spec, part));
     if (b == std::string::npos) break;
     a = b + 1;
   }

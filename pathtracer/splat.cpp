@@ -10,7 +10,7 @@ Splatter::Splatter(const TracingContext& ctx, const Camera& cam, const BeamLine&
     pencil_extent_ = line.extent(b.direction());
     medium = medium && pencil_extent_.second > pencil_extent_.first;
   } else {
-    medium = medium && ctx.options.beam_line;
+    medium = medium && line.use_line();
   }
   if (!medium) n_ = 0;
   chunks_ = (n_ + kChunk - 1) / kChunk;
@@ -72,7 +72,7 @@ double Splatter::lobe_sample(Sampler& s, uint32_t* pixel) const {
   double seg = 0;
   if (opt.distance_nee) seg += m.sigma_t * rho * c.T;
   if (opt.equiangular) seg += Equiangular(r, t0, t1, b.position()).pdf(c.t);
-  if (opt.beam_profile) seg += BeamProfile(r, t0, t1, b).pdf(c.t);
+  if (line_.use_bp()) seg += BeamProfile(r, t0, t1, b).pdf(c.t);
   const double n = static_cast<double>(n_);
   return f / (seg / (c.t * c.t) + n * p.pdf * cam_.pixel_area() * c.cos3);
 }

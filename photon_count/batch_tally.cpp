@@ -24,8 +24,17 @@ void BatchTally::clear() {
   std::fill(m0_in.begin(), m0_in.end(), 0.0);
   std::fill(m2_in.begin(), m2_in.end(), 0.0);
   std::fill(std::begin(totals), std::end(totals), 0.0);
+  std::fill(std::begin(totals_c), std::end(totals_c), 0.0);
   std::fill(cos_w.begin(), cos_w.end(), 0.0);
   std::fill(cos_wc.begin(), cos_wc.end(), 0.0);
+}
+
+void BatchTally::add_totals(const double* v) {
+  for (int q = 0; q < kNumTotals; ++q) {
+    const double s = totals[q], t = s + v[q];
+    totals_c[q] += std::abs(s) >= std::abs(v[q]) ? (s - t) + v[q] : (v[q] - t) + s;
+    totals[q] = t;
+  }
 }
 
 BatchMoments::BatchMoments(size_t n, bool paired)

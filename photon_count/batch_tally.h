@@ -29,10 +29,15 @@ struct BatchTally {
   std::vector<double> m0, m2;   // kOrders planes of nz + 1 plane crossings
   std::vector<double> m0_in, m2_in;  // nz + 1: scattered light crossing at r < r_max
   double totals[kNumTotals] = {};
+  double totals_c[kNumTotals] = {};  // Neumaier compensation of totals
   std::vector<double> cos_w, cos_wc;  // per diagnostic path length: sum w, sum w cos
 
   BatchTally(int nz_, int nr_, size_t n_cos);
   void clear();
+  // Adds one photon's totals with compensated summation, so that the energy
+  // balance of a batch holds to the rounding of a single photon's sums.
+  void add_totals(const double* v);
+  double total(int q) const { return totals[q] + totals_c[q]; }
   double* fluence_of(int order) { return fluence.data() + static_cast<size_t>(order) * nz * nr; }
   double* m0_of(int order) { return m0.data() + static_cast<size_t>(order) * (nz + 1); }
   double* m2_of(int order) { return m2.data() + static_cast<size_t>(order) * (nz + 1); }

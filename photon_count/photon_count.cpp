@@ -109,7 +109,7 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   BatchMoments planes_in(planes, true);    // the same for crossings at r < r_max
   BatchMoments m0_order(kOrders * planes), m2_order(kOrders * planes);
   BatchMoments totals(kNumTotals), cosine(n_cos, true);
-  double total_sums[kNumTotals] = {};
+  double total_sums[kNumTotals] = {}, total_comp[kNumTotals] = {};
 
   const int concurrency = std::max(1, tbb::this_task_arena::max_concurrency());
   const double buffer_bytes = 8.0 * kOrders * (static_cast<double>(bins) + 2.0 * planes);
@@ -155,8 +155,14 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
       planes_in.add(t.m2_in.data(), t.m0_in.data(), n);
       m0_order.add(t.m0.data(), nullptr, n);
       m2_order.add(t.m2.data(), nullptr, n);
-      totals.add(t.totals, nullptr, n);
-      for (int q = 0; q < kNumTotals; ++q) total_sums[q] += t.totals[q];
+      double batch_totals[kNumTotals];
+      for (int q = 0; q < kNumTotals; ++q) batch_totals[q] = t.total(q);
+      totals.add(batch_totals, nullptr, n);
+      for (int q = 0; q < kNumTotals; ++q) {  // Neumaier, as within the batches
+        const double a = total_sums[q], b = batch_totals[q], c = a + b;
+        total_comp[q] += std::abs(a) >= std::abs(b) ? (a - c) + b : (b - c) + a;
+        total_sums[q] = c;
+      }
       cosine.add(t.cos_wc.data(), t.cos_w.data(), n);
     }
     if (interrupted()) { res.interrupted = true; break; }
@@ -200,7 +206,7 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   res.totals_se.resize(kNumTotals);
   for (int q = 0; q < kNumTotals; ++q) {
     // Plain sums / N keep the energy balance exact to rounding.
-    res.totals_mean[q] = res.photons ? total_sums[q] / static_cast<double>(res.photons) : 0.0;
+    res.totals_mean[q] = res.photons ? (total_sums[q] + total_comp[q]) / static_cast<double>(res.photons) : 0.0;
     res.totals_se[q] = totals.se(q);
   }
   res.mean_cosine.mean.resize(n_cos);

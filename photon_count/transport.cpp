@@ -59,6 +59,18 @@ Vec3 PhotonTracer::scatter(const Vec3& d, Sampler& s) const {
   return normalize(spherical_direction(Frame(d), cos_t, sin_t, phi));
 }
 
+double PhotonTracer::flight(double h0, double mu, double col) const {
+  const DensityProfile& dp = density_;
+  if (dp.kind == DensityProfile::Kind::Constant && dp.rho0 > 0 && h0 >= dp.h_min && h0 <= dp.h_max) {
+    // Inside a constant slab (or unbounded medium) the answer is col / rho0,
+    // unless the flight reaches the face first: then the photon escapes.
+    const double t = col / dp.rho0;
+    const double face = mu > 0 ? (dp.h_max - h0) / mu : (mu < 0 ? (dp.h_min - h0) / mu : kInf);
+    return t <= face ? t : kInf;
+  }
+  return dp.invert_column(h0, mu, col);
+}
+
 void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
   Sampler s(seed_, index, 0);
   Vec3 p(0, 0, 0), d(0, 0, 1);
@@ -68,7 +80,13 @@ void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
     d = normalize(beam_.frame().to_local(e.w));
     w = e.weight;
   }
-  double* totals = tally.totals;
+  // This photon's totals, added to the batch once at the end (compensated).
+  struct Flush {
+    BatchTally& t;
+    double v[kNumTotals] = {};
+    ~Flush() { t.add_totals(v); }
+  } flush{tally};
+  double* totals = flush.v;
   totals[kLaunched] += w;
   uint64_t order = 0;
   double path = 0;  // path length travelled so far, length
@@ -79,7 +97,7 @@ void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
     const double mu = dot(d, axis_local_);
     const double h0 = h_offset_ + dot(p, axis_local_);
     const double tau = -std::log1p(-s.next());  // optical depth to the next collision
-    double t = density_.invert_column(h0, mu, tau / sigma_t_);
+    double t = flight(h0, mu, tau / sigma_t_);
     bool left_world = false;
     if (world_r2_ > 0) {
       // Distance to the world sphere from inside, in the form without cancellation.

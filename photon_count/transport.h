@@ -29,6 +29,9 @@ class PhotonTracer {
 
  private:
   Vec3 scatter(const Vec3& d, Sampler& s) const;
+  // Distance to column density `col` (length) from layer coordinate h0 along
+  // slope mu: core's invert_column, with the constant-density case inlined.
+  double flight(double h0, double mu, double col) const;
 
   const Scene& scene_;
   const BeamLight& beam_;

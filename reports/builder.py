@@ -45,7 +45,9 @@ class Report:
         return self.ds.metric("above_noise_factor", NOISE_FACTOR)
 
     def flag(self, r: Row) -> str:
-        """"above" | "not above" | "unknown" (no noise estimate)."""
+        """"above" | "not above" | "unknown" (no noise estimate) | "broken" (no error value: non-finite output)."""
+        if r.rel_rms is None:
+            return "broken"
         a = r.above_noise
         if a is None and r.rel_rms is not None and r.noise_floor is not None:
             a = r.rel_rms > self.noise_factor * r.noise_floor
@@ -166,7 +168,8 @@ def _curve_figures(rep: Report) -> None:
         fname = f"time_{kind}.png"
         info = curves.time_figure(kind, ds.rows, os.path.join(rep.out_dir, fname), labels)
         cap = ("Relative RMS error against the method's run time (pre-process excluded, see the table), log axes; "
-               "one curve per method over its budgets, the number at each point is the budget. Dashed: the "
+               "one curve per method over its budgets, the number at each point is the budget; bars: ± the standard error "
+               "of rel. RMS where the table gives one. Dashed: the "
                "reference's noise floor, below which an error cannot be resolved; star: the reference run itself, at "
                "its run time and its noise floor (its own expected error).")
         if info["omitted"]:
@@ -183,7 +186,8 @@ def _curve_figures(rep: Report) -> None:
                 continue
             drawn[kind].append(key)
             cap = (f"Relative RMS error against {key}, each method at its largest budget; one panel per "
-                   "combination of the other swept values. Dashed: the reference's noise floor.")
+                   "combination of the other swept values; bars: ± the standard error of rel. RMS. Dashed: the "
+                   "reference's noise floor.")
             if info["omitted"]:
                 cap += f" {len(info['omitted'])} further panel(s) not drawn."
             rep.figures.append(Figure(fname, "param", f"{KIND_NAME[kind]}: error against {key}", cap, None,

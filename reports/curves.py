@@ -40,8 +40,16 @@ def _grid(n: int, w: float = 4.4, h: float = 3.4):
     return fig, list(axes.flat[:n])
 
 
-def _points(ax, xs, ys, flags, style, label):
+def _se(r: Row) -> float:
+    v = r.extra.get("rel_rms_se")
+    return float(v) if _is_num(v) else 0.0
+
+
+def _points(ax, xs, ys, flags, style, label, yerr=None):
     ax.plot(xs, ys, "-", color=style["color"], marker=style["marker"], ms=6, mew=1.3, lw=1.3, label=label)
+    if yerr is not None and any(e > 0 for e in yerr):  # standard error of rel_rms (rel_rms_se)
+        lo = [min(e, 0.999 * y) for e, y in zip(yerr, ys)]  # keep the bar on a log axis
+        ax.errorbar(xs, ys, yerr=[lo, yerr], fmt="none", ecolor=style["color"], elinewidth=0.9, capsize=2)
     for x, y, f in zip(xs, ys, flags):
         if f is False:  # hollow: not clearly above the noise floor
             ax.plot([x], [y], style["marker"], color=style["color"], ms=6, mfc="white", mew=1.3)
@@ -113,7 +121,7 @@ def time_figure(kind: str, rows: list[Row], path: str, labels: dict[str, str]) -
             if not ok:
                 continue
             _points(ax, [r.wall_time_s for r in ok], [r.rel_rms for r in ok], [r.above_noise for r in ok],
-                    method_style(m), m)
+                    method_style(m), m, [_se(r) for r in ok])
             for i, r in enumerate(ok):
                 if r.budget is not None:  # alternate above/below so neighbouring budgets stay legible
                     ax.annotate(f"{r.budget}", (r.wall_time_s, r.rel_rms), textcoords="offset points",
@@ -134,7 +142,8 @@ def time_figure(kind: str, rows: list[Row], path: str, labels: dict[str, str]) -
         _log_ticks(ax, "x")
         _log_ticks(ax, "y")
     _legend(fig, axes, any(r.above_noise is False for r in rows if r.kind == kind and r.config_id in shown))
-    fig.suptitle(f"{KIND_NAME[kind]}: error against run time (numbers at the points: budget)", fontsize=10)
+    fig.suptitle(f"{KIND_NAME[kind]}: error against run time (numbers at the points: budget)", x=0.01, ha="left",
+                 fontsize=10)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return {"configs": shown, "omitted": omitted, "skipped_points": skipped}
@@ -165,7 +174,7 @@ def param_figure(kind: str, key: str, rows: list[Row], path: str, skip_with=()) 
             mr = sorted((r for r in grs if r.method == m and r.rel_rms is not None), key=xpos)
             if mr:
                 _points(ax, [xpos(r) for r in mr], [r.rel_rms for r in mr], [r.above_noise for r in mr],
-                        method_style(m), m)
+                        method_style(m), m, [_se(r) for r in mr])
         nf = {}
         for r in grs:
             if r.noise_floor is not None:
@@ -193,7 +202,8 @@ def param_figure(kind: str, key: str, rows: list[Row], path: str, skip_with=()) 
             _log_ticks(ax, "x")
     _legend(fig, axes, any(r.above_noise is False for g in names for r in groups[g]))
     fig.suptitle(f"{KIND_NAME[kind]}: error against {key}"
-                 + (f"\n(varied together with {', '.join(together)})" if together else ""), fontsize=10)
+                 + (f"\n(varied together with {', '.join(together)})" if together else ""),
+                 x=0.01, ha="left", fontsize=10)  # left: clear of the legend at the right
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return {"groups": names, "omitted": list(groups)[MAX_PANELS:], "numeric": numeric, "together": together}

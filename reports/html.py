@@ -20,14 +20,15 @@ h1{font-size:1.5em} h2{margin-top:1.8em;border-bottom:1px solid #ccc} h3{font-si
 table{border-collapse:collapse;font-size:.82em;margin:.5em 0}
 td,th{border:1px solid #ccc;padding:2px 6px;vertical-align:top} th{background:#f0f0f0}
 td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
-tr.notabove td{background:#fff4d6} tr.unknown td{background:#f4f4f4}
+tr.notabove td{background:#fff4d6} tr.unknown td{background:#f4f4f4} tr.broken td{background:#fde0e0}
 .flag{font-weight:bold;color:#a05a00} .ok{color:#1a7a1a} .bad{color:#b00020;font-weight:bold}
 figure{margin:1em 0} figure img{max-width:100%;border:1px solid #ddd}
 figcaption{font-size:.85em;color:#444;max-width:1100px}
 pre{background:#f7f7f7;padding:.5em;overflow-x:auto;font-size:.8em}
 .note{background:#fff4d6;padding:.4em .8em;border-left:4px solid #e0a000}
 """
-FLAG_TEXT = {"above": "", "not above": "not clearly above noise floor", "unknown": "no noise estimate"}
+FLAG_TEXT = {"above": "", "not above": "not clearly above noise floor", "unknown": "no noise estimate",
+             "broken": "no error value: output not finite"}
 
 
 def e(s) -> str:
@@ -50,24 +51,25 @@ def _figure(f: Figure) -> str:
 
 
 def _results_table(rep: Report) -> str:
-    cols = ["#", "configuration", "kind", "method", "budget", "rel. RMS", "noise floor", "RMS / noise",
+    cols = ["#", "configuration", "kind", "method", "budget", "rel. RMS", "± s.e.", "noise floor", "RMS / noise",
             "noise check", "max rel.", "p95 rel.", "method noise", "run time [s]", "pre-process [s]", "seed",
             "region", "reference", "ref. time [s]", "output"]
     out = ["<table id=\"results\"><tr>" + "".join(f"<th>{e(c)}</th>" for c in cols) + "</tr>"]
     for r in rep.ds.rows:
         flag = rep.flag(r)
-        cls = {"above": "", "not above": "notabove", "unknown": "unknown"}[flag]
+        cls = {"above": "", "not above": "notabove", "unknown": "unknown", "broken": "broken"}[flag]
         ratio = r.rel_rms / r.noise_floor if r.rel_rms is not None and r.noise_floor else None
         out.append(
             f'<tr id="row-{r.index + 1}" class="{cls}" data-config="{e(r.config_id)}" data-kind="{e(r.kind)}" '
             f'data-method="{e(r.method)}" data-budget="{e(r.budget)}" data-flag="{e(flag)}">'
             f"<td>{r.index + 1}</td><td>{e(config_label(rep.ds, r.config_id))}</td><td>{e(r.kind)}</td>"
             f"<td>{e(r.method)}</td><td class=\"num\">{e(r.budget)} {e(r.budget_unit or '')}</td>"
-            + num("rel_rms", r.rel_rms) + num("noise_floor", r.noise_floor) + num("ratio", ratio, "{:.3g}")
+            + num("rel_rms", r.rel_rms) + num("rel_rms_se", _f(r.extra.get("rel_rms_se")), "{:.2g}")
+            + num("noise_floor", r.noise_floor) + num("ratio", ratio, "{:.3g}")
             + f'<td class="flag">{e(FLAG_TEXT[flag])}</td>'
             + num("max_rel", r.max_rel) + num("p95_rel", r.p95_rel) + num("method_noise", _f(r.extra.get("method_noise")))
             + num("wall_time_s", r.wall_time_s) + num("preprocess_s", r.preprocess_s)
-            + f"<td class=\"num\">{e(r.extra.get('seed', '–'))}</td>"
+            + f"<td class=\"num\">{e(r.extra.get('seed') if r.extra.get('seed') is not None else '–')}</td>"
             + f"<td>{e(r.region)}</td><td>{e(r.reference)}</td>" + num("reference_time_s", r.reference_time_s)
             + f"<td>{e(r.output)}</td></tr>")
     out.append("</table>")
@@ -83,14 +85,15 @@ def _paper_section(rep: Report) -> str:
            "of the published one. Each method at its largest budget.</p>"]
     if p.lines:
         out.append("<table id=\"paper-table\"><tr><th>configuration</th><th>quantity</th><th>method</th>"
-                   "<th>paper</th><th>measured</th><th>noise floor</th><th>verdict</th></tr>")
+                   "<th>paper</th><th>measured</th><th>± s.e.</th><th>noise floor</th><th>verdict</th></tr>")
         for ln in p.lines:
             cls = "ok" if ln.verdict.startswith("matches") and "NOT" not in ln.verdict else "bad"
             quantity = "Ψ RMS vs photon counting" if ln.kind == "psi" else "image RMS vs path tracing"
             out.append(f"<tr data-config=\"{e(ln.config_id)}\" data-kind=\"{e(ln.kind)}\" "
-                       f"data-method=\"{e(ln.method)}\"><td>{e(ln.config_id)}</td><td>{quantity}</td>"
+                       f"data-method=\"{e(ln.method)}\"><td>{e(config_label(rep.ds, ln.config_id))}</td><td>{quantity}</td>"
                        f"<td>{e(ln.method)}</td>" + num("published", ln.published, "{:.2f}")
                        + num("measured", ln.measured, "{:.3f}")
+                       + num("rel_rms_se", _f(ln.row.extra.get("rel_rms_se")) if ln.row else None, "{:.2g}")
                        + num("noise_floor", ln.row.noise_floor if ln.row else None)
                        + f"<td class=\"{cls}\">{e(ln.verdict)}</td></tr>")
         out.append("</table>")
@@ -136,12 +139,15 @@ def _summary(rep: Report) -> str:
     flags = [rep.flag(r) for r in rows]
     n_not = flags.count("not above")
     n_unk = flags.count("unknown")
+    n_broken = flags.count("broken")
     best = best_budget_rows(rows)
     out = [f"<p>{len(rep.ds.config_ids())} configuration(s), {len(rows)} result row(s); methods: "
            f"{e(', '.join(rep.ds.methods()))}. <span class=\"flag\">{n_not}</span> row(s) are not clearly above the "
            f"reference's noise floor (rel. RMS ≤ {rep.noise_factor:g} × noise floor)"
            f"{f', {n_unk} have no noise estimate' if n_unk else ''}: "
-           "their error says more about the reference than about the method.</p>"]
+           "their error says more about the reference than about the method."
+           + (f" <span class=\"bad\">{n_broken} row(s) have no error value: the method's output is not finite."
+              "</span>" if n_broken else "") + "</p>"]
     for kind in ("psi", "image"):
         ms = {}
         for r in best:
@@ -183,7 +189,8 @@ def write(rep: Report) -> str:
                  f"{rep.noise_factor:g} × noise floor): the method may be better than the number says. "
                  "rel. RMS = ||x − ref|| / ||ref|| over the "
                  "stated region; max/p95 rel. = maximum and 95th percentile of the per-element relative error; noise "
-                 "floor = relative RMS of the reference's own standard error; method noise = the same for the "
+                 "floor = relative RMS of the reference's own standard error; ± s.e. = standard error of rel. RMS "
+                 "from the noise of both inputs; method noise = the same as the noise floor for the "
                  "method's own standard error (Monte Carlo methods). Figures of this report: "
                  + ", ".join(f"<a href=\"#fig-{e(os.path.splitext(f.file)[0])}\">{e(f.file)}</a>" for f in rep.figures)
                  + ".</p>")

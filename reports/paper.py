@@ -42,8 +42,9 @@ class PaperComparison:
 
 
 def is_paper_sweep(ds: Dataset) -> tuple[bool, str]:
-    if ds.sweep.get("paper_table") is True:
-        return True, 'sweep.json sets "paper_table": true'
+    if "paper_table" in ds.sweep:  # explicit (docs/sweep-format.md); the name is only a fallback
+        on = ds.sweep["paper_table"] is True
+        return on, f'sweep.json sets "paper_table": {str(on).lower()}'
     names = [str(ds.sweep.get("name") or "")]
     sf = ds.provenance.get("sweep_file")
     if sf:
@@ -95,7 +96,7 @@ def compare(ds: Dataset) -> PaperComparison:
         st, ss = medium_coefficients(ds.scenes.get(cid, {}), params)
         if st is not None and abs(st - PAPER_SIGMA_T) < 1e-9 and abs(ss - PAPER_SIGMA_S) < 1e-9:
             cfgs.append(cid)
-    statements, lines, phase = [], [], {}
+    statements, lines, phase, distances = [], [], {}, {}
     if not cfgs:
         statements.append(f"No configuration of this sweep has sigma_t = {PAPER_SIGMA_T:g}, "
                           f"sigma_s = {PAPER_SIGMA_S:g}; nothing can be set against the paper's numbers.")
@@ -119,10 +120,20 @@ def compare(ds: Dataset) -> PaperComparison:
                                   f"paper's {pub:.2f} cannot be checked.")
             else:
                 statements.append(f"{cid}: {what} RMS of {method}: measured {m:.3f}, paper {pub:.2f}: {v}.")
+        distances[cid] = [abs(m - PUBLISHED[k]) for k, m in measured.items() if m is not None]
         ms = [measured[("psi", k)] for k in ("proposed", "direct", "single")]
         if all(x is not None for x in ms):
             order = ms[0] < ms[1] < ms[2]
             statements.append(f"{cid}: the paper's ordering of Ψ errors, proposed < direct < single, "
                               + ("holds" if order else "does NOT hold")
                               + f" (measured {ms[0]:.3f}, {ms[1]:.3f}, {ms[2]:.3f}).")
+    full = {c: d for c, d in distances.items() if len(d) == len(PUBLISHED)}
+    if len(full) > 1:  # several readings of the paper's setup (e.g. of "d theta = 40 degs"): which is closest
+        best_c = min(full, key=lambda c: sum(full[c]))
+        params = next(r.params for r in ds.rows if r.config_id == best_c)
+        desc = ", ".join(f"{k}={v}" for k, v in params.items()) or best_c
+        others = ", ".join(f"{c} {sum(d) / len(d):.3f}" for c, d in full.items() if c != best_c)
+        statements.append(f"Of the {len(full)} configurations with all four numbers measured, {best_c} ({desc}) "
+                          f"comes closest to the paper: mean absolute difference {sum(full[best_c]) / len(PUBLISHED):.3f} "
+                          f"(the others: {others}).")
     return PaperComparison(True, why, lines, statements, phase)

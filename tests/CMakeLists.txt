@@ -30,7 +30,7 @@ function(bs_add_test_folder name dir)
     bs_add_test_exe(${name} ${dir} "${dir}" ${short})
   endif()
   if(long)
-    bs_add_test_exe(${name}_long ${dir} "${dir};long" ${long})
+    bs_add_test_exe(${name}_long ${dir} long ${long})  # one label: catch_discover_tests cannot pass a list
   endif()
 endfunction()
 

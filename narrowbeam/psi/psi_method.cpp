@@ -136,6 +136,8 @@ class PsiMethod final : public Method {
                 {"moments", psi_moments_json(bp, g, power).dump()},
                 {"units", "psi: scattered fluence averaged over the bin, W/m^2 for the beam's power"},
                 {"accuracy", model_->accuracy()},
+                {"geometry", scene.has_geometry() ? "ignored: the models describe a beam in a free medium, as photon_count does"
+                                                  : "none"},
                 {"interrupted", res.interrupted ? "true" : "false"}};
     return res;
   }

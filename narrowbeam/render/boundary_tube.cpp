@@ -76,7 +76,8 @@ bool BoundaryTube::hull(const Ray& ray, double t_end, double* t0, double* t1) co
     const int ka = std::clamp(static_cast<int>(std::floor(std::min(za, zb) / dz_)), 0, K - 1);
     const int kb = std::clamp(static_cast<int>(std::floor(std::max(za, zb) / dz_)), 0, K - 1);
     if (std::max(za, zb) < 0 || std::min(za, zb) > L_) goto done;
-    for (int k = ka; k <= kb; ++k) {
+    // Segment k's part of the ray inside the tube; false if none.
+    const auto segment = [&](int k, double* in_lo, double* in_hi) {
       const double z0 = k * dz_, z1 = (k + 1) * dz_;
       // Ray parameters where z(t) is inside [z0, z1].
       double s0 = ta, s1 = tb;
@@ -86,18 +87,34 @@ bool BoundaryTube::hull(const Ray& ray, double t_end, double* t0, double* t1) co
         s0 = std::max(s0, u0);
         s1 = std::min(s1, u1);
       } else if (o.z < z0 || o.z > z1) {
-        continue;
+        return false;
       }
-      if (!(s1 > s0)) continue;
+      if (!(s1 > s0)) return false;
       // Inside the frustum: r^2(t) <= (a + b z(t))^2.
       const double bs = (R_[k + 1] - R_[k]) / dz_, as = R_[k] - bs * z0;
       const double c0 = as + bs * o.z, c1 = bs * d.z;  // a + b z(t) = c0 + c1 t
       const double A = dperp2 - c1 * c1, Bq = 2 * (odp - c0 * c1), C = operp2 - c0 * c0;
-      double in_lo, in_hi;
-      if (quadratic_nonpositive(A, Bq, C, s0, s1, &in_lo, &in_hi)) {
+      return quadratic_nonpositive(A, Bq, C, s0, s1, in_lo, in_hi);
+    };
+    // Segments partition the ray by z, and z is monotone in t: the first
+    // segment (in t order) with a hit holds the entry, the last the exit.
+    const bool up = d.z >= 0;
+    const int first = up ? ka : kb, last = up ? kb : ka, step = up ? 1 : -1;
+    double in_lo, in_hi;
+    int k_hit = first - step;
+    for (int k = first; k != last + step; k += step)
+      if (segment(k, &in_lo, &in_hi)) {
         lo = std::min(lo, in_lo);
         hi = std::max(hi, in_hi);
+        k_hit = k;
+        break;
       }
+    if (k_hit != first - step) {
+      for (int k = last; k != k_hit; k -= step)
+        if (segment(k, &in_lo, &in_hi)) {
+          hi = std::max(hi, in_hi);
+          break;
+        }
     }
   }
 done:

@@ -22,6 +22,7 @@
 #include "core/progress.h"
 #include "core/quadrature.h"
 #include "render/image_loop.h"
+#include "render/pencil_splat.h"
 #include "render/render_methods.h"
 #include "render/render_setup.h"
 #include "render/single_scatter.h"
@@ -75,9 +76,15 @@ class DirectMethod : public Method {
       ext.push_back(beam_extent(scene, geometry, static_cast<int>(b), opt));
     }
     const double pre = now_seconds() - t_pre;
+    const double t_splat = now_seconds();
+    std::vector<double> pencil(static_cast<size_t>(cam.width()) * cam.height(), 0.0);
+    for (size_t b = 0; b < scene.beams.size(); ++b)
+      splat_pencil_beam(scene, geometry, static_cast<int>(b), ext[b].axis, pencil);
+    const double splat_s = now_seconds() - t_splat;
     LoopResult lr = render_pixels(cam, settings, "direct", false, [&](int x, int y) {
       const ViewRay v = view_ray(cam, geometry, x, y);
       PixelOut p;
+      p.single = pencil[static_cast<size_t>(y) * cam.width() + x];
       for (size_t b = 0; b < ss.size(); ++b) {
         const BeamLight& beam = scene.beams[b];
         double t0, t1;
@@ -92,10 +99,10 @@ class DirectMethod : public Method {
     });
     RunResult r;
     r.out = std::move(lr.image);
-    add_common_meta(r.out, name(), scene, 0, pre, lr.seconds);
+    add_common_meta(r.out, name(), scene, 0, pre, lr.seconds + splat_s);
     r.out.meta["direct_form"] = "Eq. 15 (paper form, NOTES.md fixes), slope s, 0 outside the forward hemisphere";
     r.preprocess_seconds = pre;
-    r.run_seconds = lr.seconds;
+    r.run_seconds = lr.seconds + splat_s;
     r.interrupted = lr.interrupted;
     return r;
   }

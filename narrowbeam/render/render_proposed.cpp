@@ -5,6 +5,7 @@
 
 #include "core/progress.h"
 #include "render/image_loop.h"
+#include "render/pencil_splat.h"
 #include "render/proposed_beam.h"
 #include "render/render_methods.h"
 
@@ -26,9 +27,15 @@ class ProposedMethod : public Method {
     beams.reserve(scene.beams.size());
     for (size_t b = 0; b < scene.beams.size(); ++b) beams.emplace_back(scene, geometry, static_cast<int>(b), opt);
     const double pre = now_seconds() - t_pre;
+    const double t_splat = now_seconds();
+    std::vector<double> pencil(static_cast<size_t>(cam.width()) * cam.height(), 0.0);
+    for (size_t b = 0; b < scene.beams.size(); ++b)
+      splat_pencil_beam(scene, geometry, static_cast<int>(b), beams[b].extent().axis, pencil);
+    const double splat_s = now_seconds() - t_splat;
     LoopResult lr = render_pixels(cam, settings, "proposed", true, [&](int x, int y) {
       const ViewRay v = view_ray(cam, geometry, x, y);
       PixelOut p;
+      p.single = pencil[static_cast<size_t>(y) * cam.width() + x];
       double marched = 0, full = 0;
       for (const ProposedBeam& b : beams) {
         const ProposedBeam::Result r = b.render(v.ray, v.t_end);
@@ -42,9 +49,14 @@ class ProposedMethod : public Method {
     });
     RunResult r;
     r.out = std::move(lr.image);
-    add_common_meta(r.out, name(), scene, static_cast<uint64_t>(opt.steps), pre, lr.seconds);
+    add_common_meta(r.out, name(), scene, static_cast<uint64_t>(opt.steps), pre, lr.seconds + splat_s);
     r.out.meta["steps"] = std::to_string(opt.steps);
     r.out.meta["march"] = to_string(opt.march);
+    r.out.meta["nodes_per_ray"] =
+        opt.march == MarchScheme::Uniform
+            ? fmt::format("{} equal steps, both terms", opt.steps)
+            : fmt::format("Psi term ~{} Gauss-Legendre nodes (asinh variable, 8-node panels), single term ~{} (equiangular)",
+                          opt.steps, std::max(2, opt.steps / 2));
     r.out.meta["tube"] = opt.tube ? "on" : "off";
     r.out.meta["m2_variant"] = to_string(opt.m2);
     r.out.meta["ms_phase"] = to_string(opt.ms);
@@ -72,7 +84,7 @@ class ProposedMethod : public Method {
     r.out.meta["tube_pixels_fraction"] = fmt::format("{}", tf.empty() ? 0.0 : static_cast<double>(hit) / tf.size());
     r.out.meta["tube_mean_fraction"] = fmt::format("{}", tf.empty() ? 0.0 : sum / tf.size());
     r.preprocess_seconds = pre;
-    r.run_seconds = lr.seconds;
+    r.run_seconds = lr.seconds + splat_s;
     r.samples_done = lr.interrupted ? 0 : static_cast<uint64_t>(opt.steps);
     r.interrupted = lr.interrupted;
     return r;

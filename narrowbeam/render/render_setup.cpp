@@ -15,8 +15,9 @@ RenderOptions render_options(const Scene& scene, const RunSettings& settings) {
   o.axis_length = n.axis_length;
   if (!(o.axis_length >= 0)) throw InputError("narrowbeam.axis_length: must be >= 0 (0 = automatic)");
   o.psi_th = n.psi_threshold;
-  if (!(o.psi_th > 0)) throw InputError("narrowbeam.psi_threshold: must be > 0 for the renderers");
   o.tube = n.tube;
+  if (!(o.psi_th > 0) && o.tube)
+    throw InputError("narrowbeam.psi_threshold: must be > 0 for the boundary tube (or set narrowbeam.tube=false)");
   o.ms = n.ms_phase == "literal" ? MsReading::Literal : MsReading::Transport;
   o.march = n.march == "adaptive" ? MarchScheme::Adaptive : MarchScheme::Uniform;
   o.steps = n.steps;

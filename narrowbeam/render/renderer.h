@@ -10,7 +10,8 @@
 //   "single"        its single-scattering part,
 //   "multiple"      its multiple-scattering part (I_d term; 0 for "single"),
 //   "tube_fraction" (proposed) marched length / untruncated length of the view ray.
-// Pixels are point-sampled at their centres (the paper's scheme; see README).
+// Pixels are point-sampled at their centres (the paper's scheme), except the
+// single scattering of pencil beams, a pixel-footprint mean (pencil_splat.h).
 #include <memory>
 #include <string>
 #include <vector>

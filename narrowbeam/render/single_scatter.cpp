@@ -76,9 +76,7 @@ double SingleScatter::integrate(const Ray& ray, double t0, double t1, double rel
   // Where the ray passes closest (in angle seen from the source) to the beam axis.
   const Vec3 n = (ray.at(e.delta) - beam_.position()) / e.h;
   const double th_star = std::atan2(dot(ray.d, beam_.direction()), dot(n, beam_.direction()));
-  for (double k : {-8.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0, 8.0}) {
-    for (double shift : {-2 * kPi, 0.0, 2 * kPi}) br.push_back(th_star + shift + k * sigma_b_);
-  }
+  for (double k : {-8.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0, 8.0}) br.push_back(th_star + k * sigma_b_);
   // The phase function's forward peak lies at theta = -pi/2 (light heading for the camera).
   for (double k : {0.5, 1.0, 2.0, 4.0, 8.0}) br.push_back(-0.5 * kPi + k * sigma_p_);
   std::vector<double> cut;

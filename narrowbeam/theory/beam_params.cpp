@@ -92,7 +92,10 @@ void finish_sample(const AxisMedium& m, double z, double zeta, double S0, double
   const double beta = std::sqrt(1.5 * msr);
   bp.beta.push_back(beta);
   bp.alpha.push_back(beta > 0 ? att * S0 / (std::sqrt(2 * kPi) * beta) : 0.0);
-  bp.r_th.push_back(r_threshold(bp.alpha.back(), beta, bp.psi_th));
+  // Warm start from the previous sample: r_th / beta varies slowly along the axis.
+  const size_t k = bp.r_th.size();
+  const double guess = (k > 0 && bp.beta[k - 1] > 0 && std::isfinite(bp.r_th[k - 1])) ? bp.r_th[k - 1] / bp.beta[k - 1] : 0.0;
+  bp.r_th.push_back(r_threshold_from(bp.alpha.back(), beta, bp.psi_th, guess));
   (void)z;
 }
 

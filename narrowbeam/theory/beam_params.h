@@ -84,6 +84,8 @@ BeamParams beam_params_for_scene(const Scene& scene, int beam, double min_length
 // Smallest r with psi_heuristic(alpha, beta, r) <= psi_th (Eq. 55; Psi falls
 // monotonically in r). 0 if alpha = 0, +inf if psi_th <= 0.
 double r_threshold(double alpha, double beta, double psi_th);
+// The same root, Newton started from x_guess = r_th / beta of a neighbouring sample (0 = no guess).
+double r_threshold_from(double alpha, double beta, double psi_th, double x_guess);
 // log G(x), finite for every x >= 0 (G underflows near x = 38).
 double log_G(double x);
 

@@ -60,26 +60,33 @@ double psi_heuristic_annulus(double alpha, double beta, double r0, double r1) {
   return 2.0 * alpha * beta * integral_G(r0 / beta, r1 / beta) / area;
 }
 
-double r_threshold(double alpha, double beta, double psi_th) {
+double r_threshold(double alpha, double beta, double psi_th) { return r_threshold_from(alpha, beta, psi_th, 0.0); }
+
+double r_threshold_from(double alpha, double beta, double psi_th, double x_guess) {
   if (!(alpha > 0) || !(beta > 0)) return 0.0;
   if (!(psi_th > 0)) return kInf;
   // Solve log G(x) - log x = log c, c = psi_th beta / alpha, x = r / beta, in
-  // y = log x: g(y) falls with slope <= -1, so safeguarded Newton converges fast.
+  // y = log x: g(y) falls with slope <= -1, so safeguarded Newton converges
+  // fast (2-3 steps from the previous axis sample's root).
   const double logc = std::log(psi_th) + std::log(beta) - std::log(alpha);
   auto g = [&](double y) { return log_G(std::exp(y)) - y - logc; };
-  double lo = -700, hi = std::log(60.0);
-  if (g(lo) <= 0) return std::exp(lo) * beta;
-  if (g(hi) >= 0) return std::exp(hi) * beta;
-  double y = std::clamp(-logc - std::log(2.0), lo, hi);  // G ~ 1/2 for small x
+  const double y_min = -700, y_max = std::log(60.0);
+  double lo = y_min, hi = y_max;
+  double y = x_guess > 0 ? std::clamp(std::log(x_guess), y_min, y_max)
+                         : std::clamp(-logc - std::log(2.0), y_min, y_max);  // G ~ 1/2 for small x
   for (int it = 0; it < 200; ++it) {
     const double gy = g(y);
+    if (std::abs(gy) < 1e-13) break;  // log Psi(r) - log psi_th: Psi(r_th) = psi_th to 1e-13 relative
     if (gy > 0) lo = y; else hi = y;
+    if (gy <= 0 && y <= y_min) return std::exp(y_min) * beta;  // Psi < psi_th already at r = e^-700 beta
+    if (gy >= 0 && y >= y_max) return std::exp(y_max) * beta;  // psi_th below what G can resolve
     const double x = std::exp(y);
     const double dg = -x * std::exp(std::log(kInvSqrt2Pi) - 0.5 * x * x - log_G(x)) - 1.0;  // -x phi/G - 1
     double yn = y - gy / dg;
     if (!(yn > lo && yn < hi)) yn = 0.5 * (lo + hi);
-    if (std::abs(yn - y) < 1e-14 * std::max(1.0, std::abs(y)) || hi - lo < 1e-14) { y = yn; break; }
+    const bool done = std::abs(yn - y) < 1e-13 * std::max(1.0, std::abs(y)) || hi - lo < 1e-13;
     y = yn;
+    if (done) break;
   }
   return std::exp(y) * beta;
 }

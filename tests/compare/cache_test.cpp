@@ -161,3 +161,30 @@ TEST_CASE("cache: a corrupt or foreign file is never taken as a result", "[compa
   CHECK(c.has(p.jobs[1]));
   fs::remove_all(dir);
 }
+
+TEST_CASE("cache: a target-noise reference runs a pilot, then the budget that reaches the target", "[compare][cache]") {
+  const std::string dir = test::temp_dir("cache-target");
+  auto f = test::make_fakes();
+  json j = test::test_sweep();
+  j["axes"] = json::parse(R"([{"field": "medium.albedo", "values": [0.9]}])");
+  j["methods"] = json::array({"good"});
+  // The fake's noise floor at budget b is about 1/sqrt(b): the pilot at 16 gives 0.25; 1024 gives 1/32 > 0.025,
+  // so images need 4096 (1/64); Psi is capped at 2000.
+  j["reference"]["image"] = {{"budget", 16}, {"target_noise", 0.025}, {"max_budget", 100000}};
+  j["reference"]["psi"] = {{"budget", 16}, {"target_noise", 0.025}, {"max_budget", 2000}};
+  const Sweep s = parse_sweep(j, "t.json", ".", f->reg);
+  CHECK(make_plan(s, expand(s), f->reg).pending_references == 2);
+  ExecOptions o;
+  o.quiet = true;
+  const SweepRun r = run_sweep(s, f->reg, Cache(dir), o);
+  CHECK(r.plan.pending_references == 0);
+  REQUIRE(r.plan.rows.size() == 2);
+  CHECK(r.plan.rows[0].reference == "pathtracer spp=4096 seed=1");
+  CHECK(r.plan.rows[1].reference == "photon_count photons=2000 seed=1");
+  CHECK(r.exec.ran == 6);  // 2 pilots, 2 references, 2 method runs
+  CHECK(f->m.at("image/pathtracer")->runs == 2);
+  auto g = test::make_fakes();
+  CHECK(run_sweep(s, g->reg, Cache(dir), o).exec.ran == 0);
+  CHECK(g->total_runs() == 0);
+  fs::remove_all(dir);
+}

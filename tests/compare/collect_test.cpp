@@ -82,3 +82,28 @@ TEST_CASE("collect: a missing result fails unless partial", "[compare][collect]"
   fs::remove_all(cache);
   fs::remove_all(out);
 }
+
+TEST_CASE("collect: jobs run one by one from a plan file give the local run's table", "[compare][collect]") {
+  const std::string c1 = test::temp_dir("plan-local"), c2 = test::temp_dir("plan-jobs"), out = test::temp_dir("plan-out");
+  auto f = test::make_fakes();
+  const Sweep s = parse_sweep(test::test_sweep(), "t.json", ".", f->reg);
+  const Plan p = make_plan(s, expand(s), f->reg);
+  ExecOptions o;
+  o.quiet = true;
+  run_jobs(p.jobs, f->reg, Cache(c1), o);
+  const json local = collect(p, Cache(c1), out, json::object(), false).table;
+  // What `compare plan` writes and `compare run-job PLAN --index i` reads, in reverse order.
+  const Plan q = plan_from_json(json::parse(plan_to_json(p).dump()), "plan.json");
+  auto g = test::make_fakes();
+  for (size_t i = q.jobs.size(); i-- > 0;) CHECK(run_job(q.jobs[i], g->reg, Cache(c2), 1, true).status == JobStatus::Ran);
+  CHECK(run_job(q.jobs[0], g->reg, Cache(c2), 1, true).status == JobStatus::Cached);
+  json jobs = collect(q, Cache(c2), out, json::object(), false).table;
+  json loc = local;
+  for (json* t : {&jobs, &loc})
+    for (auto& r : (*t)["rows"]) {
+      r.erase("wall_time_s");  // the fakes report their call count as time
+      r.erase("reference_time_s");
+    }
+  CHECK(jobs == loc);
+  for (const auto& d : {c1, c2, out}) fs::remove_all(d);
+}

@@ -48,9 +48,10 @@ void row_moments(const std::vector<double>& psi, const bs::PsiGrid& g, int i, do
 
 TEST_CASE("proposed and direct: radial moments are the theory's M0 and M2 (bin averages over z)", "[psi]") {
   for (const std::string variant : {"paper", "fermi-eyges"}) {
-    // Fine r bins to r_max >> beta so that sums over annuli are the plane integrals.
+    // Fine r bins to r_max >> beta (6 beta of the paper variant at z = 3) so that
+    // sums over annuli are the plane integrals.
     const bs::Scene s = make_scene({{"sigma_t", 1.0}, {"albedo", 0.9}}, {{"type", "gaussian"}, {"B", 0.04}}, 0.003,
-                                   {{"z_max", 4.0}, {"nz", 5}, {"r_max", 12.0}, {"nr", 3000}},
+                                   {{"z_max", 3.0}, {"nz", 4}, {"r_max", 20.0}, {"nr", 4000}},
                                    {{"m2_variant", variant}, {"axis_samples", 20000}});
     const auto bp = bs::nb::beam_params_for_scene(s, 0, s.psi.z_max);
     const double P = s.beams[0].power();
@@ -135,7 +136,7 @@ TEST_CASE("extreme cases: every model finite and non-negative on every bin, with
   };
   for (const auto& c : cases) {
     const bs::Scene s = make_scene(c.medium, c.phase, c.B_l, grid);
-    for (const std::string model : bs::nb::psi_model_names()) {
+    for (const std::string& model : bs::nb::psi_model_names()) {
       INFO(c.what << ": " << model);
       std::vector<double> psi;
       REQUIRE_NOTHROW(psi = run(model, s));  // the wrapper throws on NaN, Inf or < 0
@@ -154,7 +155,7 @@ TEST_CASE("Psi method: layout, metadata and determinism", "[psi]") {
   const bs::Scene s = make_scene({{"sigma_t", 1.0}, {"albedo", 0.9}}, {{"type", "gaussian"}, {"B", 0.05}}, 0.005,
                                  {{"z_max", 4.0}, {"nz", 5}, {"r_max", 1.0}, {"nr", 7}},
                                  {{"m2_variant", "fermi-eyges"}});
-  for (const std::string model : bs::nb::psi_model_names()) {
+  for (const std::string& model : bs::nb::psi_model_names()) {
     const auto m = bs::nb::make_psi_method(model);
     CHECK(m->name() == model);
     CHECK(m->produces_psi());

@@ -65,6 +65,17 @@ TEST_CASE("single matches photon counting's order-1 tally: HG phase, wide beam",
                               4000000);
 }
 
+TEST_CASE("single matches photon counting's order-1 tally: layered medium tilted against the beam",
+          "[psi][single][pc]") {
+  // Density layered along world z while the beam points along (0.3, -0.4, 1):
+  // no symmetry about the beam axis, so the model averages over azimuth too.
+  bs::Scene s = make_scene(R"({"type":"gaussian","B":0.08})", 0.01, 0.9, 4, 4, 3.0, 1.0);
+  json j = s.effective;
+  j["medium"]["density"] = {{"type", "exponential"}, {"rho0", 1.5}, {"h_ref", 3.0}, {"scale_height", 1.0},
+                            {"axis", {0, 0, 1}}};
+  check_single_against_order1(bs::parse_scene(j, "test", "."), 4000000);
+}
+
 TEST_CASE("fermi-eyges M2/M0 agrees with photon counting at small B; the paper's deviation is reported",
           "[theory][pc]") {
   // Small angles everywhere: B = 1e-4, B_l = 1e-4, so the small-angle theory is

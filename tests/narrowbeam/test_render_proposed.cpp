@@ -28,10 +28,14 @@ double max_of(const std::vector<float>& v) { return *std::max_element(v.begin(),
 }  // namespace
 
 TEST_CASE("proposed: its single-scattering part equals `single`", "[render][proposed]") {
-  for (const std::string march : {"adaptive", "uniform"}) {
-    const Scene s = test::make(test::side_scene(16, 12), {"narrowbeam.march=" + march, "narrowbeam.tube=false"});
+  for (const std::string march : {"adaptive", "uniform", "adaptive-layered"}) {
+    nlohmann::json j = test::side_scene(16, 12);
+    if (march == "adaptive-layered")  // the general (not homogeneous) code path
+      j["medium"]["density"] = {{"type", "exponential"}, {"axis", {0, 1, 1}}, {"rho0", 1.0}, {"scale_height", 2.0}};
+    const std::string scheme = march == "uniform" ? "uniform" : "adaptive";
+    const Scene s = test::make(j, {"narrowbeam.march=" + scheme, "narrowbeam.tube=false"});
     const RunResult ref = render("single", s);
-    const RunResult p = render("proposed", s, march == "adaptive" ? 2048 : 8192);
+    const RunResult p = render("proposed", s, scheme == "adaptive" ? 2048 : 8192);
     const auto& a = ch(ref, "medium");
     const auto& b = ch(p, "single");
     const double peak = max_of(a);

@@ -79,3 +79,39 @@ TEST_CASE("single: beam pointing at the camera", "[render][single]") {
   j["beams"][0]["B_l"] = 0.02;
   check_against_airlight(test::make(j, {"narrowbeam.axis_length=60"}));
 }
+
+TEST_CASE("single: a pencil beam's pixels carry the line's exact irradiance", "[render][single][pencil]") {
+  // Pixel means over their footprints: sum_i L_i A cos^3(theta_i) over the
+  // image must be the irradiance int dE of the (fully visible) beam segment.
+  nlohmann::json j = test::side_scene(16, 12);
+  j["beams"][0]["B_l"] = 0;
+  j["beams"][0]["position"] = {-0.3, 0.02, 0};
+  j["camera"]["fov_deg"] = 5;
+  j["phase"]["B"] = 0.5;
+  const Scene s = test::make(j, {"narrowbeam.axis_length=0.6"});
+  const Camera& cam = s.require_camera();
+  for (const std::string& m : {std::string("single"), std::string("proposed")}) {
+    const RunResult r = make_render_method(m)->run(s, test::quiet(16));
+    const std::vector<float>& img = r.out.channel("single");
+    double sum = 0;
+    int lit = 0;
+    for (int y = 0; y < cam.height(); ++y)
+      for (int x = 0; x < cam.width(); ++x) {
+        const double c = dot(cam.generate_ray(x + 0.5, y + 0.5).d, cam.forward());
+        sum += img[static_cast<size_t>(y) * cam.width() + x] * cam.pixel_area() * c * c * c;
+        lit += img[static_cast<size_t>(y) * cam.width() + x] > 0;
+      }
+    const BeamLight& b = s.beams[0];
+    const auto dE = [&](double z) {
+      const Vec3 y = b.position() + b.direction() * z, v = y - cam.position();
+      const double dist = length(v);
+      return s.medium.sigma_s * b.power() * std::exp(-s.medium.sigma_t * (z + dist)) *
+             s.phase->eval(b.direction(), -v / dist) / (dist * dist);
+    };
+    const double ref = integrate(dE, 0.0, 0.6, 1e-12).value;
+    INFO(m << ": pixels lit " << lit << ", sum " << sum << ", reference " << ref);
+    CHECK(lit >= 8);
+    // cos^3 is taken at the pixel centre: its variation inside a pixel of 0.4 deg is < 1e-5.
+    CHECK(sum == Approx(ref).epsilon(1e-4));
+  }
+}

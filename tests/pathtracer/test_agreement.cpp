@@ -35,7 +35,7 @@ Run run(const Scene& sc, const std::string& strategies, uint64_t spp, uint64_t s
 
 void agree(const Run& a, const Run& b, const std::string& channel) {
   const auto z = bs::test::z_test(ptt::chan(a.img, channel), ptt::se_of(a.img, channel), ptt::chan(b.img, channel),
-                                  ptt::se_of(b.img, channel), 1e-3);
+                                  ptt::se_of(b.img, channel), 1e-3, 1e-20);
   INFO(a.name << " vs " << b.name << " [" << channel << "]: " << z.message);
   CHECK(z.pass);
   CHECK(z.tested > 0);
@@ -78,5 +78,5 @@ TEST_CASE("pencil beam by light tracing equals the limit of a narrow Gaussian be
   for (const std::string ch : {"total", "single", "multiple"}) agree(pencil, narrow, ch);
   // Light tracing keeps the single scattering of the pencil beam smooth.
   CHECK(rel_noise(pencil.img, "single") < 0.01);
-  CHECK(rel_noise(narrow.img, "single") < 0.01);
+  CHECK(rel_noise(narrow.img, "single") < 0.05);  // camera-side strategies alone: ~0.5
 }

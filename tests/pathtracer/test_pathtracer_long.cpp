@@ -12,7 +12,8 @@ using nlohmann::json;
 namespace {
 
 void agree(const Image& a, const Image& b, const std::string& ch, const std::string& what) {
-  const auto z = bs::test::z_test(ptt::chan(a, ch), ptt::se_of(a, ch), ptt::chan(b, ch), ptt::se_of(b, ch), 1e-3);
+  const auto z = bs::test::z_test(ptt::chan(a, ch), ptt::se_of(a, ch), ptt::chan(b, ch), ptt::se_of(b, ch), 1e-3,
+                                  1e-20);  // values far below any signal carry no usable variance in float
   INFO(what << " [" << ch << "]: " << z.message);
   CHECK(z.pass);
   double sa = 0, sb = 0, va = 0, vb = 0;
@@ -47,7 +48,9 @@ TEST_CASE("narrow beams: the estimate does not drift as B_l goes to 0", "[pathtr
             {"beams", json::array({{{"position", {-4, 0.2, -0.5}}, {"direction", {1, 0, 0.1}}, {"B_l", 0.0}}})},
             {"camera", {{"position", {0.5, 0, 4}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 45}, {"width", 10}, {"height", 8}}}};
   const Image pencil = ptt::render(ptt::scene_from(j), PathTracerOptions{}, 2048, 1).out;
-  for (double B_l : {1e-5, 1e-7}) {
+  // Below 1e-7 the Gaussian tails vanish (B_l = 1e-5 still puts a physical 1e-16 into pixels the pencil
+  // leaves exactly 0, which the z-test would flag).
+  for (double B_l : {1e-7, 1e-9}) {
     j["beams"][0]["B_l"] = B_l;
     const Image narrow = ptt::render(ptt::scene_from(j), PathTracerOptions{}, 2048, 2).out;
     for (const std::string ch : {"single", "multiple"}) agree(pencil, narrow, ch, "pencil vs B_l " + std::to_string(B_l));

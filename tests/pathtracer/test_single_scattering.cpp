@@ -75,8 +75,7 @@ void check(const json& j, const std::string& strategies, uint64_t spp) {
   set_strategies(o, strategies);
   o.max_depth = 1;
   const RunResult r = ptt::render(sc, o, spp);
-  auto ref = reference(sc);
-  if (getenv("PT_PERTURB")) for (double& v : ref) v *= 1.0 + atof(getenv("PT_PERTURB"));
+  const auto ref = reference(sc);
   const auto est = ptt::chan(r.out, "total");
   const auto se = ptt::se_of(r.out, "total");
   const auto z = bs::test::z_test(est, se, ref, {}, 1e-3);

@@ -28,7 +28,7 @@ void check_finite_and_balanced(const PhotonCountResult& r) {
   CHECK(pct::all_finite(r.totals_mean));
   CHECK(pct::all_finite(r.totals_se));
   INFO("energy balance residual " << r.energy_balance() << ", launched " << r.total("launched"));
-  CHECK(std::abs(r.energy_balance()) <= 1e-12 * r.total("launched"));
+  CHECK(std::abs(r.energy_balance()) <= 1e-13 * r.total("launched"));
 }
 
 }  // namespace

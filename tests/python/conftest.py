@@ -35,7 +35,7 @@ from reports.exr import write_exr  # noqa: E402
 
 COLUMNS = ["config_id", "params", "kind", "method", "budget", "budget_unit", "rel_rms", "max_rel", "p95_rel",
            "noise_floor", "above_noise", "region", "wall_time_s", "preprocess_s", "reference", "reference_time_s",
-           "output", "reference_output", "seed", "method_noise", "elements", "samples_done"]
+           "output", "reference_output", "seed", "method_noise", "rel_rms_se", "elements", "samples_done"]
 PSI_GEOM = {"beam": 0, "z_max": 8.0, "nz": 40, "r_max": 1.6, "nr": 16}
 IMG_W, IMG_H = 48, 32
 # Method distortions: (gain, width factor); a method converges to its own biased answer as budget grows.
@@ -65,8 +65,10 @@ def metrics(x: np.ndarray, ref: np.ndarray, var: np.ndarray, mask: np.ndarray) -
     rel = np.abs(d - rf) / np.maximum(np.abs(rf), 1e-3 * np.abs(rf).max())
     rms = float(np.linalg.norm(d - rf) / np.linalg.norm(rf))
     nf = float(np.sqrt(v.sum()) / np.linalg.norm(rf))
+    # docs/compare-output.md: se(rel_rms^2) = sqrt(4 sum d^2 v + 2 sum v^2) / sum ref^2 (x deterministic here).
+    se2 = np.sqrt(4 * np.sum((d - rf) ** 2 * v) + 2 * np.sum(v ** 2)) / np.sum(rf ** 2)
     return {"rel_rms": rms, "max_rel": float(rel.max()), "p95_rel": float(np.percentile(rel, 95)),
-            "noise_floor": nf, "above_noise": bool(rms > 3 * nf)}
+            "noise_floor": nf, "above_noise": bool(rms > 3 * nf), "rel_rms_se": float(se2 / (2 * rms))}
 
 
 def make_compare_folder(root: str, name: str = "fixture sweep", sigma_s_values=(0.5, 0.95),
@@ -119,7 +121,7 @@ def make_compare_folder(root: str, name: str = "fixture sweep", sigma_s_values=(
                        "budget_unit": unit, **metrics(x, ref, var, mask), "region": region, "wall_time_s": wall,
                        "preprocess_s": 0.01 if m == "proposed" else 0.0, "reference": ref_desc,
                        "reference_time_s": 12.5, "output": out_rel, "reference_output": ref_rel,
-                       "seed": 2 if m == "pathtracer" else 0, "method_noise": None, "elements": int(mask.sum()),
+                       "seed": 2 if m == "pathtracer" else None, "method_noise": None, "elements": int(mask.sum()),
                        "samples_done": b}
                 rows.append({k: row[k] for k in COLUMNS})
     sweep = {"name": name, "base_scene": "scenes/paper_like.json", "axes": {"medium.albedo": list(sigma_s_values)},

@@ -19,15 +19,14 @@ import sys
 import threading
 import time
 
+import distributed  # pinned in requirements.txt: a missing install fails here, it does not skip
+import psutil  # a dependency of distributed
 import pytest
 
 from conftest_tools import REPO
 
 sys.path.insert(0, str(REPO))
 from cluster import testing as ct  # noqa: E402
-
-distributed = pytest.importorskip("distributed")
-psutil = pytest.importorskip("psutil")
 
 SHARE_SWEEP = REPO / "scenes" / "cluster_share.json"
 
@@ -49,8 +48,10 @@ def local(compare_bin, tmp_path_factory):
 
 
 def make_cluster(n_workers: int):
+    # No dashboard; the scheduler's HTTP server (health, metrics) on a free loopback port, not :8787.
     return distributed.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                    dashboard_address=None, resources={"cores": 1}, silence_logs=50)
+                                    dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                                    resources={"cores": 1}, silence_logs=50)
 
 
 @pytest.fixture(scope="module")
@@ -91,22 +92,35 @@ def plan_of(summary_out_cache) -> dict:
     return json.loads(plans[0].read_text())
 
 
-def test_dask_table_equals_local_run(cluster, local, tmp_path):
-    out, summary = run_dask(cluster, ct.SMALL_SWEEP, tmp_path)
+@pytest.fixture(scope="module")
+def first_run(cluster, tmp_path_factory):
+    """The small sweep run once on the cluster into a fresh cache: (output folder, summary, cache)."""
+    d = tmp_path_factory.mktemp("first")
+    out, summary = run_dask(cluster, ct.SMALL_SWEEP, d)
+    return out, summary, d / "cache"
+
+
+def copy_cache(first_run, tmp_path):
+    cache = tmp_path / "cache"
+    shutil.copytree(first_run[2], cache)
+    return cache
+
+
+def test_dask_table_equals_local_run(cluster, local, first_run, tmp_path):
+    out, summary, cache = first_run
     assert_same_table(out, local)
     assert summary["already"] == 0 and summary["ran"] == summary["total"] == 10 and not summary["failures"]
     # Again on the same cache: nothing is submitted, the table is the same.
-    out2, summary2 = run_dask(cluster, ct.SMALL_SWEEP, tmp_path, name="again")
+    out2, summary2 = run_dask(cluster, ct.SMALL_SWEEP, tmp_path, cache=cache)
     assert summary2["already"] == summary2["total"] and summary2["submitted"] == 0
     assert_same_table(out2, local)
 
 
-def test_corrupted_and_partial_results_are_recomputed(cluster, local, tmp_path):
+def test_corrupted_and_partial_results_are_recomputed(cluster, local, first_run, tmp_path):
     """A truncated file, random bytes, a valid file under another key's name and a leftover temporary
     file are never taken as results: compare's validation sets them aside and the executor reruns them.
     The plan file is given (not the sweep), so the executor's own pre-filter sees only file presence."""
-    out, _ = run_dask(cluster, ct.SMALL_SWEEP, tmp_path, name="first")
-    cache = tmp_path / "cache"
+    cache = copy_cache(first_run, tmp_path)
     plan = plan_of(cache)
     keys = [j["key"] for j in plan["jobs"]]
     truncated, garbage, swapped, deleted = keys[0], keys[1], keys[3], keys[4]
@@ -119,7 +133,7 @@ def test_corrupted_and_partial_results_are_recomputed(cluster, local, tmp_path):
     path[deleted].unlink()
     (cache / f"{deleted}.tmp-99999.exr").write_bytes(partial)  # what a write killed mid-way leaves
     plan_file = next((cache / "plans").glob("*.json"))
-    out2, summary = run_dask(cluster, plan_file, tmp_path, name="healed")
+    out2, summary = run_dask(cluster, plan_file, tmp_path, name="healed", cache=cache)
     assert_same_table(out2, local)
     for k in (truncated, garbage, swapped):
         assert (cache / f"{k}.exr.bad").is_file(), f"{k}: not set aside"
@@ -131,17 +145,65 @@ def test_corrupted_and_partial_results_are_recomputed(cluster, local, tmp_path):
 @pytest.mark.xfail(strict=True, reason="compare keeps no checksum of the pixel data: a flipped byte inside the "
                                        "compressed data decodes to other values and is taken as a result "
                                        "(request to cmp: /tmp/dist_requests_for_cmp.md, item 1)")
-def test_bit_rot_in_pixel_data_is_detected(cluster, local, tmp_path):
-    run_dask(cluster, ct.SMALL_SWEEP, tmp_path, name="first")
-    cache = tmp_path / "cache"
+def test_bit_rot_in_pixel_data_is_detected(cluster, local, first_run, tmp_path):
+    cache = copy_cache(first_run, tmp_path)
     key = plan_of(cache)["jobs"][9]["key"]  # psi "proposed" of configuration 1 (deterministic)
     p = cache / f"{key}.exr"
     b = bytearray(p.read_bytes())
     b[len(b) - 100] ^= 0xFF  # inside the last compressed scanline block
     p.write_bytes(bytes(b))
-    out, summary = run_dask(cluster, ct.SMALL_SWEEP, tmp_path, name="second")
+    out, summary = run_dask(cluster, ct.SMALL_SWEEP, tmp_path, cache=cache)
     assert summary["outcomes"].get(key, {}).get("status") == "ran"
     assert_same_table(out, local)
+
+
+FLAKY = """#!/bin/bash
+# compare, except that run-job fails its first FAILS calls per key with exit status CODE.
+if [ "$1" = run-job ]; then
+  key=""; prev=""
+  for a in "$@"; do [ "$prev" = --key ] && key="$a"; prev="$a"; done
+  n=$(cat "COUNTS/$key" 2>/dev/null || echo 0); echo $((n + 1)) > "COUNTS/$key"
+  if [ "$n" -lt FAILS ]; then echo "compare: error: injected failure $((n + 1))" >&2; exit CODE; fi
+fi
+exec REAL "$@"
+"""
+
+
+def flaky_compare(tmp_path, fails: int, code: int) -> tuple:
+    counts = tmp_path / "counts"
+    counts.mkdir()
+    w = tmp_path / "flaky-compare"
+    w.write_text(FLAKY.replace("COUNTS", str(counts)).replace("FAILS", str(fails)).replace("CODE", str(code))
+                 .replace("REAL", ct.compare_binary()))
+    w.chmod(0o755)
+    return str(w), counts
+
+
+@pytest.mark.parametrize("retries, fails, code, ok", [(1, 1, 1, True), (1, 2, 1, False), (2, 1, 2, False)])
+def test_failed_jobs_are_retried_a_bounded_number_of_times(cluster, local, first_run, tmp_path, retries, fails,
+                                                            code, ok):
+    """exit 1 (the method failed) is retried up to --retries times; exit 2 (bad input) is not retried."""
+    cache = copy_cache(first_run, tmp_path)
+    jobs = plan_of(cache)["jobs"]
+    for j in jobs[5:7]:
+        (cache / f"{j['key']}.exr").unlink()
+    wrapper, counts = flaky_compare(tmp_path, fails, code)
+    p = ct.cluster_cli("dask", str(ct.SMALL_SWEEP), "--scheduler", cluster.scheduler_address, "--cache", str(cache),
+                       "--out", str(tmp_path / "out"), "--summary", str(tmp_path / "s.json"), "--retries",
+                       str(retries), "--compare", wrapper, timeout=300)
+    summary = json.loads((tmp_path / "s.json").read_text())
+    calls = {f.name: int(f.read_text()) for f in counts.iterdir()}
+    keys = {j["key"] for j in jobs[5:7]}
+    if ok:
+        assert p.returncode == 0, p.stderr
+        assert calls == {k: fails + 1 for k in keys}
+        assert_same_table(tmp_path / "out", local)
+    else:
+        assert p.returncode == 1 and set(summary["failures"]) == keys and "injected failure" in p.stderr
+        assert calls == {k: (1 if code == 2 else retries + 1) for k in keys}
+        table = ct.load_table(str(tmp_path / "out"))
+        # left out: configuration 1's two image rows (their reference is job 5)
+        assert len(table["rows"]) == len(ct.load_table(str(local))["rows"]) - 2
 
 
 def compare_children(cache) -> list:
@@ -153,40 +215,52 @@ def compare_children(cache) -> list:
     return procs
 
 
-def test_worker_killed_mid_job_loses_only_that_job(cluster, local, tmp_path):
-    cache = tmp_path / "cache"
+def test_worker_killed_mid_job_loses_only_that_job(cluster, local, first_run, tmp_path):
+    cache = copy_cache(first_run, tmp_path)
+    jobs = plan_of(cache)["jobs"][:5]  # configuration 0 runs again
+    for j in jobs:
+        (cache / f"{j['key']}.exr").unlink()
+    references = {j["key"] for j in jobs if j["role"] == "reference"}  # the longest jobs: kill one of them
     with distributed.Client(cluster) as client:
         worker_pids = set(client.run(os.getpid).values())
     p = ct.cluster_cli_start(*dask_args(cluster, ct.SMALL_SWEEP, cache, tmp_path / "out", tmp_path / "s.json"))
-    victim = child = None
+    victim = child = key = None
     deadline = time.time() + 120
     while victim is None and time.time() < deadline and p.poll() is None:
         for pr in compare_children(cache):
             try:
-                if pr.ppid() in worker_pids:
-                    victim, child = pr.ppid(), pr
-                    key = pr.info["cmdline"][pr.info["cmdline"].index("--key") + 1]
+                cmd = pr.info["cmdline"]
+                k = cmd[cmd.index("--key") + 1]
+                if k in references and pr.ppid() in worker_pids and pr.status() != psutil.STATUS_ZOMBIE:
+                    victim, child, key = pr.ppid(), pr, k
+                    os.kill(victim, signal.SIGKILL)
                     break
             except psutil.NoSuchProcess:
                 pass
-        time.sleep(0.02)
-    assert victim is not None, "no job was seen running on a worker"
-    os.kill(victim, signal.SIGKILL)
+        time.sleep(0.005)
+    assert victim is not None, "no reference job was seen running on a worker"
     finish(p)
     assert_same_table(tmp_path / "out", local)
     summary = json.loads((tmp_path / "s.json").read_text())
-    assert summary["outcomes"][key]["status"] == "ran"  # rerun elsewhere, and computed there
+    # Rerun on another (or the restarted) worker: computed there, or found if the write had just finished.
+    assert summary["outcomes"][key]["status"] in ("ran", "found")
     assert not summary["outcomes"][key]["worker"].endswith(f":{victim}")
-    # Its compare died with the worker (PR_SET_PDEATHSIG) instead of finishing as an orphan.
+    assert not summary["failures"]
+    # Its compare died with the worker (PR_SET_PDEATHSIG) instead of finishing as an orphan; no lock is held.
     try:
         assert child.status() == psutil.STATUS_ZOMBIE
     except psutil.NoSuchProcess:
         pass
+    import fcntl
+    for lock in cache.glob("*.lock"):
+        with open(lock) as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)  # raises if still held
 
 
 class WriteWatcher:
     """Counts cache writes independently of compare's own report: every atomic write is a new inode
-    renamed into place, so a result written twice shows two (inode, ctime) pairs under one name."""
+    renamed into place, so a result written twice shows two (inode, mtime) pairs under one name
+    (not ctime: collect hard-links results into its output folder, which changes ctime)."""
 
     def __init__(self, cache):
         self.cache, self.seen, self._stop = cache, {}, threading.Event()
@@ -207,7 +281,7 @@ class WriteWatcher:
                 st = os.stat(os.path.join(self.cache, n))
             except FileNotFoundError:
                 continue
-            self.seen.setdefault(n[:-4], set()).add((st.st_ino, st.st_ctime_ns))
+            self.seen.setdefault(n[:-4], set()).add((st.st_ino, st.st_mtime_ns))
 
     def __enter__(self):
         self._t.start()
@@ -257,6 +331,17 @@ def test_two_sweeps_on_two_schedulers_compute_each_reference_once(cluster, local
         sa, sb, contested, out_a = both_sweeps(cluster, other, tmp_path)
     assert_same_table(out_a, local)
     print(f"shared references submitted by both sweeps: {len(contested)} of 4")
+
+
+def test_target_noise_references_are_planned_again_after_their_pilots(cluster, tmp_path):
+    """A reference with a target noise needs its pilot run before its budget is known: the executor runs
+    the pilots, plans the sweep again and runs the rest, and the table equals compare run's."""
+    sweep = REPO / "scenes" / "cluster_target.json"
+    local_out = tmp_path / "local"
+    ct.run_local(str(sweep), str(local_out), str(tmp_path / "local_cache"))
+    out, summary = run_dask(cluster, sweep, tmp_path)
+    assert summary["waves"] == 2 and not summary["failures"]
+    assert_same_table(out, local_out)
 
 
 def test_bad_engine_input_fails_fast_with_one_line(cluster, tmp_path):

@@ -22,7 +22,8 @@ from reports.loader import load
 from reports.paper import MATCH_TOL, PUBLISHED
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-NUM_FIELDS = ("rel_rms", "noise_floor", "max_rel", "p95_rel", "wall_time_s", "preprocess_s", "reference_time_s")
+NUM_FIELDS = ("rel_rms", "rel_rms_se", "noise_floor", "max_rel", "p95_rel", "wall_time_s", "preprocess_s",
+              "reference_time_s")
 
 
 class Page(HTMLParser):
@@ -31,11 +32,16 @@ class Page(HTMLParser):
     def __init__(self):
         super().__init__()
         self.refs, self.rows, self.paper = [], {}, []
+        self.ids, self.anchors = set(), []
         self._row = None
         self._table = None
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
+        if "id" in a:
+            self.ids.add(a["id"])
+        if tag == "a" and a.get("href", "").startswith("#"):
+            self.anchors.append(a["href"][1:])
         if tag == "img":
             self.refs.append(a["src"])
         if tag == "a" and not a.get("href", "#").startswith("#"):
@@ -109,6 +115,7 @@ def test_html_references_only_existing_files_and_every_figure(built):
         assert os.path.isfile(os.path.join(out, ref)), ref
     assert set(expected_figures(fx["rows"])) <= set(page.refs)
     assert sorted(p for p in os.listdir(out) if p.endswith(".png")) == sorted(set(page.refs))
+    assert page.anchors and set(page.anchors) <= page.ids  # in-page links land somewhere
 
 
 def test_results_table_equals_fixture_rows(built):
@@ -180,7 +187,7 @@ def test_csv_is_read_when_json_is_absent(compare_folder, tmp_path):
     for got, want in zip(ds.rows, compare_folder["rows"]):
         assert got.params == want["params"] and got.above_noise == want["above_noise"]
         for k in NUM_FIELDS:
-            assert getattr(got, k) == want[k]
+            assert (getattr(got, k) if hasattr(got, k) else float(got.extra[k])) == want[k]
 
 
 def _broken(compare_folder, tmp_path, how):
@@ -267,3 +274,30 @@ def test_contradicting_noise_flag_is_reported_and_factor_is_the_sweeps(compare_f
     assert rep.flag(rep.ds.rows[1]) == ("above" if r1["rel_rms"] > 3 * r1["noise_floor"] else "not above")
     rep.ds.sweep["metrics"]["above_noise_factor"] = r1["rel_rms"] / r1["noise_floor"] * 1.01
     assert rep.flag(rep.ds.rows[1]) == "not above"
+
+
+def test_paper_table_flag_and_closest_reading(tmp_path):
+    """"paper_table" in sweep.json decides over the name; with several readings the closest one is named."""
+    from conftest import make_compare_folder
+    from reports.paper import compare as paper_compare
+
+    fx = make_compare_folder(str(tmp_path / "out"), name="paper", sigma_s_values=(0.95, 0.5))
+    ds = load(fx["folder"])
+    ds.sweep["paper_table"] = False
+    assert not paper_compare(ds).applies
+    ds.sweep["paper_table"] = True
+    # Two readings of the paper's setup: make the second configuration the paper medium too.
+    second = ds.config_ids()[1]
+    ds.scenes[second]["medium"]["albedo"] = 0.95
+    for r in ds.rows:
+        if r.config_id == second:
+            r.params = {"medium.albedo": 0.95, "phase.width_definition": "hwhm"}
+    res = paper_compare(ds)
+    assert res.applies and len(res.lines) == 2 * len(PUBLISHED)
+    dist = {}
+    for ln in res.lines:
+        dist.setdefault(ln.config_id, []).append(abs(ln.measured - ln.published))
+    best = min(dist, key=lambda c: sum(dist[c]))
+    assert f"{best} (medium.albedo=" in res.statements[-1] and "comes closest" in res.statements[-1]
+    other = next(c for c in dist if c != best)
+    assert f"(the others: {other} {sum(dist[other]) / len(PUBLISHED):.3f})" in res.statements[-1]

@@ -59,7 +59,7 @@ def test_report_of_a_real_compare_run(tmp_path):
         assert got["attrs"]["data-method"] == want["method"]
         for k in NUM_FIELDS:
             v = got["cells"][k]
-            assert (v == "" and want[k] is None) or float(v) == want[k], (i, k)
+            assert (v == "" and want.get(k) is None) or float(v) == want[k], (i, k)
     for ref in page.refs:
         assert os.path.isfile(os.path.join(os.path.dirname(index), ref)), ref
     assert {"time_image.png", "param_image_medium.albedo.png"} <= set(page.refs)

@@ -6,10 +6,12 @@
 #include <unistd.h>
 
 #include <beamshaft/version.h>
+#include <algorithm>
 #include <cerrno>
 #include <filesystem>
 
 #include "core/error.h"
+#include "hash.h"
 #include "methods.h"
 
 namespace bs::cmp {
@@ -36,6 +38,23 @@ std::pair<int, int> expected_raster(const Job& job) {
 
 namespace {
 
+// Checksum of every channel's name and float bits: catches bit rot inside the
+// compressed pixel data, which still decodes to (wrong) finite values.
+// Channels in name order: EXR stores them sorted, so a read may reorder them.
+std::string pixel_hash(const Image& img) {
+  std::vector<size_t> order(img.channels.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return img.channels[a] < img.channels[b]; });
+  std::string bytes;
+  for (size_t c : order) {
+    bytes += img.channels[c];
+    bytes.push_back('\0');
+    const auto& plane = img.data[c];
+    bytes.append(reinterpret_cast<const char*>(plane.data()), plane.size() * sizeof(float));
+  }
+  return hash_hex(bytes);
+}
+
 double meta_number(const Image& img, const std::string& k) {
   const auto it = img.meta.find(k);
   return it == img.meta.end() ? 0.0 : std::stod(it->second);
@@ -56,6 +75,8 @@ std::optional<CachedResult> Cache::load(const Job& job) const {
     if (k == r.out.meta.end() || k->second != job.key) problem = "its key does not match its name";
     else if (r.out.width != w || r.out.height != h) problem = fmt::format("size {}x{}, expected {}x{}", r.out.width, r.out.height, w, h);
     else if (r.out.channel_index(value_channel(job.kind)) < 0) problem = "no channel " + value_channel(job.kind);
+    else if (r.out.meta.count("pixel_hash") == 0 || r.out.meta.at("pixel_hash") != pixel_hash(r.out))
+      problem = "its pixel data do not match their checksum";
     if (problem.empty()) {
       r.run_seconds = meta_number(r.out, "wall_time_s");
       r.preprocess_seconds = meta_number(r.out, "preprocess_s");
@@ -80,6 +101,7 @@ void Cache::store(const Job& job, const RunResult& r) const {
   img.meta["preprocess_s"] = fmt::format("{:.17g}", r.preprocess_seconds);
   img.meta["samples_done"] = std::to_string(r.samples_done);
   img.meta["compare_code_version"] = kCodeVersion;
+  img.meta["pixel_hash"] = pixel_hash(img);
   write_exr(path(job.key), img);
 }
 

@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
   reg->add_flag("--update", ropt.update, "Rewrite the baselines from this run and say what changed");
   reg->add_option("--threads", threads, "Worker threads in total (0 = all cores)")->check(CLI::Range(0, 4096));
   reg->add_flag("--quiet", quiet, "No progress output");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = bs::parse_cli(app, argc, argv, "compare"); rc >= 0) return rc;
 
   return bs::run_tool("compare", [&]() -> int {
     bs::install_interrupt_handler();

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "fileio.h"
+#include "obj_reader.h"
 #include "json_fields.h"
 
 namespace bs {
@@ -185,6 +186,13 @@ ShapeSpec parse_shape(const Fields& f, const std::string& base_dir) {
     s.translate = f.vec3("translate", {0, 0, 0});
     s.scale = f.number("scale", 1.0);
     require_range(f, "scale", s.scale, 0, 1e9, true);
+    // Read it now, so that a corrupt mesh is refused before any work by every
+    // tool, also those that never trace it.
+    try {
+      (void)read_obj(s.file, s.scale, s.translate);
+    } catch (const InputError& e) {
+      f.fail("file", e.what());
+    }
   }
   f.finish();
   return s;

@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   auto psi = bs::nb::add_psi_command(app);
   auto render = bs::nb::add_render_command(app);
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = bs::parse_cli(app, argc, argv, "narrowbeam"); rc >= 0) return rc;
   return bs::run_tool("narrowbeam", [&] {
     if (app.got_subcommand(psi.app)) return psi.run();
     return render.run();

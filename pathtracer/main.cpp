@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   double time_limit = 0, checkpoint = 30;
   std::string resume, strategies = "auto", png;
   bs::pt::PathTracerOptions opt;
-  app.add_option("--spp", spp, "Paths per pixel (passes); default 64 unless --time is given");
+  app.add_option("--spp", spp, "Paths per pixel (passes); default 64 unless --time is given")
+      ->check(CLI::Range(decltype(spp){0}, decltype(spp){10000000}));  // 1e7 passes: beyond is a typo
   app.add_option("--time", time_limit, "Render for this many seconds (stops after the pass that crosses it)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--resume", resume, "Continue a partial output of the same scene, seed and options");
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
       ->capture_default_str();
   app.add_option("--png", png, "PNG preview path (default: --out with .png)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = bs::parse_cli(app, argc, argv, "pathtracer"); rc >= 0) return rc;
   return bs::run_tool("pathtracer", [&]() -> int {
     bs::pt::set_strategies(opt, strategies);
     const bs::Scene scene = bs::load_common(common);

@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   bs::pc::PhotonCountSettings s;
   uint64_t photons = 0;
   std::string absorption = "weight";
-  app.add_option("--photons", photons, "Photons to trace (with --rel-error: the cap; default 1e6, or 1e11 with --rel-error)");
+  app.add_option("--photons", photons, "Photons to trace (with --rel-error: the cap; default 1e6, or 1e11 with --rel-error)")
+      ->check(CLI::Range(uint64_t{0}, uint64_t{100000000000}));  // 1e11: days of work; beyond is a typo
   app.add_option("--rel-error", s.rel_error, "Stop once the median relative se of psi over the inner bins is <= E");
   app.add_option("--absorption", absorption, "weight (implicit capture) | analog (termination)")
       ->check(CLI::IsMember({"weight", "analog"}))->capture_default_str();
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-far-roulette", no_far, "No distance roulette far outside the grid (walks must end otherwise)");
   app.add_option("--far-length", s.far_length, "Length scale of the distance roulette (<= 0: margin / 4)");
   app.add_option("--time", s.time_limit, "Stop after this many seconds (checked between batch waves)");
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = bs::parse_cli(app, argc, argv, "photon_count"); rc >= 0) return rc;
   return bs::run_tool("photon_count", [&] {
     const bs::Scene scene = bs::load_common(o);
     if (o.dump_scene) {

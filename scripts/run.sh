@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# The main job: set-up, then the default sweep and its report.
+# The main job: set-up, then the default sweep (every method against the
+# path-traced and photon-counted references, error against run time) and its
+# HTML report. References are cached in out/cache, so a rerun only computes
+# what changed. Extra arguments go to `compare run` (e.g. --threads 1).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$here/scripts/setup.sh"
 build="${BEAMSHAFT_BUILD:-$here/build}"
-out="${BEAMSHAFT_OUT:-$here/out}"
-mkdir -p "$out"
-"$build/narrowbeam/narrowbeam" render "$here/scenes/paper_like.json" --method proposed --out "$out/paper_like_proposed.exr"
-echo "main job: wrote $out/paper_like_proposed.exr"
+cd "$here"
+"$build/compare/compare" run scenes/default_sweep.json --out out/default --cache out/cache --report "$@"

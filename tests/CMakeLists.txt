@@ -52,3 +52,10 @@ add_subdirectory(python)
 if(BEAMSHAFT_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The accuracy regression suite: a small fixed sweep run cold against the
+# baselines in tests/baselines/ (compare regress --update rewrites them).
+if(TARGET compare)
+  add_test(NAME "compare: regress" COMMAND compare regress --quiet --out ${CMAKE_BINARY_DIR}/regress-out)
+  set_tests_properties("compare: regress" PROPERTIES LABELS "compare;regress" TIMEOUT 900)
+endif()

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/estimator.h"
 #include "core/scene.h"
 

@@ -142,9 +142,6 @@ def test_corrupted_and_partial_results_are_recomputed(cluster, local, first_run,
     assert summary["rounds"] == 2  # round 1: the missing one; round 2: what collect's validation set aside
 
 
-@pytest.mark.xfail(strict=True, reason="compare keeps no checksum of the pixel data: a flipped byte inside the "
-                                       "compressed data decodes to other values and is taken as a result "
-                                       "(request to cmp: /tmp/dist_requests_for_cmp.md, item 1)")
 def test_bit_rot_in_pixel_data_is_detected(cluster, local, first_run, tmp_path):
     cache = copy_cache(first_run, tmp_path)
     key = plan_of(cache)["jobs"][9]["key"]  # psi "proposed" of configuration 1 (deterministic)

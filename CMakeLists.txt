@@ -21,6 +21,9 @@ endif()
 if(BEAMSHAFT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12 reports a known false positive inside std::regex/std::function
+  # (pulled in by Catch2) under ASan at -O2.
+  add_compile_options(-Wno-maybe-uninitialized)
   set(BEAMSHAFT_WERROR ON)
 endif()
 if(BEAMSHAFT_FUZZ)

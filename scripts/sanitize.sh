@@ -16,7 +16,8 @@ start=$(date +%s)
 
 cmake -S "$src" -B "$build" -G Ninja \
   -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}" \
-  -DBEAMSHAFT_SANITIZE=ON -DBEAMSHAFT_NATIVE=OFF >/dev/null
+  -DBEAMSHAFT_SANITIZE=ON -DBEAMSHAFT_NATIVE=OFF \
+  -DCMAKE_CXX_FLAGS="-Wno-error=maybe-uninitialized" >/dev/null  # GCC 12 false positive in std::regex (Catch2) under ASan -O2
 ninja -C "$build" -j"$jobs"
 built=$(date +%s)
 

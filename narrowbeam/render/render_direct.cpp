@@ -19,6 +19,7 @@
 // scattering term honours them.
 #include <fmt/format.h>
 
+#include "core/error.h"
 #include "core/progress.h"
 #include "core/quadrature.h"
 #include "render/image_loop.h"
@@ -66,6 +67,17 @@ class DirectMethod : public Method {
   std::string version() const override { return "1"; }
   RunResult run(const Scene& scene, const RunSettings& settings) const override {
     const Camera& cam = scene.require_camera();
+    // Legitimately undefined: a pencil beam whose axis runs through the eye
+    // puts the eye on the line where Eq. 15's C^2 -> 0 for every z', so I_d
+    // diverges in every pixel. Refuse instead of writing Inf.
+    for (const BeamLight& b : scene.beams) {
+      const Vec3 d = cam.position() - b.position();
+      const double along = dot(d, b.direction());
+      if (b.is_delta() && along > 0 && length(d - b.direction() * along) <= 1e-9 * (1.0 + length(d)))
+        throw InputError(
+            "direct: a pencil beam (B_l = 0) aimed at the camera makes Eq. 15 diverge on its axis; "
+            "give the beam B_l > 0 or move the camera off the axis");
+    }
     const RenderOptions opt = render_options(scene, settings);
     const double t_pre = now_seconds();
     const Geometry geometry = scene.make_geometry();

@@ -23,6 +23,12 @@ TEST_CASE("extreme: narrow-beam renderers", "[extreme][narrowbeam]") {
   std::string refused;
   const RunResult r = run_case(*m, c, steps, &refused);
   INFO("refused: " << refused);
+  // Legitimately undefined, refused with an InputError by design: Eq. 15 of
+  // a pencil beam diverges at every pixel of a camera on its axis.
+  if (method == "direct" && c.name == "B_l=0, beam at the camera") {
+    REQUIRE(refused.find("diverge") != std::string::npos);
+    return;
+  }
   REQUIRE(refused.empty());
   std::string first;
   const int bad = count_bad(r.out, &first);

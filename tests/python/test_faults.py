@@ -91,9 +91,9 @@ def test_kill9_compare_run_keeps_finished_cache_entries(tmp_path):
     exe = need("compare")
     (tmp_path / "scene.json").write_text(json.dumps(SCENE))
     sweep = {"name": "faults", "scene": "scene.json", "kinds": ["image"],
-             "axes": [{"field": "medium.albedo", "values": [0.7, 0.8, 0.9]}],
-             "methods": [{"name": "proposed", "budgets": [8, 16]}, {"name": "pathtracer", "budgets": [4, 8]}],
-             "reference": {"image": {"budget": 16, "seed": 1}}}
+             "axes": [{"field": "medium.albedo", "values": [0.5, 0.6, 0.7, 0.8, 0.9]}],
+             "methods": [{"name": "proposed", "budgets": [8, 16]}, {"name": "pathtracer", "budgets": [64, 256]}],
+             "reference": {"image": {"budget": 256, "seed": 1}}}
     (tmp_path / "sweep.json").write_text(json.dumps(sweep))
     cache, out = tmp_path / "cache", tmp_path / "out"
     argv = [exe, "run", "sweep.json", "--out", str(out), "--cache", str(cache), "--threads", "1", "--jobs", "1", "--quiet"]

@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "collect.h"
+#include "core/progress.h"
 #include "core/cli.h"
 #include "core/error.h"
 #include "core/fileio.h"
@@ -31,14 +32,6 @@ using namespace bs::cmp;
 
 namespace {
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 std::string default_cache() {
   const char* env = std::getenv("BEAMSHAFT_CACHE");
@@ -64,7 +57,7 @@ json provenance(const std::string& command, const std::string& started, const st
   return {{"code_version", bs::kCodeVersion},
           {"command", command},
           {"started", started},
-          {"finished", utc_now()},
+          {"finished", bs::utc_now()},
           {"machine", {{"cores", bs::ThreadLimit::hardware_threads()}, {"threads_used", threads > 0 ? threads : bs::ThreadLimit::hardware_threads()}}},
           {"cache_dir", fs::absolute(cache).string()},
           {"sweep_file", sweep}};
@@ -130,7 +123,7 @@ int main(int argc, char** argv) {
   return bs::run_tool("compare", [&]() -> int {
     bs::install_interrupt_handler();
     const bs::ThreadLimit limit(threads);
-    const std::string started = utc_now();
+    const std::string started = bs::utc_now();
     const ExecOptions ex{threads, jobs, quiet};
     if (app.got_subcommand(run)) {
       const Sweep s = load_sweep(sweep_path, default_registry());

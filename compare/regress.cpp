@@ -7,6 +7,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "core/progress.h"
 #include "core/error.h"
 #include "core/fileio.h"
 #include "core/interrupt.h"
@@ -18,14 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 // Two-sided z threshold for family-wise alpha over n comparisons (Sidak).
 double sidak_z(double alpha, size_t n) {
@@ -148,7 +141,7 @@ std::vector<std::string> write_baseline(const json& old_baseline, const std::str
   const std::string sub = fs::path(path).stem().string();
   fs::create_directories(dir / sub);
   json b = {{"format", "beamshaft-regress/1"}, {"sweep", sweep_file}, {"code_version", kCodeVersion},
-            {"updated", utc_now()}, {"rows", json::array()}, {"references", json::array()}};
+            {"updated", bs::utc_now()}, {"rows", json::array()}, {"references", json::array()}};
   std::map<std::string, bool> refs_done;
   for (const auto& r : table.at("rows")) {
     const std::string cfg = config_label(r.at("config_id").get<std::string>());
@@ -224,7 +217,7 @@ int run_regress(const RegressOptions& opt, const MethodRegistry& reg, const std:
   }
   for (const auto& e : ex.failures) fmt::print(stderr, "compare regress: FAILED job {}\n", e);
   if (ex.failed) return 1;
-  const json prov = {{"code_version", kCodeVersion}, {"command", command}, {"started", utc_now()},
+  const json prov = {{"code_version", kCodeVersion}, {"command", command}, {"started", bs::utc_now()},
                      {"cache_dir", cache_dir}, {"sweep_file", opt.sweep}, {"baselines", opt.baselines}};
   const CollectReport col = collect(plan, cache, opt.out, prov, false);
   if (opt.update) {

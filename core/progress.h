@@ -30,5 +30,7 @@ class Progress {
 
 // Seconds since an arbitrary epoch (monotonic), for wall-time records.
 double now_seconds();
+// Wall-clock time as ISO 8601 UTC ("2026-12-13T21:15:00Z"), for provenance records.
+std::string utc_now();
 
 }  // namespace bs

@@ -7,8 +7,10 @@
 //                 ref the full estimator's image (the same for every row),
 //   efficiency    1 / (rel. var. x seconds), and its ratio to the baseline
 //                 (distance sampling with next-event estimation, "dist").
-// Rows: dist (baseline), dist+eq, full (dist+eq+bp+line for every beam), auto
-// (the default: bp and line only for beams with B_l < 1e-3). Then auto and the
+// Rows: dist (baseline), dist+eq, dist+eq+bp+line (the last-vertex strategies
+// for every beam), then with light tracing (lt) and joins (join) of light
+// subpaths (path_mis.h), full (all six for every beam) and auto (the default:
+// bp and line only for beams with B_l < 1e-3). Then auto and the
 // baseline over B_l = 0.05 ... 1e-5: relative noise sqrt(rel. var.) at the
 // same fixed time.
 // Output: Markdown tables on stdout (and --csv FILE).
@@ -104,7 +106,8 @@ int main(int argc, char** argv) {
     fmt::print("| estimator | paths/s | passes | rel. variance | time (s) | efficiency 1/(relvar s) | vs baseline |\n");
     fmt::print("|---|---|---|---|---|---|---|\n");
     double base_eff = 0;
-    for (const std::string st : {"dist", "dist+eq", "full", "auto"}) {
+    for (const std::string st :
+         {"dist", "dist+eq", "dist+eq+bp+line", "dist+eq+lt", "dist+eq+join", "dist+eq+lt+join", "full", "auto"}) {
       Row r = run(sc, st, seconds, &ref);
       if (st == "dist") base_eff = r.efficiency();
       fmt::print("| {} | {:.0f} | {} | {:.3g} | {:.1f} | {:.3g} | {:.1f}x |\n", st == "dist" ? "baseline (dist)" : st,

@@ -60,4 +60,10 @@ double BeamLine::pdf(const Vec3& x, const Vec3& y) const {
   return beam_->pdf_emission(w) * eq.pdf(s) / (s * s);
 }
 
+double BeamLine::pdf_axis(const Vec3& x, const Vec3& y) const {
+  if (!beam_->is_delta()) return 0.0;
+  const Equiangular eq(Ray{beam_->position(), beam_->direction()}, pencil_extent_.first, pencil_extent_.second, x);
+  return eq.valid() ? eq.pdf(length(y - beam_->position())) : 0.0;
+}
+
 }  // namespace bs::pt

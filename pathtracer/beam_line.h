@@ -37,6 +37,8 @@ class BeamLine {
   LinePoint sample(const Vec3& x, Sampler& s) const;
   // Density of sample(x, .) at y (a beam of B_l > 0 only).
   double pdf(const Vec3& x, const Vec3& y) const;
+  // Density of sample(x, .) at axis point y of a pencil beam (1/length).
+  double pdf_axis(const Vec3& x, const Vec3& y) const;
   // Scattering-medium extent [s0, s1] of the beam ray in direction w.
   std::pair<double, double> extent(const Vec3& w) const;
   const std::optional<PencilSpot>& spot() const { return spot_; }

@@ -10,11 +10,16 @@
 // when there is geometry). Pencil beams (B_l = 0) are reached by line and by
 // their surface spot. The camera's own connection to the beams is light
 // tracing (splat.h), MIS-weighted against the camera rays' strategies.
+// Multiple scattering in the medium is shared with light subpaths, connected
+// to the camera (light_tracer.h) or joined to the camera path's vertices
+// (bidir_connect.cpp), by the whole-path balance heuristic of path_mis.h.
 //
 // Radiance is per the beam powers as given (W / (m^2 sr)).
 #include <vector>
 
 #include "pathtracer/beam_line.h"
+#include "pathtracer/light_subpath.h"
+#include "pathtracer/path_vertex.h"
 #include "pathtracer/tracing_context.h"
 
 namespace bs::pt {
@@ -40,30 +45,56 @@ inline const char* channel_name(int i) {
 
 class Integrator {
  public:
-  // splats_per_pass: light-traced samples per pass and beam (splat.h), for the
-  // camera rays' balance heuristic.
-  Integrator(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t splats_per_pass);
+  // splats_per_pass: light-traced samples per pass and beam (splat.h), and
+  // light_paths_per_pass: light subpaths per pass and beam (light_tracer.h,
+  // 0 = none), for the balance heuristics of camera paths.
+  Integrator(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t splats_per_pass,
+             uint64_t light_paths_per_pass);
   // One camera path for the primary ray (origin at the camera).
   Channels trace(const Ray& primary, Sampler& s) const;
 
-  struct Origin;  // the vertex a segment leaves from (integrator.cpp)
+  // path_mis.h pc_C: the density of the camera path's last-vertex strategies
+  // for y, beam l's scattering point, reached from medium vertex o: volume
+  // measure for B_l > 0, per length along a pencil beam's axis; without
+  // Russian roulette, as every MIS density of path_mis.h.
+  double last_vertex_density(const PathVertex& o, const BeamLine& l, const Vec3& y) const;
+  // Whether technique X (joins, bidir_connect.cpp) is on; F of path_mis.h per unit footprint.
+  bool joins() const { return joins_; }
+  double light_paths() const { return n_light_; }
 
  private:
   struct SegmentSamplers;  // per-beam eq / bp samplers of one segment
-  void vertex_strategies(const Origin& o, Sampler& s, Channels& out, bool first_medium) const;
+  void vertex_strategies(const PathVertex& o, const CameraPath& cp, Sampler& s, Channels& out,
+                         bool first_medium) const;
   // Balance-heuristic contribution of medium point y lit by beam l (B_l > 0),
   // reached from o. Exactly one of `line` (y drawn on the beam) and `seg` (y
   // drawn on o's outgoing segment, whose samplers these are) is non-null.
-  double connect_medium(const Origin& o, const BeamLine& l, const Vec3& y, const struct LinePoint* line,
-                        const SegmentSamplers* seg) const;
-  double connect_pencil(const Origin& o, const BeamLine& l, const LinePoint& p) const;
-  double connect_spot(const Origin& o, const PencilSpot& spot) const;
-  double surface_nee(const Origin& x, const BeamLight& b) const;
+  double connect_medium(const PathVertex& o, const CameraPath& cp, const BeamLine& l, const Vec3& y,
+                        const struct LinePoint* line, const SegmentSamplers* seg) const;
+  // dist + eq + bp densities of y at distance t along ray r of o, segment [t0, t1] (t^2 dV).
+  double segment_density(const PathVertex& o, const BeamLine& l, const Ray& r, double t0, double t1, double t,
+                         double dist_pdf, const SegmentSamplers* seg) const;
+  // The line strategy's density of y = light + s w (t^2 dV); beam_s1: the beam ray's first surface.
+  double line_density(const PathVertex& o, const BeamLine& l, const Vec3& w, double s, double beam_s1, double t,
+                      const LinePoint* line) const;
+  double connect_pencil(const PathVertex& o, const CameraPath& cp, const BeamLine& l, const LinePoint& p) const;
+  double connect_spot(const PathVertex& o, const PencilSpot& spot) const;
+  double surface_nee(const PathVertex& x, const BeamLight& b) const;
+  // C's share (path_mis.h) of the path closed by joining o = x_{k-1} to y = x_k:
+  // f_o, phase_y the phase values at o and y along the path, T_oy, t = |y - o.x|,
+  // pl_k the light walk's density of y and pc_C the camera's. 1 when no other technique applies.
+  double camera_share(const PathVertex& o, const CameraPath& cp, double f_o, double phase_y, double T_oy, double t,
+                      double pl_k, double pc_C) const;
+  // Technique X (bidir_connect.cpp): the light subpaths of one camera path,
+  // and their vertices joined to camera vertex o = x_i.
+  void trace_join_subpaths(Sampler& s, JoinSubpaths& js) const;
+  void join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& js, Channels& out) const;
 
   const TracingContext& ctx_;
   const std::vector<BeamLine>& lines_;
   const Camera& cam_;
-  double n_splat_;
+  double n_splat_, n_light_;
+  bool joins_ = false;
 };
 
 }  // namespace bs::pt

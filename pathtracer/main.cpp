@@ -28,12 +28,14 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--resume", resume, "Continue a partial output of the same scene, seed and options");
   app.add_option("--strategies", strategies,
-                 "Last-vertex strategies: dist, eq, bp, line joined by '+' (every beam), auto (all, bp and line for B_l < 1e-3), full (all, every beam), baseline (= dist)")
+                 "Strategies: dist, eq, bp, line (last vertex), lt, join (light subpaths) joined by '+' (every beam), auto (all, bp and line for B_l < 1e-3), full (all, every beam), baseline (= dist)")
       ->capture_default_str();
   app.add_option("--max-depth", opt.max_depth, "Maximum scattering events per path (1 = single scattering)")
       ->capture_default_str();
   app.add_option("--rr-depth", opt.rr_depth, "Russian roulette from this many events on")->capture_default_str();
   app.add_option("--line-splats", opt.line_splats, "Light-traced samples per pixel, pass and beam (strategy line)")
+      ->capture_default_str();
+  app.add_option("--light-paths", opt.light_paths, "Light subpaths per pixel, pass and beam (strategy lt)")
       ->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
       ->capture_default_str();

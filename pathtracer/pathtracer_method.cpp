@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <functional>
 #include <beamshaft/version.h>
 #include <limits>
 
@@ -12,6 +13,7 @@
 #include "core/progress.h"
 #include "pathtracer/film.h"
 #include "pathtracer/integrator.h"
+#include "pathtracer/light_tracer.h"
 #include "pathtracer/splat.h"
 
 namespace bs::pt {
@@ -27,6 +29,7 @@ class PathTracerMethod final : public Method {
     if (opt_.max_depth < 1) throw InputError(fmt::format("max_depth = {}: must be >= 1", opt_.max_depth));
     if (opt_.rr_depth < 0) throw InputError(fmt::format("rr_depth = {}: must be >= 0", opt_.rr_depth));
     if (opt_.line_splats < 1) throw InputError(fmt::format("line_splats = {}: must be >= 1", opt_.line_splats));
+    if (opt_.light_paths < 1) throw InputError(fmt::format("light_paths = {}: must be >= 1", opt_.light_paths));
   }
   std::string name() const override { return "pathtracer"; }
   bool produces_psi() const override { return false; }
@@ -39,7 +42,8 @@ class PathTracerMethod final : public Method {
     return {{"pt.strategies", opt_.strategy_name()},
             {"pt.max_depth", std::to_string(opt_.max_depth)},
             {"pt.rr_depth", std::to_string(opt_.rr_depth)},
-            {"pt.line_splats", std::to_string(opt_.line_splats)}};
+            {"pt.line_splats", std::to_string(opt_.line_splats)},
+            {"pt.light_paths", std::to_string(opt_.light_tracing ? opt_.light_paths : 0)}};
   }
   PathTracerOptions opt_;
 };
@@ -81,11 +85,28 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   for (const BeamLight& b : scene.beams) lines.emplace_back(ctx, b);
   const size_t npix = film.pixels();
   const uint64_t n_splat = static_cast<uint64_t>(opt_.line_splats) * npix;
-  const Integrator integrator(ctx, lines, cam, n_splat);
+  const uint64_t n_light = opt_.light_tracing ? static_cast<uint64_t>(opt_.light_paths) * npix : 0;
+  const Integrator integrator(ctx, lines, cam, n_splat, n_light);
+  // Light-side work of a pass: single-scattering splats and light subpaths, per beam.
+  std::vector<std::function<void(uint64_t, Sampler&, std::vector<Splat>&)>> sources;
+  std::vector<uint64_t> source_chunks;
   std::vector<Splatter> splatters;
+  std::vector<LightTracer> tracers;
+  splatters.reserve(lines.size());
+  tracers.reserve(lines.size());
   for (const BeamLine& l : lines) {
-    splatters.emplace_back(ctx, cam, l, n_splat);
-    if (splatters.back().chunks() == 0) splatters.pop_back();
+    const Splatter& sp = splatters.emplace_back(ctx, cam, l, n_splat);
+    if (sp.chunks() > 0) {
+      sources.push_back([&sp](uint64_t c, Sampler& s, std::vector<Splat>& out) { sp.run_chunk(c, s, out); });
+      source_chunks.push_back(sp.chunks());
+    }
+  }
+  for (const BeamLine& l : lines) {
+    const LightTracer& lt = tracers.emplace_back(ctx, cam, l, integrator, n_light);
+    if (lt.chunks() > 0) {
+      sources.push_back([&lt](uint64_t c, Sampler& s, std::vector<Splat>& out) { lt.run_chunk(c, s, out); });
+      source_chunks.push_back(lt.chunks());
+    }
   }
   const double preprocess = now_seconds() - t_start;
 
@@ -138,25 +159,25 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
       }
     });
     if (aborted || interrupted()) { was_interrupted = true; break; }
-    if (!splatters.empty()) {
-      // Jobs (pass, splatter, chunk), each with its own stream; applied in job order.
-      struct Job { uint64_t r; size_t sp; uint64_t chunk; };
+    if (!sources.empty()) {
+      // Jobs (pass, source, chunk), each with its own stream; applied in job order.
+      struct Job { uint64_t r; size_t src; uint64_t chunk; };
       std::vector<Job> jobs;
       for (uint64_t r = 0; r < R; ++r)
-        for (size_t i = 0; i < splatters.size(); ++i)
-          for (uint64_t c = 0; c < splatters[i].chunks(); ++c) jobs.push_back({r, i, c});
+        for (size_t i = 0; i < sources.size(); ++i)
+          for (uint64_t c = 0; c < source_chunks[i]; ++c) jobs.push_back({r, i, c});
       splat_lists.assign(jobs.size(), {});
       parallel_for(jobs.size(), [&](size_t j) {
         const Job& job = jobs[j];
-        Sampler s(settings.seed, kSplatStream + (job.sp << 40) + job.chunk, p0 + job.r);
-        splatters[job.sp].run_chunk(job.chunk, s, splat_lists[j]);
+        Sampler s(settings.seed, kSplatStream + (job.src << 40) + job.chunk, p0 + job.r);
+        sources[job.src](job.chunk, s, splat_lists[j]);
       });
       for (size_t j = 0; j < jobs.size(); ++j)
         for (const Splat& sp : splat_lists[j]) {
           double* v = &vals[(jobs[j].r * npix + sp.pixel) * Channels::kCount];
           v[0] += sp.value;
           v[sp.surface ? 2 : 1] += sp.value;
-          v[3] += sp.value;
+          v[sp.multiple ? 4 : 3] += sp.value;
         }
     }
     parallel_for((npix + block - 1) / block, [&](size_t bi) {

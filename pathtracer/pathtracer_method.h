@@ -17,7 +17,7 @@
 namespace bs::pt {
 
 // Version of the estimator's numbers (part of compare's cache keys).
-inline constexpr const char* kPathTracerVersion = "pt-1";
+inline constexpr const char* kPathTracerVersion = "pt-2";
 
 std::unique_ptr<Method> make_pathtracer_method(const PathTracerOptions& options = {});
 

@@ -17,22 +17,22 @@ Splatter::Splatter(const TracingContext& ctx, const Camera& cam, const BeamLine&
   if (line.spot()) chunks_ = std::max<uint64_t>(chunks_, 1);
 }
 
-bool Splatter::link(const Vec3& y, CameraLink* c) const {
+bool link_to_camera(const TracingContext& ctx, const Camera& cam, const Vec3& y, CameraLink* c) {
   double px, py;
-  if (!cam_.project(y, &px, &py)) return false;
-  const Vec3 d = y - cam_.position();
+  if (!cam.project(y, &px, &py)) return false;
+  const Vec3 d = y - cam.position();
   c->t = length(d);
   if (!(c->t > 0)) return false;
   c->d = d / c->t;
-  const double cs = dot(c->d, cam_.forward());
+  const double cs = dot(c->d, cam.forward());
   if (!(cs > 0)) return false;
   c->cos3 = cs * cs * cs;
-  const int ix = std::min(cam_.width() - 1, static_cast<int>(px));
-  const int iy = std::min(cam_.height() - 1, static_cast<int>(py));
-  c->pixel = static_cast<uint32_t>(iy) * static_cast<uint32_t>(cam_.width()) + static_cast<uint32_t>(ix);
-  c->t_end = ctx_.hit_distance(Ray{cam_.position(), c->d}, 0.0);
+  const int ix = std::min(cam.width() - 1, static_cast<int>(px));
+  const int iy = std::min(cam.height() - 1, static_cast<int>(py));
+  c->pixel = static_cast<uint32_t>(iy) * static_cast<uint32_t>(cam.width()) + static_cast<uint32_t>(ix);
+  c->t_end = ctx.hit_distance(Ray{cam.position(), c->d}, 0.0);
   if (c->t_end < c->t * (1 - 1e-6)) return false;
-  c->T = ctx_.transmittance(cam_.position(), y);
+  c->T = ctx.transmittance(cam.position(), y);
   return true;
 }
 
@@ -85,14 +85,14 @@ void Splatter::run_chunk(uint64_t chunk, Sampler& s, std::vector<Splat>& out) co
     CameraLink c;
     // The spot is a point: lift it off the surface so the visibility ray does not stop at it.
     if (cos_z > 0 && link(sp.x + to_cam * surface_eps(sp.x), &c))
-      out.push_back({c.pixel, true,
+      out.push_back({c.pixel, true, false,
                      sp.flux * sp.albedo / kPi * cos_z * c.T / (c.t * c.t * cam_.pixel_area() * c.cos3)});
   }
   const uint64_t i0 = chunk * kChunk, i1 = std::min(n_, i0 + kChunk);
   for (uint64_t i = i0; i < i1; ++i) {
     uint32_t pix = 0;
     const double v = line_.beam().is_delta() ? pencil_sample(i, s, &pix) : lobe_sample(s, &pix);
-    if (v > 0) out.push_back({pix, false, v});
+    if (v > 0) out.push_back({pix, false, false, v});
   }
 }
 

@@ -18,9 +18,22 @@ namespace bs::pt {
 
 struct Splat {
   uint32_t pixel = 0;
-  bool surface = false;  // channel: first scattering on a surface (else medium); always single
-  double value = 0;      // contribution to the pixel's estimate for this pass
+  bool surface = false;   // channel: first scattering on a surface (else medium)
+  bool multiple = false;  // channel: more than one scattering event (else single)
+  double value = 0;       // contribution to the pixel's estimate for this pass
 };
+
+// A point y seen by the camera: the pixel it projects to and the terms of its connection.
+struct CameraLink {
+  uint32_t pixel = 0;
+  double t = 0;       // camera -> y distance
+  double cos3 = 0;    // cos^3 of the angle to the view axis
+  double T = 0;       // transmittance camera -> y
+  double t_end = 0;   // first surface along the camera ray through y (+inf: none)
+  Vec3 d;             // unit, camera -> y
+};
+// False when y is outside the image, behind the camera or hidden by a surface.
+bool link_to_camera(const TracingContext& ctx, const Camera& cam, const Vec3& y, CameraLink* c);
 
 class Splatter {
  public:
@@ -31,15 +44,7 @@ class Splatter {
   void run_chunk(uint64_t chunk, Sampler& s, std::vector<Splat>& out) const;
 
  private:
-  struct CameraLink {
-    uint32_t pixel = 0;
-    double t = 0;       // camera -> y distance
-    double cos3 = 0;    // cos^3 of the angle to the view axis
-    double T = 0;       // transmittance camera -> y
-    double t_end = 0;   // first surface along the camera ray through y (+inf: none)
-    Vec3 d;             // unit, camera -> y
-  };
-  bool link(const Vec3& y, CameraLink* c) const;
+  bool link(const Vec3& y, CameraLink* c) const { return link_to_camera(ctx_, cam_, y, c); }
   double pencil_sample(uint64_t i, Sampler& s, uint32_t* pixel) const;
   double lobe_sample(Sampler& s, uint32_t* pixel) const;
   const TracingContext& ctx_;

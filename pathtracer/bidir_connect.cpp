@@ -1,0 +1,122 @@
+// Technique X of path_mis.h: one light subpath per beam and camera path,
+// each of its vertices joined to each medium vertex of the camera path. The
+// joins take the long diffusive paths that neither walk alone samples well:
+// those that start near the source (bright, rarely reached from the camera)
+// and end near the camera (reached by light tracing only with a 1/t^2 splat).
+#include "pathtracer/integrator.h"
+
+namespace bs::pt {
+
+void Integrator::trace_join_subpaths(Sampler& s, JoinSubpaths& js) const {
+  js.beam.resize(lines_.size());
+  const int max_j = std::min(kMaxJoinVertices, ctx_.options.max_depth - 1);
+  for (size_t b = 0; b < lines_.size(); ++b) {
+    LightSubpath& sub = js.beam[b].sub;
+    sub.n = 0;
+    walk_light(ctx_, lines_[b].beam(), max_j, s, [&](int j, const LightVertex& v) {
+      sub.v[j] = v;
+      sub.n = j;
+      return true;
+    });
+    if (sub.n >= 3) {
+      PathVertex o;
+      o.kind = PathVertex::Kind::Medium;
+      o.x = sub.v[2].y;
+      o.wo = sub.v[3].din;
+      js.beam[b].pc_C3 = last_vertex_density(o, lines_[b], sub.v[1].y);
+      sub.above[1] = js.beam[b].pc_C3 / sub.v[1].pl;
+      for (int m = 2; m <= sub.n - 2; ++m) sub.above[m] = sub.pc_fixed(m) / sub.v[m].pl * (1 + sub.above[m - 1]);
+    }
+  }
+}
+
+void Integrator::join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& js, Channels& out) const {
+  const PhaseFunction& ph = ctx_.phase();
+  const int i = o.depth;
+  const CameraPath::Rec& ri = cp.rec[i];
+  // The camera side's fixed sums up to x_{i-2} (CameraPath::below).
+  if (cp.n_below == 0) {
+    cp.below[0] = 0;
+    cp.n_below = 1;
+  }
+  for (int m = cp.n_below; m <= i - 2; m = ++cp.n_below) {
+    const double a = m == 1 ? (cp.F > 0 ? 1.0 : 0.0) : 1.0;
+    const double inv_step = (m == 1 ? cp.F : 1.0) * cp.pl_fixed(m) / cp.rec[m].pc;
+    cp.below[m] = (cp.below[m - 1] + a) * inv_step;
+  }
+  for (size_t b = 0; b < lines_.size(); ++b) {
+    const LightSubpath& sub = js.beam[b].sub;
+    const int max_j = std::min(sub.n, ctx_.options.max_depth - i);
+    for (int j = 1; j <= max_j; ++j) {
+      const LightVertex& v = sub.v[j];
+      Vec3 u = v.y - o.x;
+      const double tc = length(u);
+      if (!(tc > 0)) continue;
+      u = u / tc;
+      const double p_x = o.f(u, ph), p_y = ph.eval(v.din, -u);
+      if (!(p_x > 0) || !(p_y > 0)) continue;
+      if (!ctx_.geometry.empty() && ctx_.geometry.occluded(Ray{o.x, u}, 0.0, tc)) continue;
+      const double Tc = ctx_.transmittance(o.x, v.y);
+      const double f = o.beta * p_x * Tc / (tc * tc) * p_y * v.beta;
+      if (!(f > 0)) continue;
+
+      // The path x_1 .. x_i (camera), x_{i+1} .. x_k = y_j .. y_1 (light).
+      const double pl_i = p_y * ri.sr * Tc / (tc * tc);
+      const double pl_i1 = i >= 2 ? p_x * cp.rec[i - 1].sr * ri.T_back / (ri.d_back * ri.d_back) : 0.0;
+      const double pc_y = p_x * v.sr * Tc / (tc * tc);  // pc of y_j (j >= 2)
+      if (i + j <= kMaxJoinVertices) {
+        // Every X is allowed: the balance heuristic from the fixed sums and the
+        // four densities the join changes (pl_{i-1}, pl_i, pc_{i+1}, pc_{i+2}) plus pc_C.
+        double below;
+        if (i == 1) {
+          below = (cp.F > 0 ? 1.0 : 0.0) * cp.F * pl_i / cp.rec[1].pc;
+        } else {
+          const double a = i == 2 ? (cp.F > 0 ? 1.0 : 0.0) : 1.0;
+          const double first = (i == 2 ? cp.F : 1.0) * pl_i1 / cp.rec[i - 1].pc;
+          below = ((cp.below[i - 2] + a) * first + 1) * pl_i / ri.pc;
+        }
+        double above;
+        if (j == 1) {
+          above = last_vertex_density(o, lines_[b], v.y) / v.pl;
+        } else if (j == 2) {
+          PathVertex y2;
+          y2.kind = PathVertex::Kind::Medium;
+          y2.x = v.y;
+          y2.wo = -u;
+          above = pc_y / v.pl * (1 + last_vertex_density(y2, lines_[b], sub.v[1].y) / sub.v[1].pl);
+        } else {
+          const double s1 = p_y * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in) / sub.v[j - 1].pl;
+          above = pc_y / v.pl * (1 + s1 * (1 + sub.above[j - 2]));
+        }
+        const double share = 1 / (1 + below + above);
+        if (std::isfinite(share)) out.add(f * share, true, i + j);
+        continue;
+      }
+      MisPath P;
+      P.k = i + j;
+      P.F = cp.F;
+      P.joins = true;
+      for (int m = 1; m <= i; ++m) P.pc[m] = cp.rec[m].pc;
+      for (int m = 1; m <= i - 2; ++m) P.pl[m] = cp.pl_fixed(m);
+      if (i >= 2) P.pl[i - 1] = pl_i1;
+      P.pl[i] = pl_i;
+      sub.fill_fixed(P, i, j);
+      if (j >= 2) P.pc[i + 1] = pc_y;
+      if (j >= 3) P.pc[i + 2] = p_y * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in);
+      if (j >= 3) {
+        P.pc_C = js.beam[b].pc_C3;
+      } else if (j == 2) {
+        PathVertex y2;
+        y2.kind = PathVertex::Kind::Medium;
+        y2.x = v.y;
+        y2.wo = -u;
+        P.pc_C = last_vertex_density(y2, lines_[b], sub.v[1].y);
+      } else {
+        P.pc_C = last_vertex_density(o, lines_[b], v.y);
+      }
+      out.add(f * P.share(i), true, P.k);
+    }
+  }
+}
+
+}  // namespace bs::pt

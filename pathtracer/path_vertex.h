@@ -1,0 +1,61 @@
+#pragma once
+// A vertex of a camera subpath (integrator.cpp) as the strategies that
+// connect it to a beam see it, and the record of the camera path's medium
+// vertices that the whole-path MIS of path_mis.h reads.
+#include "pathtracer/path_mis.h"
+#include "pathtracer/tracing_context.h"
+
+namespace bs::pt {
+
+struct PathVertex {
+  enum class Kind { Camera, Medium, Surface };
+  Kind kind = Kind::Camera;
+  Vec3 x;
+  Vec3 n;             // surface: unit normal on the side the path arrived from
+  double albedo = 0;  // surface: diffuse reflectance
+  Vec3 wo;            // propagation direction of the light leaving x toward the previous vertex
+  double beta = 1;    // path throughput up to x, including x's albedo, excluding its directional factor
+  double q = 1;       // probability that the path continues from x (0: it ends here)
+  int depth = 0;      // scattering events up to and including x (0: the camera)
+
+  // Directional factor toward path direction w (phase value or BRDF x cosine); 1 at the camera.
+  double f(const Vec3& w, const PhaseFunction& p) const {
+    if (kind == Kind::Medium) return p.eval(-w, wo);
+    if (kind == Kind::Surface) return std::max(0.0, dot(n, w)) * albedo / kPi;
+    return 1.0;
+  }
+  // Density of the direction sampling at x (solid angle).
+  double pdir(const Vec3& w, const PhaseFunction& p) const {
+    if (kind == Kind::Medium) return p.eval(-w, wo);
+    if (kind == Kind::Surface) return std::max(0.0, dot(n, w)) / kPi;
+    return 1.0;
+  }
+  double tmin() const { return kind == Kind::Surface ? surface_eps(x) : 0.0; }
+};
+
+// The camera path's medium vertices x_1 .. x_n, for path_mis.h.
+struct CameraPath {
+  struct Rec {
+    double sr = 0;      // sigma_t rho(x_m), 1/length
+    double T_back = 0;  // T(x_{m-1}, x_m)
+    double d_back = 0;  // |x_m - x_{m-1}|
+    double pc = 0;      // the camera walk's density of x_m (path_mis.h pc_m)
+    double pdir = 0;    // phase value of the direction sampled at x_m (toward x_{m+1})
+  };
+  Rec rec[kMaxMisVertices + 1];  // rec[1 .. n]
+  int n = 0;
+  bool active = false;  // every vertex so far is in the medium and the record is complete
+  double F = 0;         // n_L A cos^3 of the camera ray (path_mis.h)
+  // pl_m when x_{m+1} and x_{m+2} are camera vertices too.
+  double pl_fixed(int m) const {
+    const Rec& b = rec[m + 1];
+    return b.pdir * rec[m].sr * b.T_back / (b.d_back * b.d_back);
+  }
+  // below[m]: sum over the techniques u < m of p_u / p_m, from the fixed
+  // densities only, for paths of at most kMaxJoinVertices events (all X
+  // allowed); valid for m < n_below (bidir_connect.cpp extends it).
+  double below[kMaxJoinVertices + 1];
+  int n_below = 0;
+};
+
+}  // namespace bs::pt

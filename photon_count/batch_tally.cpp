@@ -14,7 +14,7 @@ BatchTally::BatchTally(int nz_, int nr_, size_t n_cos)
       m2(static_cast<size_t>(kOrders) * (nz_ + 1)),
       m0_in(static_cast<size_t>(nz_) + 1),
       m2_in(static_cast<size_t>(nz_) + 1),
-      cos_w(n_cos), cos_wc(n_cos) {}
+      cos_w(n_cos), cos_wc(n_cos), scratch(nz_, nr_) {}
 
 void BatchTally::clear() {
   photons = 0;
@@ -65,6 +65,24 @@ void BatchMoments::add(const double* x, const double* y, double n_b) {
   if (chunks > 1) parallel_for(chunks, body);
   else if (chunks == 1) body(0);
   w_ = w_new;
+}
+
+void BatchMoments::save(std::vector<double>& out) const {
+  out.push_back(static_cast<double>(batches_));  // exact below 2^53
+  out.push_back(w_);
+  for (const auto* v : {&mean_x_, &s_x_, &mean_y_, &s_y_, &c_xy_}) out.insert(out.end(), v->begin(), v->end());
+}
+
+size_t BatchMoments::load(const double* in, size_t available) {
+  if (available < state_size()) return 0;
+  batches_ = static_cast<uint64_t>(in[0]);
+  w_ = in[1];
+  size_t k = 2;
+  for (auto* v : {&mean_x_, &s_x_, &mean_y_, &s_y_, &c_xy_}) {
+    std::copy(in + k, in + k + v->size(), v->begin());
+    k += v->size();
+  }
+  return k;
 }
 
 namespace {

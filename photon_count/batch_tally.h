@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "cyl_tally.h"
+
 namespace bs::pc {
 
 inline constexpr int kOrders = 5;  // 0 = direct, 1, 2, 3, 4 = four or more
@@ -31,6 +33,7 @@ struct BatchTally {
   double totals[kNumTotals] = {};
   double totals_c[kNumTotals] = {};  // Neumaier compensation of totals
   std::vector<double> cos_w, cos_wc;  // per diagnostic path length: sum w, sum w cos
+  TrackScratch scratch;               // work space of score_track (not a tally)
 
   BatchTally(int nz_, int nr_, size_t n_cos);
   void clear();
@@ -60,6 +63,11 @@ class BatchMoments {
   // x/y ratio estimate mean_x/mean_y and its se (delta method); 0 where mean_y is 0.
   double ratio(size_t i) const;
   double ratio_se(size_t i) const;
+  // The exact state (batches, photons, every running sum), appended to out;
+  // load() reads the same layout back from in and returns the values used.
+  void save(std::vector<double>& out) const;
+  size_t load(const double* in, size_t available);
+  size_t state_size() const { return 2 + mean_x_.size() * (paired_ ? 5 : 2); }
 
  private:
   bool paired_;

@@ -1,9 +1,12 @@
 // photon_count: the photon-counting ground truth for Psi(z, r).
 //   photon_count SCENE.json --photons N | --rel-error E [--seed S] [--threads T]
-//                [--set key=value ...] [--out FILE.exr]
-// writes FILE.exr (channels of photon_output.h), FILE.json (grid conventions,
-// moments, totals, effective scene, photon count) and FILE.csv (moments).
-// After SIGINT/SIGTERM it writes what is done, with the true photon count, and exits 130.
+//                [--set key=value ...] [--out FILE.exr] [--resume FILE.exr]
+// writes FILE.exr (channels of photon_output.h, and the reduction state of
+// resume_state.h), FILE.json (grid conventions, moments, totals, effective
+// scene, photon count) and FILE.csv (moments).
+// After SIGINT/SIGTERM it writes what is done (the whole batches), with the true
+// photon count, and exits 130; --resume FILE.exr continues such a file (or a
+// finished one, to more photons) to exactly what one uninterrupted run gives.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +19,7 @@
 #include "core/parallel.h"
 #include "photon_count.h"
 #include "photon_output.h"
+#include "resume_state.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"photon_count: photon-counting reference of Psi(z, r) on the scene's cylindrical grid"};
@@ -38,6 +42,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-far-roulette", no_far, "No distance roulette far outside the grid (walks must end otherwise)");
   app.add_option("--far-length", s.far_length, "Length scale of the distance roulette (<= 0: margin / 4)");
   app.add_option("--time", s.time_limit, "Stop after this many seconds (checked between batch waves)");
+  std::string resume;
+  app.add_option("--resume", resume,
+                 "Continue a partial (or finished) output of the same scene, seed and options to --photons in all");
   if (const int rc = bs::parse_cli(app, argc, argv, "photon_count"); rc >= 0) return rc;
   return bs::run_tool("photon_count", [&] {
     const bs::Scene scene = bs::load_common(o);
@@ -53,16 +60,26 @@ int main(int argc, char** argv) {
     s.quiet = o.quiet;
     s.absorption = absorption == "analog" ? bs::pc::Absorption::Analog : bs::pc::Absorption::Weight;
     bs::pc::validate(scene, s);
+    bs::pc::PhotonCountState previous;
+    double wall_before = 0;
+    if (!resume.empty()) {
+      const bs::Image img = bs::read_exr(resume);
+      previous = bs::pc::read_resume_state(img, scene, s);
+      const auto it = img.meta.find("wall_time_s");
+      if (it != img.meta.end()) wall_before = std::atof(it->second.c_str());
+    }
     const std::string json_path = bs::pc::sibling_path(o.out, ".json"), csv_path = bs::pc::sibling_path(o.out, ".csv");
     bs::check_writable(o.out);
     bs::install_interrupt_handler();
     const bs::ThreadLimit limit(o.threads);
-    const bs::pc::PhotonCountResult r = bs::pc::count_photons(scene, s);
+    const bs::pc::PhotonCountResult r = bs::pc::count_photons(scene, s, resume.empty() ? nullptr : &previous);
+    const double wall = wall_before + r.seconds;  // over every run of this output
 
     bs::Image img = bs::pc::to_image(r);
+    bs::pc::add_resume_state(img, r, s);
     for (const auto& [k, v] : bs::common_metadata(scene, o, "photon_count")) img.meta[k] = v;
     img.meta["method"] = "photon_count";
-    img.meta["wall_time_s"] = fmt::format("{}", r.seconds);
+    img.meta["wall_time_s"] = fmt::format("{}", wall);
     img.meta["preprocess_s"] = "0";
     img.meta["samples"] = std::to_string(r.photons);
     img.meta["interrupted"] = r.interrupted ? "true" : "false";
@@ -83,9 +100,10 @@ int main(int argc, char** argv) {
                         {"world_radius", s.world_radius},
                         {"far_roulette", s.far_roulette},
                         {"far_length", s.far_length},
-                        {"batch_photons", bs::pc::batch_size(s)},
+                        {"batch_photons", r.state.batch_photons},
                         {"interrupted", r.interrupted},
-                        {"wall_time_s", r.seconds},
+                        {"wall_time_s", wall},
+                        {"resumed_from", resume.empty() ? nlohmann::json(nullptr) : nlohmann::json(previous.next_photon)},
                         {"grid", bs::pc::grid_json(r.grid)},
                         {"moments", bs::pc::moments_json(r)},
                         {"totals", bs::pc::totals_json(r)}};
@@ -93,8 +111,9 @@ int main(int argc, char** argv) {
     bs::atomic_write_text(json_path, j.dump(2) + "\n");
     bs::atomic_write_text(csv_path, bs::pc::moments_csv(r));
     if (!o.quiet)
-      fmt::print(stderr, "photon_count: {} photons in {:.2f} s ({:.3g} photons/s); energy balance residual {:.3g}\n",
-                 r.photons, r.seconds, r.photons / std::max(r.seconds, 1e-9), r.energy_balance());
+      fmt::print(stderr, "photon_count: {} photons ({} in this run) in {:.2f} s ({:.3g} photons/s); energy balance residual {:.3g}\n",
+                 r.photons, r.photons - previous.next_photon, r.seconds,
+                 (r.photons - previous.next_photon) / std::max(r.seconds, 1e-9), r.energy_balance());
     return r.interrupted ? 130 : 0;
   });
 }

@@ -91,7 +91,7 @@ double median_rel_se(const BatchMoments& psi, int nz, int nr) {
 
 }  // namespace
 
-PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s) {
+PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s, const PhotonCountState* resume) {
   validate(scene, s);
   const double t_start = now_seconds();
   std::optional<ThreadLimit> limit;
@@ -99,8 +99,17 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   const PhotonTracer tracer(scene, s);
   const CylGrid& g = tracer.grid();
   const size_t bins = static_cast<size_t>(g.nz) * g.nr, planes = static_cast<size_t>(g.nz) + 1;
-  const uint64_t per_batch = batch_size(s);
-  const uint64_t n_batches = (s.photons + per_batch - 1) / per_batch;
+  uint64_t per_batch = batch_size(s);
+  if (resume) {
+    if (s.batch_photons > 0 && s.batch_photons != resume->batch_photons)
+      throw InputError(fmt::format("resume: the file used batches of {} photons, this run asks for {}",
+                                   resume->batch_photons, s.batch_photons));
+    if (resume->batch_photons < 1) throw InputError("resume: the file's batch size is 0");
+    per_batch = resume->batch_photons;
+  }
+  const uint64_t start = resume ? resume->next_photon : 0;
+  const uint64_t todo = s.photons > start ? s.photons - start : 0;
+  const uint64_t n_batches = (todo + per_batch - 1) / per_batch;
   const size_t n_cos = s.cosine_at.size();
 
   // Reducers, fed batch by batch in index order.
@@ -116,16 +125,35 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   const size_t wave = static_cast<size_t>(std::clamp(1e9 / buffer_bytes, 1.0, 2.0 * concurrency));
   std::vector<BatchTally> buffers(wave, BatchTally(g.nz, g.nr, n_cos));
   std::vector<double> psi_sum(bins), m2_scat(planes), m0_scat(planes);
-  Progress progress("photon_count", s.photons, s.quiet);
+  // The reducers in the order of PhotonCountState::values.
+  BatchMoments* reducers[] = {&fluence, &psi, &planes_scat, &planes_in, &m0_order, &m2_order, &totals, &cosine};
   PhotonCountResult res;
   res.grid = scene.psi;
+  if (resume) {
+    size_t need = 2 * kNumTotals;
+    for (const BatchMoments* m : reducers) need += m->state_size();
+    if (resume->values.size() != need)
+      throw InputError(fmt::format("resume: the file's state has {} values, this scene and settings need {}",
+                                   resume->values.size(), need));
+    const double* in = resume->values.data();
+    for (BatchMoments* m : reducers) in += m->load(in, m->state_size());
+    std::copy(in, in + kNumTotals, total_sums);
+    std::copy(in + kNumTotals, in + 2 * kNumTotals, total_comp);
+    res.photons = resume->next_photon;
+  }
+  Progress progress("photon_count", todo, s.quiet);
+  bool stop = false;
 
-  for (uint64_t b0 = 0; b0 < n_batches; b0 += wave) {
+  for (uint64_t b0 = 0; b0 < n_batches && !stop; b0 += wave) {
     const size_t nw = static_cast<size_t>(std::min<uint64_t>(wave, n_batches - b0));
+    auto batch_range = [&](size_t k) {
+      const uint64_t first = start + (b0 + k) * per_batch;
+      return std::pair<uint64_t, uint64_t>(first, std::min(s.photons, first + per_batch));
+    };
     parallel_for(nw, [&](size_t k) {
       BatchTally& t = buffers[k];
       t.clear();
-      const uint64_t first = (b0 + k) * per_batch, last = std::min(s.photons, first + per_batch);
+      const auto [first, last] = batch_range(k);
       uint64_t reported = 0;
       for (uint64_t i = first; i < last; ++i) {
         if (((i - first) & 255) == 0 && interrupted()) break;
@@ -135,9 +163,15 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
       }
       progress.add(t.photons - reported);
     });
-    for (size_t k = 0; k < nw; ++k) {
+    for (size_t k = 0; k < nw && !stop; ++k) {
       const BatchTally& t = buffers[k];
-      if (t.photons == 0) continue;
+      const auto [first, last] = batch_range(k);
+      // Only whole batches, in order: an interrupted one ends the run.
+      if (t.photons != last - first) {
+        res.interrupted = true;
+        stop = true;
+        break;
+      }
       const double n = static_cast<double>(t.photons);
       res.photons += t.photons;
       fluence.add(t.fluence.data(), nullptr, n);
@@ -164,13 +198,21 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
         total_sums[q] = c;
       }
       cosine.add(t.cos_wc.data(), t.cos_w.data(), n);
+      // Checked at fixed batch counts, so the stop does not depend on the wave size.
+      if (s.rel_error > 0 && psi.batches() >= 16 && psi.batches() % 8 == 0 &&
+          median_rel_se(psi, g.nz, g.nr) <= s.rel_error)
+        stop = true;
     }
-    if (interrupted()) { res.interrupted = true; break; }
-    if (s.time_limit > 0 && now_seconds() - t_start >= s.time_limit) break;
-    if (s.rel_error > 0 && psi.batches() >= 16 && median_rel_se(psi, g.nz, g.nr) <= s.rel_error) break;
+    if (!stop && interrupted()) res.interrupted = stop = true;
+    if (s.time_limit > 0 && now_seconds() - t_start >= s.time_limit) stop = true;
   }
   progress.finish();
   res.batches = psi.batches();
+  res.state.next_photon = res.photons;
+  res.state.batch_photons = per_batch;
+  for (const BatchMoments* m : reducers) m->save(res.state.values);
+  res.state.values.insert(res.state.values.end(), total_sums, total_sums + kNumTotals);
+  res.state.values.insert(res.state.values.end(), total_comp, total_comp + kNumTotals);
 
   // Per photon, per unit volume for the fluence.
   auto fill = [](Tally& out, const BatchMoments& m, size_t offset, size_t n, auto scale) {

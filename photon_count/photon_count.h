@@ -85,6 +85,18 @@ struct PhotonCountSettings {
   bool quiet = true;               // no progress bar
 };
 
+// The exact state of the reduction after a prefix of whole batches: what an
+// interrupted or finished run leaves for --resume. Photons [0, next_photon)
+// are in it, in batches of batch_photons (the last one may be shorter if the
+// run was finished); `values` holds every reducer's running sums in the fixed
+// order of count_photons (its size depends only on the grid and cosine_at).
+// Continuing from it gives bit for bit what one run over the same photons gives.
+struct PhotonCountState {
+  uint64_t next_photon = 0;
+  uint64_t batch_photons = 0;
+  std::vector<double> values;
+};
+
 // Per-bin mean and standard error (of the mean) of one tally.
 struct Tally {
   std::vector<double> mean, se;
@@ -92,7 +104,7 @@ struct Tally {
 
 struct PhotonCountResult {
   PsiGrid grid;
-  uint64_t photons = 0;  // photons actually traced (after an interrupt: what was done)
+  uint64_t photons = 0;  // photons in the estimate (after an interrupt: its whole batches; with resume: all runs)
   uint64_t batches = 0;
   bool interrupted = false;
   double seconds = 0;
@@ -120,16 +132,25 @@ struct PhotonCountResult {
   double energy_balance() const;  // launched - (absorbed + escaped + killed - gained)
   // Mean cosine with the beam axis of all photons alive at path length cosine_at[k].
   Tally mean_cosine;
+  PhotonCountState state;  // for --resume: photons == state.next_photon
 };
 
 // Photons per batch for a given budget: ceil(photons / 64) clamped to
 // [1, 65536] (16384 in --rel-error mode), independent of the thread count.
+// In --rel-error mode the stop rule is checked after every 8th batch (in
+// batch order), so where it stops does not depend on the thread count either.
 uint64_t batch_size(const PhotonCountSettings& s);
 
 // Throws InputError (before any work) for a scene or settings it cannot handle.
 void validate(const Scene& scene, const PhotonCountSettings& s);
 
-// Runs the photons; polls bs::interrupted() and returns what was done.
-PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s);
+// Runs the photons; polls bs::interrupted() and returns what was done: the
+// whole batches before the first one the interrupt cut short (the photons of
+// later or unfinished batches are dropped, so that the result is a state that
+// --resume can continue exactly). With `resume`, starts from that state (photon
+// resume->next_photon, its batch size); throws InputError if the state does not
+// fit this scene and settings (size, batch size).
+PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s,
+                                const PhotonCountState* resume = nullptr);
 
 }  // namespace bs::pc

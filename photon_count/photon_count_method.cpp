@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "photon_count.h"
 #include "photon_output.h"
+#include "resume_state.h"
 
 namespace bs::pc {
 namespace {
@@ -14,10 +15,10 @@ class PhotonCountMethod final : public bs::Method {
   std::string name() const override { return "photon_count"; }
   bool produces_psi() const override { return true; }
   bool deterministic() const override { return false; }
-  std::string version() const override { return "1"; }
+  std::string version() const override { return kPhotonCountVersion; }
 
   RunResult run(const Scene& scene, const RunSettings& rs) const override {
-    if (rs.resume) throw InputError("photon_count: resuming a previous output is not supported");
+    if (rs.resume) throw InputError("photon_count: the Method does not resume; use the photon_count tool's --resume");
     PhotonCountSettings s;
     s.photons = rs.samples > 0 ? rs.samples : 1000000;
     s.seed = rs.seed;

@@ -13,6 +13,8 @@ PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s)
       seed_(s.seed),
       sigma_t_(scene.medium.sigma_t),
       albedo_(scene.medium.albedo()),
+      inv_sigma_t_(1.0 / scene.medium.sigma_t),
+      inv_rho0_(density_.rho0 > 0 ? 1.0 / density_.rho0 : 0.0),
       analog_(s.absorption == Absorption::Analog),
       rr_weight_(s.roulette_weight * beam_.power()),
       rr_survival_(s.roulette_survival),
@@ -34,6 +36,11 @@ PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s)
   if (name == "henyey_greenstein") {
     phase_kind_ = std::abs(scene.phase->mean_cosine()) < 1e-4 ? PhaseKind::Isotropic : PhaseKind::HG;
     g_ = scene.phase->mean_cosine();
+    hg_a_ = 1 - g_ * g_;
+    hg_b_ = 1 - g_;
+    hg_c_ = 2 * g_;
+    hg_d_ = 1 + g_ * g_;
+    hg_e_ = 1 / (2 * g_);
   } else if (name == "isotropic") {
     phase_kind_ = PhaseKind::Isotropic;
   }
@@ -42,9 +49,9 @@ PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s)
 Vec3 PhotonTracer::scatter(const Vec3& d, Sampler& s) const {
   double cos_t, sin_t;
   if (phase_kind_ == PhaseKind::HG) {
-    const double u = s.next(), g = g_;
-    const double sq = (1 - g * g) / (1 - g + 2 * g * u);
-    cos_t = std::clamp((1 + g * g - sq * sq) / (2 * g), -1.0, 1.0);
+    // core/phase_hg.cpp's inversion, with its constants precomputed.
+    const double sq = hg_a_ / (hg_b_ + hg_c_ * s.next());
+    cos_t = std::clamp((hg_d_ - sq * sq) * hg_e_, -1.0, 1.0);
     sin_t = std::sqrt(std::max(0.0, (1 - cos_t) * (1 + cos_t)));
   } else if (phase_kind_ == PhaseKind::Isotropic) {
     cos_t = std::clamp(1.0 - 2.0 * s.next(), -1.0, 1.0);
@@ -55,8 +62,22 @@ Vec3 PhotonTracer::scatter(const Vec3& d, Sampler& s) const {
     cos_t = std::cos(theta);
     sin_t = std::sin(theta);
   }
-  const double phi = 2.0 * kPi * s.next();
-  return normalize(spherical_direction(Frame(d), cos_t, sin_t, phi));
+  // Azimuth without sin/cos: a uniform point (x, y) in the unit disc (by
+  // rejection from the square, 32-bit coordinates, 4/pi tries on average) has
+  // phi uniform, and (cos phi, sin phi) = (x^2 - y^2, 2 x y) / (x^2 + y^2)
+  // (the angle doubled, still uniform).
+  double x, y, q;
+  do {
+    x = static_cast<double>(s.next_u32()) * 0x1.0p-31 - 1.0;
+    y = static_cast<double>(s.next_u32()) * 0x1.0p-31 - 1.0;
+    q = x * x + y * y;
+  } while (!(q < 1.0 && q > 0.0));
+  const double f = sin_t * (1.0 / q);  // 1/q does not wait for the polar angle
+  const Frame fr(d);
+  Vec3 n = fr.u * ((x * x - y * y) * f) + fr.v * (2.0 * x * y * f) + fr.w * cos_t;
+  // The frame is orthonormal to rounding: one Newton step for 1/|n| (no sqrt,
+  // no division) keeps |n| = 1 to rounding over any number of scatterings.
+  return n * (0.5 * (3.0 - dot(n, n)));
 }
 
 double PhotonTracer::flight(double h0, double mu, double col) const {
@@ -64,7 +85,7 @@ double PhotonTracer::flight(double h0, double mu, double col) const {
   if (dp.kind == DensityProfile::Kind::Constant && dp.rho0 > 0 && h0 >= dp.h_min && h0 <= dp.h_max) {
     // Inside a constant slab (or unbounded medium) the answer is col / rho0,
     // unless the flight reaches the face first: then the photon escapes.
-    const double t = col / dp.rho0;
+    const double t = col * inv_rho0_;
     const double face = mu > 0 ? (dp.h_max - h0) / mu : (mu < 0 ? (dp.h_min - h0) / mu : kInf);
     return t <= face ? t : kInf;
   }
@@ -96,8 +117,9 @@ void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
     const int k = static_cast<int>(std::min<uint64_t>(order, kOrders - 1));
     const double mu = dot(d, axis_local_);
     const double h0 = h_offset_ + dot(p, axis_local_);
-    const double tau = -std::log1p(-s.next());  // optical depth to the next collision
-    double t = flight(h0, mu, tau / sigma_t_);
+    // Optical depth to the next collision; 1 - u is exact for u = k 2^-53, so log needs no log1p.
+    const double tau = -std::log(1.0 - s.next());
+    double t = flight(h0, mu, tau * inv_sigma_t_);
     bool left_world = false;
     if (world_r2_ > 0) {
       // Distance to the world sphere from inside, in the form without cancellation.
@@ -105,9 +127,8 @@ void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
       const double t_exit = b > 0 ? -c / (b + q) : q - b;
       if (!(t <= t_exit)) t = t_exit, left_world = true;
     }
-    score_track(grid_, p, d, t, w, tally.fluence_of(k));
-    score_planes(grid_, p, d, t, w, tally.m0_of(k), tally.m2_of(k), k > 0 ? tally.m0_in.data() : nullptr,
-                 tally.m2_in.data());
+    score_piece(grid_, p, d, t, w, tally.fluence_of(k), tally.m0_of(k), tally.m2_of(k),
+                k > 0 ? tally.m0_in.data() : nullptr, tally.m2_in.data(), tally.scratch);
     while (next_cos < n_cos && cosine_at_[next_cos] < path + t) {
       if (cosine_at_[next_cos] >= path) {
         tally.cos_w[next_cos] += w;

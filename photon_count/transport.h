@@ -41,6 +41,7 @@ class PhotonTracer {
   Vec3 axis_local_;       // density axis in the beam frame, unit
   double h_offset_;       // layer coordinate of the beam's position, length
   double sigma_t_, albedo_;
+  double inv_sigma_t_, inv_rho0_;  // 1/sigma_t (length), 1/rho0 (constant density only)
   bool analog_;
   double rr_weight_, rr_survival_;    // weight roulette threshold (W) and survival
   bool far_roulette_;
@@ -53,6 +54,7 @@ class PhotonTracer {
   // acos/cos round trip per collision; others go through sample_theta().
   enum class PhaseKind { Generic, HG, Isotropic } phase_kind_ = PhaseKind::Generic;
   double g_ = 0;
+  double hg_a_ = 0, hg_b_ = 0, hg_c_ = 0, hg_d_ = 0, hg_e_ = 0;  // 1-g^2, 1-g, 2g, 1+g^2, 1/(2g)
 };
 
 }  // namespace bs::pc

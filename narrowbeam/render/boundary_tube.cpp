@@ -28,6 +28,7 @@ BoundaryTube::BoundaryTube(const BeamLight& beam, const BeamParams& params, cons
   if (lobe) ball_ = std::sqrt(lobe->eval_theta(0.5 * kPi) / psi_th);
   const int K = std::max(1, std::min<int>(knots, static_cast<int>(n) - 1));
   dz_ = L_ / K;
+  inv_knot_dz_ = dz_ > 0 ? 1.0 / dz_ : 0.0;
   R_.assign(K + 1, 0.0);
   const auto idx = [&](int k) { return static_cast<size_t>(std::llround(static_cast<double>(k) * (n - 1) / K)); };
   for (int k = 0; k <= K; ++k) {
@@ -46,15 +47,17 @@ double BoundaryTube::radius(double z) const {
 }
 
 bool BoundaryTube::hull(const Ray& ray, double t_end, double* t0, double* t1) const {
+  const Frame& fr = beam_.frame();
+  return hull_local(fr.to_local(ray.o - beam_.position()), fr.to_local(ray.d), t_end, t0, t1);
+}
+
+bool BoundaryTube::hull_local(const Vec3& o, const Vec3& d, double t_end, double* t0, double* t1) const {
   double lo = kInf, hi = -kInf;
   double b0, b1;
-  if (ball_ > 0 && clip_to_ball(ray, beam_.position(), ball_, t_end, &b0, &b1)) {
+  if (ball_ > 0 && clip_to_ball(Ray{o, d}, Vec3{}, ball_, t_end, &b0, &b1)) {
     lo = b0;
     hi = b1;
   }
-  const Frame& fr = beam_.frame();
-  const Vec3 o = fr.to_local(ray.o - beam_.position());
-  const Vec3 d = fr.to_local(ray.d);
   const double dperp2 = d.x * d.x + d.y * d.y;
   const double odp = o.x * d.x + o.y * d.y;
   const double operp2 = o.x * o.x + o.y * o.y;
@@ -76,13 +79,16 @@ bool BoundaryTube::hull(const Ray& ray, double t_end, double* t0, double* t1) co
     const int ka = std::clamp(static_cast<int>(std::floor(std::min(za, zb) / dz_)), 0, K - 1);
     const int kb = std::clamp(static_cast<int>(std::floor(std::max(za, zb) / dz_)), 0, K - 1);
     if (std::max(za, zb) < 0 || std::min(za, zb) > L_) goto done;
+    const double inv_dz = std::abs(d.z) > 1e-15 ? 1.0 / d.z : 0.0;
+    // r^2(t) = dperp2 t^2 + 2 odp t + operp2 is smallest at t_min.
+    const double t_min = dperp2 > 0 ? -odp / dperp2 : 0.0;
     // Segment k's part of the ray inside the tube; false if none.
     const auto segment = [&](int k, double* in_lo, double* in_hi) {
       const double z0 = k * dz_, z1 = (k + 1) * dz_;
       // Ray parameters where z(t) is inside [z0, z1].
       double s0 = ta, s1 = tb;
       if (std::abs(d.z) > 1e-15) {
-        double u0 = (z0 - o.z) / d.z, u1 = (z1 - o.z) / d.z;
+        double u0 = (z0 - o.z) * inv_dz, u1 = (z1 - o.z) * inv_dz;
         if (u0 > u1) std::swap(u0, u1);
         s0 = std::max(s0, u0);
         s1 = std::min(s1, u1);
@@ -90,8 +96,11 @@ bool BoundaryTube::hull(const Ray& ray, double t_end, double* t0, double* t1) co
         return false;
       }
       if (!(s1 > s0)) return false;
+      // Cheap reject: the ray stays farther from the axis than the segment's larger radius.
+      const double tm = std::clamp(t_min, s0, s1), Rk = std::max(R_[k], R_[k + 1]);
+      if ((dperp2 * tm + 2 * odp) * tm + operp2 > Rk * Rk) return false;
       // Inside the frustum: r^2(t) <= (a + b z(t))^2.
-      const double bs = (R_[k + 1] - R_[k]) / dz_, as = R_[k] - bs * z0;
+      const double bs = (R_[k + 1] - R_[k]) * inv_knot_dz_, as = R_[k] - bs * z0;
       const double c0 = as + bs * o.z, c1 = bs * d.z;  // a + b z(t) = c0 + c1 t
       const double A = dperp2 - c1 * c1, Bq = 2 * (odp - c0 * c1), C = operp2 - c0 * c0;
       return quadratic_nonpositive(A, Bq, C, s0, s1, in_lo, in_hi);

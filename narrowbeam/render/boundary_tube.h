@@ -28,6 +28,8 @@ class BoundaryTube {
   // Hull [t0, t1] (within [0, t_end]) of the ray's part inside the tube; false if none.
   // The hull, not the union: what the paper's min/max depth pass gives.
   bool hull(const Ray& ray, double t_end, double* t0, double* t1) const;
+  // The same for the ray o + t d given in the beam frame (origin at the source).
+  bool hull_local(const Vec3& o, const Vec3& d, double t_end, double* t0, double* t1) const;
   double radius(double z) const;  // R(z), length; 0 outside [0, L]
   double ball_radius() const { return ball_; }
   double length() const { return L_; }
@@ -36,6 +38,7 @@ class BoundaryTube {
  private:
   const BeamLight& beam_;
   double L_ = 0, dz_ = 0, R_max_ = 0, ball_ = 0;
+  double inv_knot_dz_ = 0;  // 1 / dz_
   std::vector<double> R_;  // K + 1 knot radii at z_k = k dz_
 };
 

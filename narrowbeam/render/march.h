@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "core/quadrature.h"
+#include "render/fast_math.h"
 
 namespace bs::nb {
 
@@ -46,28 +47,61 @@ void march_asinh(double t0, double t1, double tc, double a, int n, F&& f) {
 
 // Composite Gauss-Legendre: about n nodes as ceil(n / 8) equal panels of
 // ceil(n / panels) nodes over [t0, t1] (smooth integrands converge far
-// faster than with equal steps).
-template <class F>
-void march_gauss(double t0, double t1, int n, F&& f) {
+// faster than with equal steps). The rule is looked up once per renderer
+// (gauss_legendre() takes a lock), not once per ray.
+struct GaussRule {
+  int panels = 1, m = 1;              // panels, nodes per panel
+  const double *x = nullptr, *w = nullptr;  // nodes and weights on [-1, 1]
+};
+inline GaussRule gauss_rule(int n) {
   n = std::max(n, 1);
-  const int panels = (n + 7) / 8, m = std::min((n + panels - 1) / panels, 64);
-  const double *x, *w;
-  bs::gauss_legendre(m, &x, &w);
-  const double h = (t1 - t0) / panels;
-  for (int p = 0; p < panels; ++p) {
+  GaussRule r;
+  r.panels = (n + 7) / 8;
+  r.m = std::min((n + r.panels - 1) / r.panels, 64);
+  bs::gauss_legendre(r.m, &r.x, &r.w);
+  return r;
+}
+
+template <class F>
+void march_gauss(const GaussRule& r, double t0, double t1, F&& f) {
+  const double h = (t1 - t0) / r.panels;
+  for (int p = 0; p < r.panels; ++p) {
     const double c = t0 + (p + 0.5) * h;
-    for (int i = 0; i < m; ++i) f(c + 0.5 * h * x[i], 0.5 * h * w[i]);
+    for (int i = 0; i < r.m; ++i) f(c + 0.5 * h * r.x[i], 0.5 * h * r.w[i]);
   }
 }
 
-// Composite Gauss-Legendre in the asinh variable (see march_asinh).
+template <class F>
+void march_gauss(double t0, double t1, int n, F&& f) {
+  march_gauss(gauss_rule(n), t0, t1, f);
+}
+
+// Composite Gauss-Legendre in the asinh variable (see march_asinh). The
+// nodes of a panel are c + delta_i with delta_i = h x_i / 2 symmetric about
+// 0, so exp(u) = exp(c) exp(delta_i) needs one exp per panel and one per
+// pair of nodes (exp(-delta) = 1 / exp(delta)) instead of one per node.
+template <class F>
+void march_gauss_asinh(const GaussRule& r, double t0, double t1, double tc, double a, F&& f) {
+  const double u0 = std::asinh((t0 - tc) / a), u1 = std::asinh((t1 - tc) / a);
+  const double h = (u1 - u0) / r.panels;
+  double e_node[64];  // exp(delta_i)
+  for (int i = 0; i < (r.m + 1) / 2; ++i) {
+    e_node[i] = fast_exp(0.5 * h * r.x[i]);
+    e_node[r.m - 1 - i] = 1.0 / e_node[i];
+  }
+  if (r.m % 2) e_node[r.m / 2] = 1.0;  // the middle node, x = 0
+  for (int p = 0; p < r.panels; ++p) {
+    const double ec = fast_exp(u0 + (p + 0.5) * h), iec = 1.0 / ec;
+    for (int i = 0; i < r.m; ++i) {
+      const double e = ec * e_node[i], ie = iec * e_node[r.m - 1 - i];  // exp(u), exp(-u)
+      f(tc + 0.5 * a * (e - ie), 0.5 * a * (e + ie) * (0.5 * h * r.w[i]));
+    }
+  }
+}
+
 template <class F>
 void march_gauss_asinh(double t0, double t1, double tc, double a, int n, F&& f) {
-  const double u0 = std::asinh((t0 - tc) / a), u1 = std::asinh((t1 - tc) / a);
-  march_gauss(u0, u1, n, [&](double u, double w) {
-    const double e = std::exp(u), ie = 1.0 / e;  // sinh and cosh from one exp
-    f(tc + 0.5 * a * (e - ie), 0.5 * a * (e + ie) * w);
-  });
+  march_gauss_asinh(gauss_rule(n), t0, t1, tc, a, f);
 }
 
 }  // namespace bs::nb

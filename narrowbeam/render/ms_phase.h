@@ -42,7 +42,8 @@ class MsPhase {
 
  private:
   double kernel(double phi) const;
-  double inv_norm(double u) const;  // 1 / N(u) by interpolation of the table of u / N(u)
+  // 1 / N(u) by interpolation of the table of u / N(u); u in [kUmin, 1], inv_u = 1 / u.
+  double inv_norm(double u, double inv_u) const;
   MsReading reading_;
   const PhaseFunction& p_;
   double factor_;

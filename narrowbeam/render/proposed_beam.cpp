@@ -20,7 +20,8 @@ ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int bea
       params_(make_params(scene, beam, opt, ext_)),
       single_(scene, geometry, beam),
       ms_(opt.ms, *scene.phase, scene.medium.sigma_s),
-      tube_(beam_, params_, scene.medium, opt.psi_th) {
+      tube_(beam_, params_, scene.medium, opt.psi_th),
+      tail_(gauss_tail()) {
   n_nodes_ = static_cast<int>(params_.z.size());
   nodes_.resize(3 * static_cast<size_t>(n_nodes_));
   for (int i = 0; i < n_nodes_; ++i) {
@@ -33,6 +34,10 @@ ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int bea
   homogeneous_ = m.homogeneous();
   rho0_ = m.density.rho0;
   sigma_t_rho_ = m.sigma_t * rho0_;
+  sigma_s_power_ = m.sigma_s * beam_.power();
+  const int n = opt.steps;
+  rule_ms_ = gauss_rule(n);
+  rule_single_ = gauss_rule(std::max(2, n / 2));  // the single term gets half the nodes (its cone interval is short)
   if (!beam_.is_delta()) {
     const double psi_c = std::sqrt(4.0 * beam_.B_l() * std::log(1e10));
     cos_cone_ = psi_c < kPi ? std::cos(psi_c) : -1.0;
@@ -64,8 +69,11 @@ bool ProposedBeam::cone_interval(const Vec3& o, const Vec3& d, double t0, double
   return quadratic_nonpositive(A, B, C, t0, t1, c0, c1);
 }
 
-double ProposedBeam::ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray, double t, bool with_T) const {
+double ProposedBeam::ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray, double t, bool with_T,
+                              double* r_perp) const {
   const double z = q.z;
+  const double r2 = q.x * q.x + q.y * q.y;
+  if (r_perp) *r_perp = std::sqrt(r2);
   if (!(z > 0) || z > ext_.axis || n_nodes_ < 2) return 0.0;
   const double rho = homogeneous_ ? rho0_ : scene_.medium.rho(ray.at(t));
   if (!(rho > 0)) return 0.0;
@@ -75,18 +83,39 @@ double ProposedBeam::ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray
   const double* a = &nodes_[3 * static_cast<size_t>(k)];
   const double zeta = a[0] + f * (a[3] - a[0]), alpha = a[1] + f * (a[4] - a[1]), beta = a[2] + f * (a[5] - a[2]);
   if (!(alpha > 0) || !(beta > 0)) return 0.0;
-  const double r2 = q.x * q.x + q.y * q.y;
-  const double r = std::max(std::sqrt(r2), 1e-9 * beta);  // Psi ~ 1/r: never sample r = 0
-  const double psi = alpha / r * 0.5 * std::erfc(r / beta * 0.70710678118654752440);
+  const double r = std::max(r_perp ? *r_perp : std::sqrt(r2), 1e-9 * beta);  // Psi ~ 1/r: never sample r = 0
+  // Psi = alpha / r G(r / (sqrt(2) beta)), G = erfc / 2 = exp(-x^2) E(x): the
+  // exp(-x^2) joins the one exp of P_MS and the transmittance (fast_math.h).
+  // 1/r, 1/beta, 1/z from one division (two fewer per node).
+  double inv_r, inv_beta, inv_z;
+  const double rbz = r * beta * z;
+  if (rbz > 1e-250 && rbz < 1e250) {
+    const double inv = 1.0 / rbz;
+    inv_r = inv * (beta * z);
+    inv_beta = inv * (r * z);
+    inv_z = inv * (r * beta);
+  } else {
+    inv_r = 1.0 / r;
+    inv_beta = 1.0 / beta;
+    inv_z = 1.0 / z;
+  }
+  const double x = r * inv_beta * 0.70710678118654752440;
+  double log_g = 0, g_scaled;
+  if (x <= GaussTail::kXmax) {
+    log_g = -x * x;
+    g_scaled = tail_.scaled(x);
+  } else {
+    g_scaled = 0.5 * std::erfc(x);
+  }
   // P_MS about s_hat = (r_hat - r_z)/|..|, r_z = z/3 on the axis (ms_phase.h).
   const Vec3 v{q.x, q.y, z * (2.0 / 3.0)};
   const double vlen = std::sqrt(r2 + v.z * v.z);
-  const double l = ms_.factor() * zeta * (z / 3.0 + vlen) / z;
-  const double theta = std::atan2(length(cross(v, d_local)), -dot(v, d_local));
-  const double c = scene_.medium.sigma_s * rho * beam_.power() * psi;
-  if (!with_T) return c * ms_.eval(theta, l);
-  if (homogeneous_) return c * ms_.eval_scaled(theta, l, -sigma_t_rho_ * t);
-  return c * ms_.eval(theta, l) * cam_transmittance(ray, t);
+  const double l = ms_.factor() * zeta * (z * (1.0 / 3.0) + vlen) * inv_z;
+  const double theta = angle_atan2(length(cross(v, d_local)), -dot(v, d_local));
+  const double c = sigma_s_power_ * rho * alpha * inv_r * g_scaled;
+  if (!with_T) return c * ms_.eval_scaled(theta, l, log_g);
+  if (homogeneous_) return c * ms_.eval_scaled(theta, l, log_g - sigma_t_rho_ * t);
+  return c * ms_.eval_scaled(theta, l, log_g) * cam_transmittance(ray, t);
 }
 
 double ProposedBeam::ms_phase_at(const Vec3& q, const Vec3& d_local, double zeta_z) const {
@@ -109,23 +138,23 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
   double a0, a1;
   if (!clip_to_ball(ray, beam_.position(), ext_.reach, t_end, &a0, &a1)) return res;
   res.untruncated = a1 - a0;
+  const Frame& fr = beam_.frame();
+  const Vec3 o = fr.to_local(ray.o - beam_.position()), d = fr.to_local(ray.d);
   double t0 = a0, t1 = a1;
   if (opt_.tube) {
-    if (!tube_.hull(ray, a1, &t0, &t1)) return res;
+    if (!tube_.hull_local(o, d, a1, &t0, &t1)) return res;
     t0 = std::max(t0, a0);
     if (!(t1 > t0)) return res;
   }
   res.marched = t1 - t0;
-  const Frame& fr = beam_.frame();
-  const Vec3 o = fr.to_local(ray.o - beam_.position()), d = fr.to_local(ray.d);
   const int n = opt_.steps;
-  // Adaptive: the single term gets half the nodes; its (cone) interval is short.
-  const int n_single = std::max(2, n / 2);
   // Single scattering times T(e, x) at t.
   const auto single = [&](double t) {
     const Vec3 q = o + d * t;
-    if (q.z <= cos_cone_ * length(q)) return 0.0;  // outside the beam cone
-    if (homogeneous_) return single_.homogeneous_integrand(q, d, ray.at(t), t);
+    // Outside the beam cone: q.z <= cos_cone |q| (squared when cos_cone > 0: no sqrt).
+    if (cos_cone_ > 0 ? q.z <= 0 || q.z * q.z <= cos_cone_ * cos_cone_ * dot(q, q) : q.z <= cos_cone_ * length(q))
+      return 0.0;
+    if (homogeneous_) return single_.homogeneous_integrand(q, d, t);
     return cam_transmittance(ray, t) * single_.in_scatter(ray.at(t), ray.d);
   };
   double c0 = 0, c1 = 0;
@@ -149,7 +178,7 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
   // beam cone's part of the interval.
   if (cone) {
     const Equiangular e = single_.equiangular(ray);
-    march_gauss(e.theta(c0), e.theta(c1), n_single, [&](double th, double w) {
+    march_gauss(rule_single_, fast_atan2(c0 - e.delta, e.h), fast_atan2(c1 - e.delta, e.h), [&](double th, double w) {
       const double sn = std::sin(th), cs = std::cos(th);
       res.single += w * e.h / (cs * cs) * single(e.delta + e.h * sn / cs);
     });
@@ -163,7 +192,7 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
   const double sin2 = d.x * d.x + d.y * d.y;
   const auto ms = [&](double t) { return ms_local(o + d * t, d, ray, t, true); };
   if (sin2 < 1e-12) {  // a ray along the axis: r is constant, no singularity
-    march_gauss(t0, t1, n, [&](double t, double w) { res.multiple += w * ms(t); });
+    march_gauss(rule_ms_, t0, t1, [&](double t, double w) { res.multiple += w * ms(t); });
     return res;
   }
   const double sg = std::sqrt(sin2);
@@ -176,23 +205,29 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
     if (std::isfinite(fc)) K = fc * rc;
   }
   const double sigma = homogeneous_ ? sigma_t_rho_ : 0.0;
-  const double D = std::min(sigma > 0 ? 1.0 / sigma : kInf, t1 - t0);
-  const auto singular = [&](double t) {
-    const double x = (t - tc) / D;
-    return x * x < 1 ? K * (1 - x * x) / std::sqrt(rc * rc + sin2 * (t - tc) * (t - tc)) : 0.0;
-  };
+  const double D = std::min(sigma > 0 ? 1.0 / sigma : kInf, t1 - t0), inv_D = 1.0 / D;
   const double zc = std::clamp(qc.z, params_.dz, std::max(ext_.axis, params_.dz));
   const double a = std::max(std::max(rc, params_.at(zc).beta) / sg, 1e-9 * (t1 - t0));
   double sum = 0;
-  march_gauss_asinh(t0, t1, tc, a, n, [&](double t, double w) { sum += w * (ms(t) - (K > 0 ? singular(t) : 0.0)); });
+  // The singular part at a node, K w(x) / r, takes r = sqrt(r_min^2 + s^2 x^2)
+  // from the Psi evaluation there (the same distance to the axis).
+  march_gauss_asinh(rule_ms_, t0, t1, tc, a, [&](double t, double w) {
+    double r;
+    const double f = ms_local(o + d * t, d, ray, t, true, &r);
+    const double x = (t - tc) * inv_D;
+    sum += w * (K > 0 && x * x < 1 && r > 0 ? f - K * (1 - x * x) / r : f);
+  });
   if (K > 0) {
-    // int (1 - x^2/D^2) / sqrt(c^2 + s^2 x^2) dx with c = r_min, over x in [t0 - t_c, t1 - t_c] clipped to [-D, D].
-    const auto F = [&](double x) {
-      const double q = std::sqrt(rc * rc + sin2 * x * x), as = std::asinh(sg * x / rc) / sg;
-      return as - (x * q / (2 * sin2) - rc * rc * as / (2 * sin2)) / (D * D);
-    };
+    // int (1 - x^2/D^2) / sqrt(c^2 + s^2 x^2) dx with c = r_min, over x in [t0 - t_c, t1 - t_c] clipped to [-D, D]:
+    //   [A(x) - (x q(x) / (2 s^2) - c^2 A(x) / (2 s^2)) / D^2],  A = asinh(s x / c) / s,  q = sqrt(c^2 + s^2 x^2).
+    // x0 <= 0 <= x1 (t_c is inside), so A(x1) - A(x0) = asinh(y1 S0 - y0 S1) / s (y = s x / c,
+    // S = sqrt(1 + y^2) = q / c) has no cancellation and needs one asinh instead of two.
     const double x0 = std::max(t0 - tc, -D), x1 = std::min(t1 - tc, D);
-    if (x1 > x0) sum += K * (F(x1) - F(x0));
+    if (x1 > x0) {
+      const double q0 = std::sqrt(rc * rc + sin2 * x0 * x0), q1 = std::sqrt(rc * rc + sin2 * x1 * x1);
+      const double dA = std::asinh(sg * (x1 * q0 - x0 * q1) / (rc * rc)) / sg;
+      sum += K * (dA - ((x1 * q1 - x0 * q0) / (2 * sin2) - rc * rc * dA / (2 * sin2)) * (inv_D * inv_D));
+    }
   }
   res.multiple = sum;
   return res;

@@ -18,6 +18,8 @@
 // is inside the beam cone psi <= psi_c, exp(-psi_c^2 / (4 B_l)) = 1e-10
 // (outside it the beam's intensity is below 1e-10 of its peak).
 #include "render/boundary_tube.h"
+#include "render/fast_math.h"
+#include "render/march.h"
 #include "render/ms_phase.h"
 #include "render/render_setup.h"
 #include "render/single_scatter.h"
@@ -46,8 +48,10 @@ class ProposedBeam {
  private:
   double ms_phase_at(const Vec3& local, const Vec3& d_local, double zeta_z) const;
   // The Psi term's integrand from beam-frame position q and direction d_local,
-  // times the camera transmittance T(e, x) when with_T.
-  double ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray, double t, bool with_T) const;
+  // times the camera transmittance T(e, x) when with_T; r_perp (when given)
+  // receives the distance sqrt(q.x^2 + q.y^2) to the axis.
+  double ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray, double t, bool with_T,
+                  double* r_perp = nullptr) const;
   double cam_transmittance(const Ray& ray, double t) const;
   // Part [c0, c1] of [t0, t1] inside the beam cone; false if none.
   bool cone_interval(const Vec3& o, const Vec3& d, double t0, double t1, double* c0, double* c1) const;
@@ -65,6 +69,9 @@ class ProposedBeam {
   int n_nodes_ = 0;
   bool homogeneous_ = false;
   double rho0_ = 1, sigma_t_rho_ = 0;
+  double sigma_s_power_ = 0;  // sigma_s * beam power, W/length
+  const GaussTail& tail_;
+  GaussRule rule_ms_, rule_single_;  // adaptive march: Psi term, single term
   double cos_cone_ = -1;  // cos psi_c; -1 = no cone restriction
 };
 

@@ -20,13 +20,10 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
-#include "core/progress.h"
 #include "core/quadrature.h"
 #include "render/image_loop.h"
-#include "render/pencil_splat.h"
 #include "render/render_methods.h"
 #include "render/render_setup.h"
-#include "render/single_scatter.h"
 
 namespace bs::nb {
 namespace {
@@ -78,30 +75,12 @@ class DirectMethod : public Method {
             "direct: a pencil beam (B_l = 0) aimed at the camera makes Eq. 15 diverge on its axis; "
             "give the beam B_l > 0 or move the camera off the axis");
     }
-    const RenderOptions opt = render_options(scene, settings);
-    const double t_pre = now_seconds();
-    const Geometry geometry = scene.make_geometry();
-    std::vector<SingleScatter> ss;
-    std::vector<BeamExtent> ext;
-    for (size_t b = 0; b < scene.beams.size(); ++b) {
-      ss.emplace_back(scene, geometry, static_cast<int>(b));
-      ext.push_back(beam_extent(scene, geometry, static_cast<int>(b), opt));
-    }
-    const double pre = now_seconds() - t_pre;
-    const double t_splat = now_seconds();
-    std::vector<double> pencil(static_cast<size_t>(cam.width()) * cam.height(), 0.0);
-    for (size_t b = 0; b < scene.beams.size(); ++b)
-      splat_pencil_beam(scene, geometry, static_cast<int>(b), ext[b].axis, pencil);
-    const double splat_s = now_seconds() - t_splat;
+    const SingleBeams sb(scene, render_options(scene, settings));
     LoopResult lr = render_pixels(cam, settings, "direct", false, [&](int x, int y) {
-      const ViewRay v = view_ray(cam, geometry, x, y);
+      const ViewRay v = view_ray(cam, sb.geometry, x, y);
       PixelOut p;
-      p.single = pencil[static_cast<size_t>(y) * cam.width() + x];
-      for (size_t b = 0; b < ss.size(); ++b) {
-        const BeamLight& beam = scene.beams[b];
-        double t0, t1;
-        if (clip_to_ball(v.ray, beam.position(), ext[b].reach, v.t_end, &t0, &t1))
-          p.single += ss[b].integrate(v.ray, t0, t1, kSingleRelTol);
+      p.single = sb.pixel_single(v, x, y, kSingleRelTol);
+      for (const BeamLight& beam : scene.beams) {
         const Frame& fr = beam.frame();
         const Vec3 e = fr.to_local(cam.position() - beam.position());
         const Vec3 w = fr.to_local(-v.ray.d);  // propagation direction of the light seen
@@ -111,10 +90,10 @@ class DirectMethod : public Method {
     });
     RunResult r;
     r.out = std::move(lr.image);
-    add_common_meta(r.out, name(), scene, 0, pre, lr.seconds + splat_s);
+    add_common_meta(r.out, name(), scene, 0, sb.preprocess_s, lr.seconds + sb.splat_s);
     r.out.meta["direct_form"] = "Eq. 15 (paper form, NOTES.md fixes), slope s, 0 outside the forward hemisphere";
-    r.preprocess_seconds = pre;
-    r.run_seconds = lr.seconds + splat_s;
+    r.preprocess_seconds = sb.preprocess_s;
+    r.run_seconds = lr.seconds + sb.splat_s;
     r.interrupted = lr.interrupted;
     return r;
   }

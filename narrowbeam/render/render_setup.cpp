@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/progress.h"
+#include "render/pencil_splat.h"
 
 namespace bs::nb {
 
@@ -82,6 +84,32 @@ ViewRay view_ray(const Camera& cam, const Geometry& geo, int x, int y) {
     if (auto hit = geo.intersect(v.ray, 0.0, kInf)) v.t_end = hit->t;
   }
   return v;
+}
+
+SingleBeams::SingleBeams(const Scene& scene_, const RenderOptions& opt) : scene(scene_) {
+  const double t_pre = now_seconds();
+  geometry = scene.make_geometry();
+  ss.reserve(scene.beams.size());
+  for (size_t b = 0; b < scene.beams.size(); ++b) {
+    ss.emplace_back(scene, geometry, static_cast<int>(b));
+    ext.push_back(beam_extent(scene, geometry, static_cast<int>(b), opt));
+  }
+  preprocess_s = now_seconds() - t_pre;
+  const double t_splat = now_seconds();
+  const Camera& cam = scene.require_camera();
+  pencil.assign(static_cast<size_t>(cam.width()) * cam.height(), 0.0);
+  for (size_t b = 0; b < scene.beams.size(); ++b) splat_pencil_beam(scene, geometry, static_cast<int>(b), ext[b].axis, pencil);
+  splat_s = now_seconds() - t_splat;
+}
+
+double SingleBeams::pixel_single(const ViewRay& v, int x, int y, double rel_tol) const {
+  double sum = pencil[static_cast<size_t>(y) * scene.require_camera().width() + x];
+  for (size_t b = 0; b < ss.size(); ++b) {
+    double t0, t1;
+    if (clip_to_ball(v.ray, scene.beams[b].position(), ext[b].reach, v.t_end, &t0, &t1))
+      sum += ss[b].integrate(v.ray, t0, t1, rel_tol);
+  }
+  return sum;
 }
 
 }  // namespace bs::nb

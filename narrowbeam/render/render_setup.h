@@ -17,6 +17,7 @@
 
 #include "core/estimator.h"
 #include "core/scene.h"
+#include "render/single_scatter.h"
 #include "theory/beam_params.h"
 
 namespace bs::nb {
@@ -54,5 +55,26 @@ struct ViewRay {
   double t_end = kInf;
 };
 ViewRay view_ray(const Camera& cam, const Geometry& geo, int x, int y);
+
+// What `single` and `direct` set up alike: the geometry and, per beam, the
+// single-scattering integrand and the extent (the pre-process, timed in
+// preprocess_s), then the pencil beams' single scattering splatted onto the
+// image (timed apart in splat_s; it belongs to the render).
+// Not copyable: each SingleScatter refers to `geometry`.
+struct SingleBeams {
+  SingleBeams(const Scene& scene, const RenderOptions& opt);
+  SingleBeams(const SingleBeams&) = delete;
+  SingleBeams& operator=(const SingleBeams&) = delete;
+  // Single scattering of every beam into pixel (x, y) along its view ray v,
+  // the pencil beams' footprint means included (W/(m^2 sr)).
+  double pixel_single(const ViewRay& v, int x, int y, double rel_tol) const;
+
+  const Scene& scene;
+  Geometry geometry;
+  std::vector<SingleScatter> ss;
+  std::vector<BeamExtent> ext;
+  std::vector<double> pencil;  // per pixel, row-major
+  double preprocess_s = 0, splat_s = 0;
+};
 
 }  // namespace bs::nb

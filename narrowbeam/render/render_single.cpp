@@ -6,13 +6,9 @@
 // around each source (render_setup.h).
 #include <fmt/format.h>
 
-#include "core/error.h"
-#include "core/progress.h"
 #include "render/image_loop.h"
-#include "render/pencil_splat.h"
 #include "render/render_methods.h"
 #include "render/render_setup.h"
-#include "render/single_scatter.h"
 
 namespace bs::nb {
 namespace {
@@ -25,38 +21,18 @@ class SingleMethod : public Method {
   std::string version() const override { return "1"; }
   RunResult run(const Scene& scene, const RunSettings& settings) const override {
     const Camera& cam = scene.require_camera();
-    const RenderOptions opt = render_options(scene, settings);
-    const double t_pre = now_seconds();
-    const Geometry geometry = scene.make_geometry();
-    std::vector<SingleScatter> ss;
-    std::vector<BeamExtent> ext;
-    for (size_t b = 0; b < scene.beams.size(); ++b) {
-      ss.emplace_back(scene, geometry, static_cast<int>(b));
-      ext.push_back(beam_extent(scene, geometry, static_cast<int>(b), opt));
-    }
-    const double pre = now_seconds() - t_pre;
-    const double t_splat = now_seconds();
-    std::vector<double> pencil(static_cast<size_t>(cam.width()) * cam.height(), 0.0);
-    for (size_t b = 0; b < scene.beams.size(); ++b)
-      splat_pencil_beam(scene, geometry, static_cast<int>(b), ext[b].axis, pencil);
-    const double splat_s = now_seconds() - t_splat;
+    const SingleBeams sb(scene, render_options(scene, settings));
     LoopResult lr = render_pixels(cam, settings, "single", false, [&](int x, int y) {
-      const ViewRay v = view_ray(cam, geometry, x, y);
       PixelOut p;
-      p.single = pencil[static_cast<size_t>(y) * cam.width() + x];
-      for (size_t b = 0; b < ss.size(); ++b) {
-        double t0, t1;
-        if (clip_to_ball(v.ray, scene.beams[b].position(), ext[b].reach, v.t_end, &t0, &t1))
-          p.single += ss[b].integrate(v.ray, t0, t1, kSingleRelTol);
-      }
+      p.single = sb.pixel_single(view_ray(cam, sb.geometry, x, y), x, y, kSingleRelTol);
       return p;
     });
     RunResult r;
     r.out = std::move(lr.image);
-    add_common_meta(r.out, name(), scene, 0, pre, lr.seconds + splat_s);
+    add_common_meta(r.out, name(), scene, 0, sb.preprocess_s, lr.seconds + sb.splat_s);
     r.out.meta["integrator"] = fmt::format("adaptive Gauss-Kronrod (7,15) in the equiangular angle, rel_tol {}", kSingleRelTol);
-    r.preprocess_seconds = pre;
-    r.run_seconds = lr.seconds + splat_s;
+    r.preprocess_seconds = sb.preprocess_s;
+    r.run_seconds = lr.seconds + sb.splat_s;
     r.samples_done = 0;
     r.interrupted = lr.interrupted;
     return r;

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/quadrature.h"
+#include "render/fast_math.h"
 
 namespace bs::nb {
 
@@ -17,22 +18,36 @@ SingleScatter::SingleScatter(const Scene& scene, const Geometry& geometry, int b
     lobe_k_ = 1.0 / (4.0 * l->B());
     lobe_c_ = beam_.power() / l->normalization();
   }
+  // The Gaussian phase function is the lobe exp(-theta^2 / (4B)) / N(B)
+  // (core/gaussian_lobe.h); confirm by value before folding it into one exp.
+  if (scene.phase->name() == "gaussian") {
+    const GaussianLobe p(scene.phase->equivalent_B());
+    bool same = true;
+    for (double th : {0.0, 1e-3, 0.1, 0.5, 1.0, 2.0, kPi})
+      same = same && std::abs(p.eval_theta(th) - scene.phase->eval_theta(th)) <= 1e-14 * p.eval_theta(th) + 1e-300;
+    if (same) {
+      phase_k_ = 1.0 / (4.0 * p.B());
+      phase_c_ = 1.0 / p.normalization();
+    }
+  }
 }
 
-double SingleScatter::homogeneous_integrand(const Vec3& q, const Vec3& d_local, const Vec3& x, double t) const {
+double SingleScatter::homogeneous_integrand(const Vec3& q, const Vec3& d_local, double t) const {
   if (beam_.is_delta()) return 0.0;
   const double dist2 = dot(q, q);
   if (!(dist2 > 0)) return 0.0;
-  const double dist = std::sqrt(dist2);
-  const Vec3 wi = q / dist;
-  const double psi = std::atan2(std::hypot(q.x, q.y), q.z);
-  const double theta = std::atan2(length(cross(wi, d_local)), -dot(wi, d_local));  // angle(wi, -d)
+  const double dist = std::sqrt(dist2), inv_dist = 1.0 / dist;
+  const Vec3 wi = q * inv_dist;
+  const double psi = angle_atan2(std::sqrt(q.x * q.x + q.y * q.y), q.z);
+  const double theta = angle_atan2(length(cross(wi, d_local)), -dot(wi, d_local));  // angle(wi, -d)
   if (!geometry_.empty() &&
       geometry_.occluded(Ray{beam_.position(), beam_.frame().to_world(wi)}, 0.0, dist * (1.0 - 1e-9)))
     return 0.0;
-  (void)x;
-  return sigma_s_rho_ * lobe_c_ * std::exp(-sigma_t_rho_ * (t + dist) - lobe_k_ * psi * psi) *
-         scene_.phase->eval_theta(theta) / dist2;
+  const double tail = -sigma_t_rho_ * (t + dist) - lobe_k_ * psi * psi;
+  const double c = sigma_s_rho_ * lobe_c_ * inv_dist * inv_dist;
+  // A Gaussian phase function joins the exp (p = exp(-theta^2 k_p) / N_p, see the constructor).
+  if (phase_k_ > 0) return c * phase_c_ * fast_exp(tail - phase_k_ * theta * theta);
+  return c * fast_exp(tail) * scene_.phase->eval_theta(theta);
 }
 
 double SingleScatter::integrand(const Ray& ray, double t) const {

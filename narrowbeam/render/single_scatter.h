@@ -28,9 +28,9 @@ class SingleScatter {
   // into -view_d, W/(m^2 sr) per length.
   double in_scatter(const Vec3& x, const Vec3& view_d) const;
   // Fast path of T(e, x) * in_scatter for a homogeneous medium (one exp for
-  // both transmittances and the beam lobe): q = x - x_l in the beam frame,
-  // d_local the view direction there, t the camera distance of x.
-  double homogeneous_integrand(const Vec3& q, const Vec3& d_local, const Vec3& x, double t) const;
+  // both transmittances, the beam lobe and a Gaussian phase function): q = x - x_l
+  // in the beam frame, d_local the view direction there, t the camera distance of x.
+  double homogeneous_integrand(const Vec3& q, const Vec3& d_local, double t) const;
   Equiangular equiangular(const Ray& ray) const;
   // L_1 over [t0, t1] by adaptive Gauss-Kronrod in the equiangular angle, with
   // panel breaks at the beam's peak and the phase function's forward peak.
@@ -45,6 +45,7 @@ class SingleScatter {
   double sigma_p_ = 0;  // rms angle per axis of the phase function, sqrt(2 B), rad
   double sigma_t_rho_ = 0, sigma_s_rho_ = 0;  // homogeneous coefficients, 1/length
   double lobe_k_ = 0, lobe_c_ = 0;  // I(psi) = lobe_c exp(-lobe_k psi^2), W/sr
+  double phase_k_ = 0, phase_c_ = 0;  // Gaussian phase: p = phase_c exp(-phase_k theta^2), 1/sr; phase_k = 0 otherwise
 };
 
 }  // namespace bs::nb

@@ -1,12 +1,14 @@
 // The proposed ray marcher: its single-scattering part equals `single`, the
 // boundary tube drops no more than Psi_th implies, the adaptive and the
-// uniform march converge to the same image, and the tube intersection is
-// exact against brute-force sampling of the tube radius.
+// uniform march converge to the same image, the tube intersection is
+// exact against brute-force sampling of the tube radius, and the fast
+// function forms of the marcher (fast_math.h) agree with long-double libm.
 #include <catch2/catch.hpp>
 
 #include "core/quadrature.h"
 #include "core/rng.h"
 #include "render/boundary_tube.h"
+#include "render/fast_math.h"
 #include "render/ms_phase.h"
 #include "render/proposed_beam.h"
 #include "render/renderer.h"
@@ -153,4 +155,38 @@ TEST_CASE("P_MS is normalised on the sphere for both readings", "[render][ms_pha
       CHECK(sum == Approx(1.0).epsilon(1e-4));
     }
   }
+}
+
+TEST_CASE("fast_math: atan2, exp, expm1 and erfc/2 agree with long-double libm", "[render][fast_math]") {
+  Sampler rng(11, 0);
+  double e_atan = 0, e_exp = 0, e_expm1 = 0, e_tail = 0;
+  for (int i = 0; i < 200000; ++i) {
+    // Arguments over many scales, both signs, and the range-reduction seams.
+    const double scale = std::pow(10.0, -12 + 14 * rng.next());
+    const double y = scale * rng.next(), x = scale * (2 * rng.next() - 1);
+    const long double ref_a = std::atan2(static_cast<long double>(y), static_cast<long double>(x));
+    e_atan = std::max(e_atan, static_cast<double>(std::abs((angle_atan2(y, x) - ref_a) / ref_a)));
+    const long double ref_s = std::atan2(static_cast<long double>(-y), static_cast<long double>(x));
+    if (y > 0) e_atan = std::max(e_atan, static_cast<double>(std::abs((fast_atan2(-y, x) - ref_s) / ref_s)));
+    const double xe = (2 * rng.next() - 1) * (i % 3 == 0 ? 700.0 : i % 3 == 1 ? 2.0 : 1e-6);
+    const long double ref_e = std::exp(static_cast<long double>(xe));
+    e_exp = std::max(e_exp, static_cast<double>(std::abs((fast_exp(xe) - ref_e) / ref_e)));
+    const long double ref_m = std::expm1(static_cast<long double>(xe));
+    if (ref_m != 0) e_expm1 = std::max(e_expm1, static_cast<double>(std::abs((fast_expm1(xe) - ref_m) / ref_m)));
+    const double xt = 9.0 * rng.next();
+    const long double ref_t = 0.5L * std::erfc(static_cast<long double>(xt));
+    e_tail = std::max(e_tail, static_cast<double>(std::abs((gauss_tail()(xt) - ref_t) / ref_t)));
+  }
+  INFO("max relative errors: atan2 " << e_atan << ", exp " << e_exp << ", expm1 " << e_expm1 << ", erfc/2 " << e_tail);
+  CHECK(e_atan < 1e-15);
+  CHECK(e_exp < 1e-15);
+  CHECK(e_expm1 < 2e-15);
+  CHECK(e_tail < 1e-13);
+  // Special values as std::atan2 / std::exp give them.
+  CHECK(angle_atan2(0.0, 0.0) == 0.0);
+  CHECK(angle_atan2(0.0, -1.0) == Approx(kPi));
+  CHECK(angle_atan2(1.0, 0.0) == Approx(0.5 * kPi));
+  CHECK(fast_exp(-800.0) == 0.0);
+  CHECK(std::isinf(fast_exp(800.0)));
+  CHECK(std::isnan(fast_exp(std::nan(""))));
 }

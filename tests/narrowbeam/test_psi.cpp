@@ -100,6 +100,30 @@ TEST_CASE("single: pencil beam, isotropic phase, against an independent quadratu
     }
 }
 
+TEST_CASE("single: the homogeneous reduction equals the general 3-D path", "[psi][single]") {
+  // A constant density written as a table is not `homogeneous()`, so it takes
+  // the general path (directions in (beta, chi), Lambda interpolated in mu,
+  // azimuths of x when the table's axis is tilted against the beam); the
+  // constant takes the beta-only reduction with the lobe's ring integral. Two
+  // different quadratures of the same fluence, on the same bin rule (4 x 4
+  // Gauss nodes: the homogeneous 3-node shortcut needs bins under a quarter
+  // of the local scale, which this coarse grid does not have).
+  const json grid = {{"z_max", 2.0}, {"nz", 2}, {"r_max", 0.4}, {"nr", 2}};
+  const json phase = {{"type", "henyey_greenstein"}, {"g", 0.6}};
+  const json constant = {{"sigma_t", 1.2}, {"albedo", 0.9}};
+  const auto ref = run("single", make_scene(constant, phase, 0.01, grid));
+  for (const json& axis : {json{0, 0.6, 0.8}, json{1, 0, 0}}) {  // along the beam, then tilted
+    json table = constant;
+    table["density"] = {{"type", "table"}, {"h", {-100.0, 100.0}}, {"rho", {1.0, 1.0}}, {"axis", axis}};
+    const auto gen = run("single", make_scene(table, phase, 0.01, grid));
+    for (size_t k = 0; k < ref.size(); ++k) {
+      INFO("axis " << axis.dump() << " bin " << k << ": " << gen[k] << " vs " << ref[k]);
+      REQUIRE(ref[k] > 0);
+      CHECK(rel(gen[k], ref[k]) < 5e-5);  // measured <= 1e-5 (the general path's fixed direction grid)
+    }
+  }
+}
+
 TEST_CASE("single: sigma_s -> 0 scales linearly, no 0/0", "[psi][single]") {
   auto sc = [](double ss) {
     return make_scene({{"sigma_s", ss}, {"sigma_a", 1.0}}, {{"type", "gaussian"}, {"B", 0.05}}, 0.005,

@@ -13,7 +13,7 @@ CylGrid::CylGrid(const PsiGrid& g)
 }
 
 TrackScratch::TrackScratch(int nz, int nr)
-    : tz(static_cast<size_t>(nz) + 3), tr(2 * static_cast<size_t>(nr) + 3), col(2 * static_cast<size_t>(nr) + 3) {}
+    : tz(static_cast<size_t>(nz) + 3), tr(2 * static_cast<size_t>(nr) + 3), col(2 * static_cast<size_t>(nr) + 4) {}
 
 namespace {
 
@@ -164,7 +164,9 @@ void track_part(const CylGrid& g, const Vec3& p, const Vec3& d, const PieceGeome
   // Cylinder crossings: falling through R_j0 .. R_{jm+1}, then rising through
   // R_{jm+1} .. R_j1, at t_s -+ q_j.
   double* tr = scratch.tr.data() + 1;  // tr[-1] and col[-1] (= j0) come first
-  int* col = scratch.col.data() + 1;
+  // col has one more entry in front: merge_walk's backward step reads the
+  // (masked, unused) col[bb - 1] once it has taken every cylinder crossing.
+  int* col = scratch.col.data() + 2;
   const double* R = g.r_edges.data();
   const int nd = j0 - jm, na = j1 - jm;
   for (int k = 0; k < nd; ++k) {

@@ -36,7 +36,7 @@ struct CylGrid {
 // Per-thread work space of score_track (crossing times and the bin after each).
 struct TrackScratch {
   std::vector<double> tz, tr;  // nz + 1, 2 nr + 1 entries (one sentinel each)
-  std::vector<int> col;        // r bin after each cylinder crossing
+  std::vector<int> col;        // r bin after each cylinder crossing (one padding entry in front)
   TrackScratch(int nz, int nr);
 };
 

@@ -19,11 +19,7 @@ void Integrator::trace_join_subpaths(Sampler& s, JoinSubpaths& js) const {
       return true;
     });
     if (sub.n >= 3) {
-      PathVertex o;
-      o.kind = PathVertex::Kind::Medium;
-      o.x = sub.v[2].y;
-      o.wo = sub.v[3].din;
-      js.beam[b].pc_C3 = last_vertex_density(o, lines_[b], sub.v[1].y);
+      js.beam[b].pc_C3 = last_vertex_density(PathVertex::medium(sub.v[2].y, sub.v[3].din), lines_[b], sub.v[1].y);
       sub.above[1] = js.beam[b].pc_C3 / sub.v[1].pl;
       for (int m = 2; m <= sub.n - 2; ++m) sub.above[m] = sub.pc_fixed(m) / sub.v[m].pl * (1 + sub.above[m - 1]);
     }
@@ -79,10 +75,7 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& j
         if (j == 1) {
           above = last_vertex_density(o, lines_[b], v.y) / v.pl;
         } else if (j == 2) {
-          PathVertex y2;
-          y2.kind = PathVertex::Kind::Medium;
-          y2.x = v.y;
-          y2.wo = -u;
+          const PathVertex y2 = PathVertex::medium(v.y, -u);
           above = pc_y / v.pl * (1 + last_vertex_density(y2, lines_[b], sub.v[1].y) / sub.v[1].pl);
         } else {
           const double s1 = p_y * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in) / sub.v[j - 1].pl;
@@ -106,10 +99,7 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& j
       if (j >= 3) {
         P.pc_C = js.beam[b].pc_C3;
       } else if (j == 2) {
-        PathVertex y2;
-        y2.kind = PathVertex::Kind::Medium;
-        y2.x = v.y;
-        y2.wo = -u;
+        const PathVertex y2 = PathVertex::medium(v.y, -u);
         P.pc_C = last_vertex_density(y2, lines_[b], sub.v[1].y);
       } else {
         P.pc_C = last_vertex_density(o, lines_[b], v.y);

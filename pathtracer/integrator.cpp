@@ -209,7 +209,6 @@ Channels Integrator::trace(const Ray& primary, Sampler& s) const {
   // they are large and reused by every path of the thread).
   static thread_local CameraPath cp;
   static thread_local JoinSubpaths js;
-  cp.n = 0;
   cp.n_below = 0;
   cp.active = (n_light_ > 0 || joins_) && ctx_.medium_present;
   const double c0 = dot(primary.d, cam_.forward());
@@ -255,7 +254,6 @@ Channels Integrator::trace(const Ray& primary, Sampler& s) const {
         r.T_back = ctx_.transmittance(o.x, n.x);
         r.d_back = t;
         r.pc = (n.depth == 1 ? 1.0 : cp.rec[n.depth - 1].pdir) * r.sr * r.T_back / (t * t);
-        cp.n = n.depth;
       }
       if (!(n.beta > 0) || !ctx_.medium_present) break;
       if (opt.distance_nee)

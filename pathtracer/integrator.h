@@ -58,9 +58,8 @@ class Integrator {
   // measure for B_l > 0, per length along a pencil beam's axis; without
   // Russian roulette, as every MIS density of path_mis.h.
   double last_vertex_density(const PathVertex& o, const BeamLine& l, const Vec3& y) const;
-  // Whether technique X (joins, bidir_connect.cpp) is on; F of path_mis.h per unit footprint.
+  // Whether technique X (joins, bidir_connect.cpp) is on.
   bool joins() const { return joins_; }
-  double light_paths() const { return n_light_; }
 
  private:
   struct SegmentSamplers;  // per-beam eq / bp samplers of one segment

@@ -28,11 +28,7 @@ void LightTracer::trace(Sampler& s, LightSubpath& sub, std::vector<Splat>& out) 
     sub.n = j;
     if (j == 1) return true;
     if (j == 3) {
-      PathVertex o;
-      o.kind = PathVertex::Kind::Medium;
-      o.x = sub.v[2].y;
-      o.wo = v.din;
-      pc_C3 = camera_side_.last_vertex_density(o, line_, sub.v[1].y);
+      pc_C3 = camera_side_.last_vertex_density(PathVertex::medium(sub.v[2].y, v.din), line_, sub.v[1].y);
     }
     // Connect y_j to the camera: the path x_1 .. x_k = y_j .. y_1.
     CameraLink c;
@@ -49,11 +45,8 @@ void LightTracer::trace(Sampler& s, LightSubpath& sub, std::vector<Splat>& out) 
       P.pc[2] = p1 * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in);
       P.pc_C = pc_C3;
     } else {
-      PathVertex o;  // x_1 = y_2 as the camera path sees it
-      o.kind = PathVertex::Kind::Medium;
-      o.x = v.y;
-      o.wo = -c.d;
-      P.pc_C = camera_side_.last_vertex_density(o, line_, sub.v[1].y);
+      // x_1 = y_2 as the camera path sees it
+      P.pc_C = camera_side_.last_vertex_density(PathVertex::medium(v.y, -c.d), line_, sub.v[1].y);
     }
     const double value = v.beta * p1 * c.T / (c.t * c.t * A * c.cos3 * n) * P.share(0);
     if (value > 0) out.push_back({c.pixel, false, true, value});

@@ -31,6 +31,14 @@ struct PathVertex {
     return 1.0;
   }
   double tmin() const { return kind == Kind::Surface ? surface_eps(x) : 0.0; }
+  // A medium vertex as a camera path would hold it (what the light side needs for MIS densities).
+  static PathVertex medium(const Vec3& x, const Vec3& wo) {
+    PathVertex v;
+    v.kind = Kind::Medium;
+    v.x = x;
+    v.wo = wo;
+    return v;
+  }
 };
 
 // The camera path's medium vertices x_1 .. x_n, for path_mis.h.
@@ -42,8 +50,7 @@ struct CameraPath {
     double pc = 0;      // the camera walk's density of x_m (path_mis.h pc_m)
     double pdir = 0;    // phase value of the direction sampled at x_m (toward x_{m+1})
   };
-  Rec rec[kMaxMisVertices + 1];  // rec[1 .. n]
-  int n = 0;
+  Rec rec[kMaxMisVertices + 1];  // rec[m] for the vertices x_m recorded so far (m = depth)
   bool active = false;  // every vertex so far is in the medium and the record is complete
   double F = 0;         // n_L A cos^3 of the camera ray (path_mis.h)
   // pl_m when x_{m+1} and x_{m+2} are camera vertices too.

@@ -1,4 +1,4 @@
-"""Shared helpers for the command-line tests: where the built tools are."""
+"""Shared helpers for the command-line tests: where the built tools are, and need()."""
 import os
 import pathlib
 
@@ -12,3 +12,13 @@ TOOLS = {
     "narrowbeam": BUILD / "narrowbeam" / "narrowbeam",
     "compare": BUILD / "compare" / "compare",
 }
+
+
+def need(tool):
+    """The path of a built tool; skips the test when BS_BUILD_DIR lacks it."""
+    import pytest
+
+    exe = TOOLS[tool]
+    if not exe.is_file():
+        pytest.skip(f"{tool} not built in BS_BUILD_DIR")
+    return str(exe)

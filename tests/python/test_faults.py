@@ -14,7 +14,7 @@ import time
 
 import pytest
 
-from conftest_tools import TOOLS
+from conftest_tools import need
 
 OpenEXR = pytest.importorskip("OpenEXR")
 
@@ -26,13 +26,6 @@ SCENE = {
     "camera": {"position": [0, 0, 8], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_deg": 60, "width": 24, "height": 16},
     "psi": {"beam": 0, "z_max": 8, "nz": 16, "r_max": 1.6, "nr": 8},
 }
-
-
-def need(tool):
-    exe = TOOLS[tool]
-    if not exe.is_file():
-        pytest.skip(f"{tool} not built in BS_BUILD_DIR")
-    return str(exe)
 
 
 def exr_meta(path):

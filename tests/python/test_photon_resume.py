@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from conftest_tools import TOOLS
+from conftest_tools import need
 
 OpenEXR = pytest.importorskip("OpenEXR")
 
@@ -24,13 +24,6 @@ SCENE = {
 }
 PHOTONS, BATCH = 1200000, 5000
 CHANNELS = ["psi", "psi.var", "order1", "order4plus", "direct", "direct.var"]
-
-
-def need(tool):
-    exe = TOOLS[tool]
-    if not exe.is_file():
-        pytest.skip(f"{tool} not built in BS_BUILD_DIR")
-    return str(exe)
 
 
 def exr(path):

@@ -397,4 +397,19 @@ json Scene::derived() const {
           {"mean_cosine", phase->mean_cosine()}, {"B_l", b}};
 }
 
+json psi_grid_json(const PsiGrid& g, const std::string& values, const std::string& var) {
+  return {{"beam", g.beam},
+          {"nz", g.nz},
+          {"nr", g.nr},
+          {"z_max", g.z_max},
+          {"r_max", g.r_max},
+          {"dz", g.dz()},
+          {"dr", g.dr()},
+          {"frame", "beam frame: origin at the beam position, z along its axis, r = distance from the axis"},
+          {"bins", "row i, column j: z in [i dz, (i+1) dz], r in [j dr, (j+1) dr] (exact annuli)"},
+          {"values", values},
+          {"var", var},
+          {"planes", "moments at the bin edges z_i = i dz, i = 0..nz, over the whole plane"}};
+}
+
 }  // namespace bs

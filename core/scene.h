@@ -30,6 +30,11 @@ struct PsiGrid {
   double dr() const { return r_max / nr; }
 };
 
+// The grid and its conventions (frame, bins, planes) as written into every
+// Psi output; `values` and `var` say what this producer's bin values and
+// variances are.
+nlohmann::json psi_grid_json(const PsiGrid& g, const std::string& values, const std::string& var);
+
 // Options of the narrow-beam methods (narrowbeam/), kept in the scene so that
 // sweeps can vary them and every output records them.
 struct NarrowBeamOptions {

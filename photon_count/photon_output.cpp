@@ -9,19 +9,10 @@ namespace bs::pc {
 using nlohmann::json;
 
 json grid_json(const PsiGrid& g) {
-  return {{"beam", g.beam},
-          {"nz", g.nz},
-          {"nr", g.nr},
-          {"z_max", g.z_max},
-          {"r_max", g.r_max},
-          {"dz", g.dz()},
-          {"dr", g.dr()},
-          {"frame", "beam frame: origin at the beam position, z along its axis, r = distance from the axis"},
-          {"bins", "row i, column j: z in [i dz, (i+1) dz], r in [j dr, (j+1) dr] (exact annuli)"},
-          {"values", "bin-volume averages of the fluence (track-length estimator), W/m^2 for the beam's power; "
-                     "not values at the bin centre"},
-          {"var", "<channel>.var is the squared standard error of the bin mean, from independent photon batches"},
-          {"planes", "moments at the bin edges z_i = i dz, i = 0..nz, over the whole plane"}};
+  return psi_grid_json(g,
+                       "bin-volume averages of the fluence (track-length estimator), W/m^2 for the beam's power; not "
+                       "values at the bin centre",
+                       "<channel>.var is the squared standard error of the bin mean, from independent photon batches");
 }
 
 json moments_json(const PhotonCountResult& r) {

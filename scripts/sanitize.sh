@@ -13,6 +13,7 @@ build="${1:-$src/build-asan}"
 shift || true
 jobs="${JOBS:-2}"
 start=$(date +%s)
+"$src/scripts/setup.sh" --deps  # packages and the venv (the pytest tests run under it)
 
 cmake -S "$src" -B "$build" -G Ninja \
   -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}" \

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One set-up step for a fresh machine: Debian packages (as root, only those
 # missing), the Python venv with pinned packages, and the Release build.
-# Safe to run any number of times.
+# Safe to run any number of times. With --deps, stops before the build.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
@@ -32,6 +32,8 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   "$venv/bin/pip" install -q --disable-pip-version-check -r requirements.txt
   echo "$want" > "$stamp"
 fi
+
+[ "${1:-}" = "--deps" ] && exit 0
 
 build="${BEAMSHAFT_BUILD:-$here/build}"
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release ${BEAMSHAFT_CMAKE_ARGS:-} >/dev/null

@@ -29,19 +29,10 @@ std::unique_ptr<PsiModel> make_psi_model(const std::string& model) {
 }
 
 nlohmann::json psi_grid_json(const PsiGrid& g) {
-  return {{"beam", g.beam},
-          {"nz", g.nz},
-          {"nr", g.nr},
-          {"z_max", g.z_max},
-          {"r_max", g.r_max},
-          {"dz", g.dz()},
-          {"dr", g.dr()},
-          {"frame", "beam frame: origin at the beam position, z along its axis, r = distance from the axis"},
-          {"bins", "row i, column j: z in [i dz, (i+1) dz], r in [j dr, (j+1) dr] (exact annuli)"},
-          {"values", "bin-volume averages of the scattered fluence, W/m^2 for the beam's power; not values at the "
-                     "bin centre"},
-          {"var", "none: the narrow-beam models are deterministic"},
-          {"planes", "moments at the bin edges z_i = i dz, i = 0..nz, over the whole plane"}};
+  return bs::psi_grid_json(g,
+                           "bin-volume averages of the scattered fluence, W/m^2 for the beam's power; not values at "
+                           "the bin centre",
+                           "none: the narrow-beam models are deterministic");
 }
 
 nlohmann::json psi_moments_json(const BeamParams& bp, const PsiGrid& g, double power) {

@@ -1,11 +1,14 @@
 #pragma once
 // Small helpers shared by the photon_count tests.
+#include <catch2/catch.hpp>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "core/scene.h"
 #include "photon_count/photon_count.h"
+#include "support/stats.h"
 
 namespace bs::pc::pct {
 
@@ -22,6 +25,15 @@ inline bool all_finite(const std::vector<double>& v) {
   for (double x : v)
     if (!std::isfinite(x)) return false;
   return true;
+}
+
+// Per-element z-test of estimates x (standard errors se) against exact values e,
+// at familywise significance 1e-3 (Sidak, support/stats.h); exact where se = 0.
+inline void check_z(const std::vector<double>& x, const std::vector<double>& se, const std::vector<double>& e,
+                    const char* what) {
+  const bs::test::ZTestResult z = bs::test::z_test(x, se, e, {}, 1e-3, 1e-15);
+  INFO(what << ": " << z.message);
+  CHECK(z.pass);
 }
 
 }  // namespace bs::pc::pct

@@ -12,14 +12,7 @@ using namespace bs;
 using namespace bs::pc;
 using nlohmann::json;
 
-namespace {
-void check_z(const std::vector<double>& x, const std::vector<double>& se, const std::vector<double>& e,
-             const char* what) {
-  const bs::test::ZTestResult z = bs::test::z_test(x, se, e, {}, 1e-3, 1e-15);
-  INFO(what << ": " << z.message);
-  CHECK(z.pass);
-}
-}  // namespace
+using pct::check_z;
 
 // With 4 million photons at B = 1e-4 the 3-D photons resolve what the small-angle
 // theory leaves out: the path to depth z is longer by ~ T z^2 / 4 (T = 4 sigma_s B),

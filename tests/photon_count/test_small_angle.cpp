@@ -16,16 +16,7 @@ using namespace bs;
 using namespace bs::pc;
 using nlohmann::json;
 
-namespace {
-
-void check_z(const std::vector<double>& x, const std::vector<double>& se, const std::vector<double>& e,
-             const char* what) {
-  const bs::test::ZTestResult z = bs::test::z_test(x, se, e, {}, 1e-3, 1e-15);
-  INFO(what << ": " << z.message);
-  CHECK(z.pass);
-}
-
-}  // namespace
+using pct::check_z;
 
 TEST_CASE("small-angle limit: M0 and <r^2> of the scattered light against Fermi-Eyges", "[photon_count][fermi-eyges]") {
   const double sigma_t = 1.0, albedo = 0.95, B = 1e-4;

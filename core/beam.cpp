@@ -17,7 +17,7 @@ BeamLight::BeamLight(const Vec3& position, const Vec3& direction, double B_l, do
 }
 
 double BeamLight::intensity(const Vec3& w) const {
-  return lobe_ ? power_ * lobe_->eval_theta(angle_between(w, frame_.w)) : 0.0;
+  return lobe_ ? power_ * lobe_->eval_between(w, frame_.w) : 0.0;
 }
 
 EmissionSample BeamLight::sample_emission(Sampler& s) const {

@@ -31,7 +31,7 @@ class BeamLight {
   double intensity(const Vec3& w) const;
   double intensity_theta(double theta) const { return lobe_ ? power_ * lobe_->eval_theta(theta) : 0.0; }
   EmissionSample sample_emission(Sampler& s) const;
-  double pdf_emission(const Vec3& w) const { return lobe_ ? lobe_->eval_theta(angle_between(w, frame_.w)) : 0.0; }
+  double pdf_emission(const Vec3& w) const { return lobe_ ? lobe_->eval_between(w, frame_.w) : 0.0; }
   const GaussianLobe* lobe() const { return lobe_ ? &*lobe_ : nullptr; }
 
  private:

@@ -16,6 +16,10 @@ class GaussianLobe {
   explicit GaussianLobe(double B);  // throws InputError outside the valid range
   double B() const { return B_; }
   double eval_theta(double theta) const { return std::exp(-theta * theta / (4.0 * B_)) / norm_; }
+  // f at the angle between unit vectors a and b (angle_between_sq: no atan2).
+  double eval_between(const Vec3& a, const Vec3& b) const {
+    return std::exp(-angle_between_sq(a, b) / (4.0 * B_)) / norm_;
+  }
   // Draws theta with density 2 pi sin(theta) f(theta) on [0, pi].
   double sample_theta(Sampler& s) const;
   double normalization() const { return norm_; }  // N(B), sr

@@ -61,6 +61,29 @@ inline double angle_between(const Vec3& a, const Vec3& b) {
   return 2.0 * std::atan2(length(a - b), length(a + b));
 }
 
+// The same angle squared, without atan2: what the Gaussian lobe needs
+// (exp(-theta^2 / 4B)) at a fraction of the cost. From the chord x = |a - b|^2
+// = 4 sin^2(theta/2): theta^2 = 4 asin^2(sqrt(x)/2) = sum_n 2 x^n / (n^2 C(2n, n))
+// for x < 0.01 (theta < 0.1; eight terms leave < 1e-20 relative), acos between
+// (conditioning 1/sin(theta) <= 10: relative error <= 1e-14), and the series of
+// |a + b|^2 for pi - theta < 0.1.
+inline double angle_between_sq(const Vec3& a, const Vec3& b) {
+  auto series = [](double x) {  // 4 asin^2(sqrt(x)/2), x < 0.01
+    return x * (1 + x * (1.0 / 12 + x * (1.0 / 90 + x * (1.0 / 560 + x * (1.0 / 3150 + x * (1.0 / 16632 +
+                x * (1.0 / 84084 + x * (1.0 / 411840))))))));
+  };
+  const Vec3 dm = a - b;
+  const double x = dot(dm, dm);
+  if (x < 0.01) return series(x);
+  if (x > 3.99) {
+    const Vec3 dp = a + b;
+    const double th = kPi - std::sqrt(series(dot(dp, dp)));
+    return th * th;
+  }
+  const double th = std::acos(1.0 - 0.5 * x);
+  return th * th;
+}
+
 struct Ray {
   Vec3 o;  // origin, length units
   Vec3 d;  // unit direction

@@ -26,7 +26,9 @@ class PhaseFunction {
  public:
   virtual ~PhaseFunction() = default;
   virtual double eval_theta(double theta) const = 0;  // p as a function of scattering angle, 1/sr
-  double eval(const Vec3& wi, const Vec3& wo) const { return eval_theta(angle_between(wi, wo)); }
+  // p from the two directions; phase functions override it where the angle
+  // itself (an atan2) is not needed.
+  virtual double eval(const Vec3& wi, const Vec3& wo) const { return eval_theta(angle_between(wi, wo)); }
   double pdf(const Vec3& wi, const Vec3& wo) const { return eval(wi, wo); }
   virtual double sample_theta(Sampler& s) const = 0;  // density 2 pi sin(theta) p(theta)
   PhaseSample sample(const Vec3& wi, Sampler& s) const;

@@ -9,6 +9,7 @@ class GaussianPhase final : public PhaseFunction {
  public:
   explicit GaussianPhase(double B) : lobe_(B) {}
   double eval_theta(double theta) const override { return lobe_.eval_theta(theta); }
+  double eval(const Vec3& wi, const Vec3& wo) const override { return lobe_.eval_between(wi, wo); }
   double sample_theta(Sampler& s) const override { return lobe_.sample_theta(s); }
   double mean_cosine() const override { return lobe_.mean_cosine(); }
   double mean_theta2() const override { return lobe_.mean_theta2(); }

@@ -22,6 +22,12 @@ class HenyeyGreenstein final : public PhaseFunction {
     const double denom = (1 - g_) * (1 - g_) + 4.0 * g_ * s * s;
     return (1 - g_ * g_) / (4.0 * kPi * denom * std::sqrt(denom));
   }
+  double eval(const Vec3& wi, const Vec3& wo) const override {
+    // The same with 4 sin^2(theta/2) = |wi - wo|^2: no angle, no trigonometry.
+    const Vec3 dm = wi - wo;
+    const double denom = (1 - g_) * (1 - g_) + g_ * dot(dm, dm);
+    return (1 - g_ * g_) / (4.0 * kPi * denom * std::sqrt(denom));
+  }
   double sample_theta(Sampler& s) const override {
     const double u = s.next();
     double cos_t;

@@ -196,3 +196,33 @@ TEST_CASE("phase: HG and isotropic sample_theta invert the exact CDF, also for t
   }
   CHECK(worst < 1e-12);
 }
+
+TEST_CASE("phase eval(wi, wo) without atan2 agrees with eval_theta at the vectors' angle", "[phase][math]") {
+  // Angles on both sides of every branch of angle_between_sq (series below
+  // theta = 0.1 and above pi - 0.1, acos between), about three axes.
+  std::vector<std::pair<Vec3, Vec3>> pairs;
+  for (const Vec3& wi : {kWi, Vec3(0, 0, 1), normalize(Vec3(-1, 2, 1e-7))}) {
+    const Frame f(wi);
+    for (double th : {1e-9, 1e-5, 0.01, 0.0999, 0.1001, 0.5, 1.0, 2.0, 3.0, kPi - 0.1001, kPi - 0.0999, kPi - 0.01,
+                      kPi - 1e-5, kPi - 1e-8})
+      for (double phi : {0.0, 1.0, 4.0})
+        pairs.push_back({wi, normalize(spherical_direction(f, std::cos(th), std::sin(th), phi))});
+  }
+  int bad_angle = 0;
+  for (const auto& [a, b] : pairs) {
+    const double ref = angle_between(a, b);  // the atan2 form, accurate at both ends
+    if (!(std::abs(angle_between_sq(a, b) - ref * ref) <= 2e-13 * ref * ref)) ++bad_angle;
+  }
+  CHECK(bad_angle == 0);
+  for (const auto& c : all_cases()) {
+    INFO(c.label);
+    int bad = 0;
+    for (const auto& [a, b] : pairs) {
+      const double th = angle_between(a, b), ref = c.p->eval_theta(th);
+      // A relative error e in theta^2 moves exp(-theta^2 / 4B) by e theta^2 / 4B.
+      const double tol = 1e-12 * std::max(1.0, th * th / (4 * c.p->equivalent_B()));
+      if (!(std::abs(c.p->eval(a, b) - ref) <= tol * ref + 1e-300)) ++bad;
+    }
+    CHECK(bad == 0);
+  }
+}

@@ -50,13 +50,20 @@ struct MisPath {
     if (t == k - 1) return pc_C / pl[k];
     return pc[t + 1] / pl[t + 1];
   }
+  // its inverse p_t / p_{t+1}, as one division: the walk toward the camera
+  // multiplies by it, so its loop-carried chain is a product, not a division.
+  double inv_step(int t) const {
+    if (t == 0) return F * pl[1] / pc[1];
+    if (t == k - 1) return pl[k] / pc_C;
+    return pl[t + 1] / pc[t + 1];
+  }
   // The balance-heuristic share of technique t (0 if t cannot make this path).
   double share(int t) const {
     if (k > kMaxMisVertices) return t == k ? 1.0 : 0.0;
     if (!allowed(t)) return 0.0;
     double sum = 1, r = 1;
     for (int u = t - 1; u >= 0; --u) {  // toward the camera
-      r /= step(u);
+      r *= inv_step(u);
       if (std::isnan(r) || std::isinf(r)) return 0.0;  // t is negligible beside u
       if (r == 0) break;                              // u and all below cannot make the path
       if (allowed(u)) sum += r;

@@ -17,6 +17,8 @@ GaussianLobe::GaussianLobe(double B) : B_(B) {
   const double n1 = integrate([&](double t) { return w(t) * std::sin(t) * std::cos(t); }, 0, hi, 1e-14).value;
   const double n2 = integrate([&](double t) { return w(t) * std::sin(t) * t * t; }, 0, hi, 1e-14).value;
   norm_ = 2.0 * kPi * n0;
+  inv_4B_ = 1.0 / (4.0 * B);
+  inv_norm_ = 1.0 / norm_;
   mean_cos_ = n1 / n0;
   mean_theta2_ = n2 / n0;
   cdf_scale_ = -std::expm1(-kPi * kPi / (4.0 * B));

@@ -18,7 +18,7 @@ class GaussianLobe {
   double eval_theta(double theta) const { return std::exp(-theta * theta / (4.0 * B_)) / norm_; }
   // f at the angle between unit vectors a and b (angle_between_sq: no atan2).
   double eval_between(const Vec3& a, const Vec3& b) const {
-    return std::exp(-angle_between_sq(a, b) / (4.0 * B_)) / norm_;
+    return std::exp(-angle_between_sq(a, b) * inv_4B_) * inv_norm_;  // no division on the path
   }
   // Draws theta with density 2 pi sin(theta) f(theta) on [0, pi].
   double sample_theta(Sampler& s) const;
@@ -28,6 +28,7 @@ class GaussianLobe {
 
  private:
   double B_, norm_, mean_cos_, mean_theta2_;
+  double inv_4B_, inv_norm_;  // 1/(4B) (1/rad^2), 1/N(B) (1/sr)
   double cdf_scale_;  // 1 - exp(-pi^2/(4B)): mass of the theta exp(..) proposal on [0, pi]
 };
 

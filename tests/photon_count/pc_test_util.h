@@ -1,11 +1,14 @@
 #pragma once
 // Small helpers shared by the photon_count tests.
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "core/interrupt.h"
 #include "core/scene.h"
 #include "photon_count/photon_count.h"
 #include "support/stats.h"
@@ -25,6 +28,19 @@ inline bool all_finite(const std::vector<double>& v) {
   for (double x : v)
     if (!std::isfinite(x)) return false;
   return true;
+}
+
+// count_photons with the interrupt flag raised after `ms` milliseconds (and
+// cleared again before returning).
+inline PhotonCountResult count_interrupted(const Scene& sc, const PhotonCountSettings& s, int ms) {
+  std::thread stopper([ms] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    set_interrupted(true);
+  });
+  PhotonCountResult r = count_photons(sc, s);
+  stopper.join();
+  set_interrupted(false);
+  return r;
 }
 
 // Per-element z-test of estimates x (standard errors se) against exact values e,

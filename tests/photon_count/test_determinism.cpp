@@ -2,8 +2,6 @@
 // any thread count; different seeds give independent estimates; an
 // interrupted run returns a valid, balanced partial result with its true count.
 #include <catch2/catch.hpp>
-#include <chrono>
-#include <thread>
 
 #include "core/error.h"
 #include "core/interrupt.h"
@@ -69,13 +67,7 @@ TEST_CASE("an interrupted run returns what was done, balanced", "[photon_count][
   PhotonCountSettings s;
   s.photons = 100000000;  // far more than can finish before the interrupt
   s.batch_photons = 4096;
-  std::thread stopper([] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    set_interrupted(true);
-  });
-  const PhotonCountResult r = count_photons(sc, s);
-  stopper.join();
-  set_interrupted(false);
+  const PhotonCountResult r = pct::count_interrupted(sc, s, 300);
   CHECK(r.interrupted);
   CHECK(r.photons < s.photons);
   CHECK(pct::all_finite(r.psi.mean));

@@ -5,10 +5,8 @@
 #include <sys/wait.h>
 
 #include <catch2/catch.hpp>
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <thread>
 
 #include "core/error.h"
 #include "core/fileio.h"
@@ -126,13 +124,7 @@ TEST_CASE("resume from an interrupted run equals one uninterrupted run", "[photo
   s.photons = 400000;
   s.batch_photons = 2000;
   s.cosine_at = {};
-  std::thread stopper([] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(60));
-    set_interrupted(true);
-  });
-  const PhotonCountResult cut = count_photons(sc, s);
-  stopper.join();
-  set_interrupted(false);
+  const PhotonCountResult cut = pct::count_interrupted(sc, s, 60);
   REQUIRE(cut.interrupted);
   REQUIRE(cut.photons < s.photons);
   CHECK(cut.photons % s.batch_photons == 0);  // whole batches only

@@ -9,8 +9,12 @@
 
 #include "error.h"
 #include "fileio.h"
+#include "scene.h"
 
 namespace bs {
+
+static_assert(kMaxExrSide >= kMaxImageSide && kMaxExrSide >= kMaxGridSide,
+              "read_exr must accept every image and grid a scene can ask for");
 
 std::vector<float>& Image::add_channel(const std::string& name) {
   if (channel_index(name) >= 0) throw std::logic_error("duplicate channel " + name);
@@ -53,17 +57,38 @@ Image read_exr(const std::string& path) {
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw InputError(fmt::format("cannot read EXR '{}': {}", path, OIIO::geterror()));
   const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
-      static_cast<double>(spec.width) * spec.height * spec.nchannels > 1e9)
-    throw InputError(fmt::format("EXR '{}' has an unusable size", path));
+  const long long w = spec.width, h = spec.height, nc = spec.nchannels;
+  // OpenImageIO converts through a buffer of at least 256 scanlines, so the
+  // scanline length is what must stay bounded (a 1e7-pixel-wide header would
+  // ask it for gigabytes before a single pixel is decoded).
+  if (w <= 0 || h <= 0 || nc <= 0 || w > kMaxExrSide || h > kMaxExrSide || nc > kMaxExrChannels ||
+      w * nc > kMaxExrScanlineValues)
+    throw InputError(fmt::format("EXR '{}' has an unusable size: {} x {} pixels, {} channels", path, w, h, nc));
   Image img(spec.width, spec.height);
-  const int nc = spec.nchannels;
-  std::vector<float> interleaved(static_cast<size_t>(spec.width) * spec.height * nc);
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, interleaved.data()))
-    throw InputError(fmt::format("EXR '{}' is corrupt: {}", path, in->geterror()));
-  for (int c = 0; c < nc; ++c) {
-    auto& plane = img.add_channel(spec.channelnames[c]);
-    for (size_t i = 0; i < plane.size(); ++i) plane[i] = interleaved[i * nc + c];
+  std::vector<std::vector<float>> planes(static_cast<size_t>(nc));
+  // Decode in blocks of rows and let the planes grow with what was decoded:
+  // a corrupt file that claims a large size fails with little allocated.
+  const long long rows = std::max(1LL, (1LL << 22) / (w * nc));
+  std::vector<float> block;
+  for (long long y0 = 0; y0 < h; y0 += rows) {
+    const long long y1 = std::min(h, y0 + rows);
+    block.resize(static_cast<size_t>((y1 - y0) * w * nc));
+    if (!in->read_scanlines(0, 0, spec.y + static_cast<int>(y0), spec.y + static_cast<int>(y1), 0, 0,
+                            static_cast<int>(nc), OIIO::TypeDesc::FLOAT, block.data()))
+      throw InputError(fmt::format("EXR '{}' is corrupt: {}", path, in->geterror()));
+    const size_t n = static_cast<size_t>((y1 - y0) * w);
+    for (size_t c = 0; c < planes.size(); ++c) {
+      auto& plane = planes[c];
+      const size_t at = plane.size();
+      plane.resize(at + n);
+      for (size_t i = 0; i < n; ++i) plane[at + i] = block[i * static_cast<size_t>(nc) + c];
+    }
+  }
+  for (long long c = 0; c < nc; ++c) {
+    if (img.channel_index(spec.channelnames[static_cast<size_t>(c)]) >= 0)
+      throw InputError(fmt::format("EXR '{}' has channel '{}' twice", path, spec.channelnames[static_cast<size_t>(c)]));
+    img.channels.push_back(spec.channelnames[static_cast<size_t>(c)]);
+    img.data.push_back(std::move(planes[static_cast<size_t>(c)]));
   }
   for (const auto& p : spec.extra_attribs) {
     const std::string name = p.name().string();

@@ -29,8 +29,13 @@ struct Image {
 
 // Writes EXR (float32, ZIP compression). Throws std::runtime_error on failure.
 void write_exr(const std::string& path, const Image& img);
+// Largest EXR read_exr accepts. They cover every image and Psi grid a scene
+// may ask for (core/scene.h) with every channel the tools write.
+inline constexpr long long kMaxExrSide = 20000;
+inline constexpr long long kMaxExrChannels = 4096;
+inline constexpr long long kMaxExrScanlineValues = 1LL << 20;  // width x channels
 // Reads every channel and the beamshaft metadata; throws InputError naming the
-// file on a missing or corrupt file.
+// file on a missing, corrupt or oversized file.
 Image read_exr(const std::string& path);
 // 8-bit sRGB preview of one channel, exposure chosen so that the 99th
 // percentile maps to 0.9 (grey); never used for numbers.

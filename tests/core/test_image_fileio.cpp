@@ -2,6 +2,7 @@
 // leave a partial file (or a temporary) behind.
 #include <catch2/catch.hpp>
 
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -79,6 +80,58 @@ TEST_CASE("EXR read refuses missing and corrupt files with the file name", "[ima
     }
   }
   CHECK_THROWS_AS(read_exr(dir.file("absent.exr")), InputError);
+}
+
+namespace {
+// A real EXR whose header claims a data window of `w` x `h` pixels: the
+// dataWindow attribute's box2i (xmin, ymin, xmax, ymax) is rewritten in place.
+std::string exr_claiming(const test::TempDir& dir, int w, int h) {
+  Image img(6, 4);
+  auto& a = img.add_channel("medium");
+  auto& b = img.add_channel("medium.var");
+  for (size_t i = 0; i < a.size(); ++i) a[i] = b[i] = static_cast<float>(i);
+  const std::string f = dir.file("claim.exr");
+  write_exr(f, img);
+  std::string bytes = slurp(f);
+  const std::string key("dataWindow\0box2i\0", 17);
+  const size_t at = bytes.find(key);
+  REQUIRE(at != std::string::npos);
+  const int32_t box[4] = {0, 0, w - 1, h - 1};
+  std::memcpy(&bytes[at + key.size() + 4], box, sizeof box);  // after the int32 attribute size
+  return dir.write("claim.exr", bytes);
+}
+}  // namespace
+
+TEST_CASE("EXR read refuses oversized headers before allocating, and corrupt pixels cleanly", "[image]") {
+  test::TempDir dir("exrhuge");
+  // The fuzzer's find: 6684678 x 9 pixels made OpenImageIO ask for 13.7 GB.
+  // Too wide is refused from the header alone.
+  for (auto [w, h] : {std::pair{6684678, 9}, std::pair{20001, 1}, std::pair{1 << 19, 4}}) {
+    INFO(w << " x " << h);
+    try {
+      (void)read_exr(exr_claiming(dir, w, h));
+      FAIL("no error");
+    } catch (const InputError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find("unusable size") != std::string::npos);
+    }
+  }
+  // More rows than the file holds chunks for: OpenEXR (at open, for the chunk
+  // table) or the decoder (on the missing chunks) fails, naming the file.
+  for (auto [w, h] : {std::pair{9, 6684678}, std::pair{20000, 20000}, std::pair{6, 40}}) {
+    INFO(w << " x " << h);
+    const std::string f = exr_claiming(dir, w, h);
+    try {
+      (void)read_exr(f);
+      FAIL("no error");
+    } catch (const InputError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(f) != std::string::npos);
+    }
+  }
+  // The unpatched claim still reads back.
+  const Image ok = read_exr(exr_claiming(dir, 6, 4));
+  CHECK(ok.channel("medium.var")[23] == 23.0f);
 }
 
 TEST_CASE("PNG preview is written atomically", "[image]") {

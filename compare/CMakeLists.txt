@@ -6,9 +6,10 @@
 #   metrics.*   relative RMS, max, p95, noise floor (docs/compare-output.md)
 #   collect.*   cache -> output folder with results.csv/json and the EXRs compared
 #   regress.*   the accuracy regression suite against tests/baselines/
+#   score.*     an outside renderer's EXR against a reference (compare score)
 #   methods.cpp the only file that knows the concrete methods
 add_library(bs_compare hash.cpp sweep.cpp plan.cpp cache.cpp executor.cpp metrics.cpp collect.cpp regress.cpp
-  methods.cpp)
+  score.cpp methods.cpp)
 target_link_libraries(bs_compare PUBLIC bs_core)
 target_compile_definitions(bs_compare PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # Link whichever method libraries exist, so compare builds while they are unfinished

@@ -4,12 +4,14 @@
 //   compare run-job PLAN.json --index I | --key K    run one job into the cache
 //   compare collect PLAN.json|SWEEP.json             results table from the cache alone
 //   compare regress [--update]        the accuracy regression suite against tests/baselines/
+//   compare score REF.exr MINE.exr    an outside renderer's output against a reference
 // Formats: docs/sweep-format.md, docs/compare-output.md.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <beamshaft/version.h>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -25,6 +27,7 @@
 #include "executor.h"
 #include "methods.h"
 #include "regress.h"
+#include "score.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -67,6 +70,22 @@ std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
+}
+
+void print_score(const Score& r, const ScoreOptions& o) {
+  const Metrics& m = r.m;
+  fmt::print("compare score: {}, {} {} scored ({}), candidate channel '{}'\n", r.kind, m.elements,
+             r.kind == "psi" ? "bins" : "pixels", r.region.description, r.cand_channel);
+  if (m.non_finite) fmt::print("  {} non-finite values in the candidate: no error can be given\n", m.non_finite);
+  fmt::print("  rel. RMS error  {:.4g} +- {:.2g}\n", m.rel_rms, m.rel_rms_se);
+  fmt::print("  noise floor     {:.4g} (the reference's own; an exact method would score this)\n", m.noise_floor);
+  fmt::print("  verdict         {}\n", m.above_noise ? fmt::format("the error is the candidate's (above {} x the floor)",
+                                                                   o.metrics.above_noise_factor)
+                                                      : "not above the reference's noise: this reference cannot tell it from exact");
+  fmt::print("  max / p95 rel.  {:.4g} / {:.4g}\n", m.max_rel, m.p95_rel);
+  if (r.cand_has_var) fmt::print("  candidate noise {:.4g}\n", m.method_noise);
+  if (std::isfinite(o.time_s)) fmt::print("  time            {:.4g} s\n", o.time_s);
+  for (const auto& w : r.warnings) fmt::print(stderr, "compare: warning: {}\n", w);
 }
 
 }  // namespace
@@ -118,6 +137,21 @@ int main(int argc, char** argv) {
   reg->add_flag("--update", ropt.update, "Rewrite the baselines from this run and say what changed");
   reg->add_option("--threads", threads, "Worker threads in total (0 = all cores)")->check(CLI::Range(0, 4096));
   reg->add_flag("--quiet", quiet, "No progress output");
+  CLI::App* sc = app.add_subcommand("score", "Score an outside renderer's EXR against a reference EXR (the metrics of a results row)");
+  std::string ref_path, cand_path, json_out, map_out;
+  ScoreOptions so;
+  double max_rel_rms = -1;
+  sc->add_option("reference", ref_path, "Reference EXR (pathtracer, photon_count, or a compare run's reference_output)")->required();
+  sc->add_option("candidate", cand_path, "The output to score, same size as the reference")->required();
+  sc->add_option("--kind", so.kind, "image | psi (default: psi if the reference has channel psi)");
+  sc->add_option("--channel", so.channel, "The candidate's value channel (default: medium for images, psi for Psi)");
+  sc->add_option("--time", so.time_s, "The candidate's run time in seconds, recorded with the score")->check(CLI::NonNegativeNumber);
+  sc->add_option("--psi-axis-bins", so.metrics.psi_axis_bins, "Psi: r bins left out at the axis")->check(CLI::Range(0, 1000000))->capture_default_str();
+  sc->add_option("--floor-fraction", so.metrics.floor_fraction, "eps_floor of max_rel, as a fraction of max |ref|")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  sc->add_option("--above-noise-factor", so.metrics.above_noise_factor, "above_noise: rel_rms > factor x noise floor")->check(CLI::PositiveNumber)->capture_default_str();
+  sc->add_option("--json", json_out, "Also write the score as JSON to this file");
+  sc->add_option("--map", map_out, "Also write error maps (error, rel_error, z, scored) as EXR");
+  sc->add_option("--max-rel-rms", max_rel_rms, "Exit 1 if rel_rms exceeds this (or is not finite): a gate for your own CI")->check(CLI::NonNegativeNumber);
   if (const int rc = bs::parse_cli(app, argc, argv, "compare"); rc >= 0) return rc;
 
   return bs::run_tool("compare", [&]() -> int {
@@ -215,6 +249,25 @@ int main(int argc, char** argv) {
       if (out.empty()) out = "out/" + p.sweep.at("name").get<std::string>();
       const CollectReport cr = collect(p, c, out, provenance(command, started, cache, plan_path, threads), partial);
       fmt::print("compare: {} rows ({} missing) in {} and {}\n", cr.rows, cr.missing, cr.results_csv, cr.results_json);
+      return 0;
+    }
+    if (app.got_subcommand(sc)) {
+      for (const std::string& f : {json_out, map_out})
+        if (!f.empty()) bs::check_writable(f);
+      const Score r = score_outputs(bs::read_exr(ref_path), bs::read_exr(cand_path), so);
+      print_score(r, so);
+      if (!json_out.empty()) {
+        json j = score_json(r, so);
+        j["reference_file"] = ref_path;
+        j["candidate_file"] = cand_path;
+        j["code_version"] = bs::kCodeVersion;
+        bs::atomic_write_text(json_out, j.dump(2) + "\n");
+      }
+      if (!map_out.empty()) bs::write_exr(map_out, r.maps);
+      if (max_rel_rms >= 0 && !(r.m.rel_rms <= max_rel_rms)) {
+        fmt::print(stderr, "compare: rel_rms {} exceeds --max-rel-rms {}\n", r.m.rel_rms, max_rel_rms);
+        return 1;
+      }
       return 0;
     }
     ropt.exec = ex;

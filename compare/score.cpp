@@ -1,0 +1,124 @@
+#include "score.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "methods.h"
+
+namespace bs::cmp {
+
+namespace {
+
+using nlohmann::json;
+
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string channel_list(const Image& img) {
+  std::string s;
+  for (const auto& c : img.channels) s += (s.empty() ? "" : ", ") + c;
+  return s.empty() ? "none" : s;
+}
+
+// The scene blocks a kind's values depend on: method settings (narrowbeam)
+// and the other kind's raster never change the reference.
+json physical_scene(const Image& img, const std::string& kind) {
+  const auto it = img.meta.find("scene");
+  if (it == img.meta.end()) return nullptr;
+  json j = json::parse(it->second, nullptr, false);
+  if (!j.is_object()) return nullptr;
+  j.erase("narrowbeam");
+  j.erase(kind == "psi" ? "camera" : "psi");
+  return j;
+}
+
+}  // namespace
+
+Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) {
+  Score s;
+  s.kind = o.kind.empty() ? (ref.channel_index("psi") >= 0 ? "psi" : "image") : o.kind;
+  if (s.kind != "image" && s.kind != "psi")
+    throw InputError(fmt::format("--kind {}: must be image or psi", s.kind));
+  s.ref_channel = value_channel(s.kind);
+  s.cand_channel = o.channel.empty() ? s.ref_channel : o.channel;
+  if (ref.channel_index(s.ref_channel) < 0)
+    throw InputError(fmt::format("the reference has no channel '{}' for kind {} (it has: {})", s.ref_channel, s.kind,
+                                 channel_list(ref)));
+  if (cand.channel_index(s.cand_channel) < 0)
+    throw InputError(fmt::format("the candidate has no channel '{}' (it has: {}); name its value channel with --channel",
+                                 s.cand_channel, channel_list(cand)));
+  if (cand.width != ref.width || cand.height != ref.height)
+    throw InputError(fmt::format("the candidate is {} x {}, the reference {} x {}{}", cand.width, cand.height, ref.width,
+                                 ref.height, s.kind == "psi" ? " (nr columns x nz rows)" : " (camera pixels)"));
+  const std::string rvar = s.ref_channel + ".var", cvar = s.cand_channel + ".var";
+  s.ref_has_var = ref.channel_index(rvar) >= 0;
+  s.cand_has_var = cand.channel_index(cvar) >= 0;
+  if (!s.ref_has_var)
+    s.warnings.push_back(fmt::format("the reference has no '{}': its noise floor counts as 0, so above_noise cannot "
+                                     "tell noise from error",
+                                     rvar));
+  const json rs = physical_scene(ref, s.kind), cs = physical_scene(cand, s.kind);
+  if (!rs.is_null() && !cs.is_null() && rs != cs)
+    s.warnings.push_back("the two files' scene metadata differ outside the method settings: they may not show the same scene");
+
+  s.region = make_region(s.kind, ref.width, ref.height, o.metrics);
+  const std::vector<float>& x = cand.channel(s.cand_channel);
+  const std::vector<float>& r = ref.channel(s.ref_channel);
+  const std::vector<float>* xv = s.cand_has_var ? &cand.channel(cvar) : nullptr;
+  const std::vector<float>* rv = s.ref_has_var ? &ref.channel(rvar) : nullptr;
+  s.m = compute_metrics(x, xv, r, rv, s.region, o.metrics);
+
+  s.maps = Image(ref.width, ref.height);
+  s.maps.add_channel("error");
+  s.maps.add_channel("rel_error");
+  s.maps.add_channel("z");
+  s.maps.add_channel("scored");
+  auto& err = s.maps.data[0];
+  auto& rel = s.maps.data[1];
+  auto& z = s.maps.data[2];
+  auto& scored = s.maps.data[3];
+  double ref_max = 0;
+  for (size_t i = 0; i < r.size(); ++i)
+    if (s.region.mask[i]) ref_max = std::max(ref_max, std::abs(static_cast<double>(r[i])));
+  const double eps_floor = o.metrics.floor_fraction * ref_max;  // as compute_metrics
+  for (size_t i = 0; i < r.size(); ++i) {
+    const double d = static_cast<double>(x[i]) - r[i];
+    const double v = (rv ? std::max(0.0f, (*rv)[i]) : 0.0) + (xv ? std::max(0.0f, (*xv)[i]) : 0.0);
+    const double denom = std::max(std::abs(static_cast<double>(r[i])), eps_floor);
+    err[i] = static_cast<float>(d);
+    scored[i] = s.region.mask[i] ? 1.0f : 0.0f;
+    rel[i] = s.region.mask[i] && denom > 0 ? static_cast<float>(std::abs(d) / denom) : 0.0f;
+    z[i] = v > 0 ? static_cast<float>(d / std::sqrt(v)) : 0.0f;
+  }
+  s.maps.meta["kind"] = s.kind;
+  s.maps.meta["region"] = s.region.description;
+  s.maps.meta["score"] = score_json(s, o).dump();
+  return s;
+}
+
+json score_json(const Score& s, const ScoreOptions& o) {
+  const Metrics& m = s.m;
+  return {{"kind", s.kind},
+          {"reference_channel", s.ref_channel},
+          {"candidate_channel", s.cand_channel},
+          {"region", s.region.description},
+          {"elements", m.elements},
+          {"non_finite", m.non_finite},
+          {"rel_rms", num(m.rel_rms)},
+          {"rel_rms_se", num(m.rel_rms_se)},
+          {"max_rel", num(m.max_rel)},
+          {"p95_rel", num(m.p95_rel)},
+          {"noise_floor", num(m.noise_floor)},
+          {"above_noise", m.above_noise},
+          {"method_noise", s.cand_has_var ? num(m.method_noise) : json(nullptr)},
+          {"wall_time_s", num(o.time_s)},
+          {"metrics",
+           {{"psi_axis_bins", o.metrics.psi_axis_bins},
+            {"floor_fraction", o.metrics.floor_fraction},
+            {"above_noise_factor", o.metrics.above_noise_factor}}},
+          {"warnings", s.warnings}};
+}
+
+}  // namespace bs::cmp

@@ -8,8 +8,9 @@
 #   regress.*   the accuracy regression suite against tests/baselines/
 #   score.*     an outside renderer's EXR against a reference (compare score)
 #   methods.cpp the only file that knows the concrete methods
+#   external_method.*  a method outside beamshaft, run as a program per job
 add_library(bs_compare hash.cpp sweep.cpp plan.cpp cache.cpp executor.cpp metrics.cpp collect.cpp regress.cpp
-  score.cpp methods.cpp)
+  score.cpp external_method.cpp methods.cpp)
 target_link_libraries(bs_compare PUBLIC bs_core)
 target_compile_definitions(bs_compare PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # Link whichever method libraries exist, so compare builds while they are unfinished

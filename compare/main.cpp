@@ -47,12 +47,25 @@ json read_json(const std::string& path) {
   return j;
 }
 
+// A sweep file with the registry of its methods (the built-in ones and its
+// outside methods).
+struct LoadedSweep {
+  std::unique_ptr<MethodRegistry> reg;
+  Sweep sweep;
+};
+LoadedSweep load_sweep_and_methods(const std::string& path) {
+  const json j = read_json(path);
+  auto reg = registry_for(j, path, bs::directory_of(path));
+  Sweep s = parse_sweep(j, path, bs::directory_of(path), *reg);
+  return {std::move(reg), std::move(s)};
+}
+
 // A plan file, or a sweep file planned now.
 Plan load_plan_or_sweep(const std::string& path, const Cache& cache) {
   const json j = read_json(path);
   if (j.contains("jobs")) return plan_from_json(j, path);
-  const Sweep s = parse_sweep(j, path, bs::directory_of(path), default_registry());
-  return make_plan(s, expand(s), default_registry(), &cache);
+  const LoadedSweep ls = load_sweep_and_methods(path);
+  return make_plan(ls.sweep, expand(ls.sweep), *ls.reg, &cache);
 }
 
 json provenance(const std::string& command, const std::string& started, const std::string& cache, const std::string& sweep,
@@ -160,13 +173,14 @@ int main(int argc, char** argv) {
     const std::string started = bs::utc_now();
     const ExecOptions ex{threads, jobs, quiet};
     if (app.got_subcommand(run)) {
-      const Sweep s = load_sweep(sweep_path, default_registry());
-      make_plan(s, expand(s), default_registry());  // every configuration valid before any work
+      const LoadedSweep ls = load_sweep_and_methods(sweep_path);
+      const Sweep& s = ls.sweep;
+      make_plan(s, expand(s), *ls.reg);  // every configuration valid before any work
       if (out.empty()) out = "out/" + s.name;
       fs::create_directories(out);
       bs::check_writable((fs::path(out) / "results.json").string());
       const Cache c(cache);
-      const SweepRun sr = run_sweep(s, default_registry(), c, ex);
+      const SweepRun sr = run_sweep(s, *ls.reg, c, ex);
       const Plan& p = sr.plan;
       const ExecReport& r = sr.exec;
       const bool complete = !r.interrupted && r.failed == 0;
@@ -196,10 +210,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (app.got_subcommand(plan)) {
-      const Sweep s = load_sweep(sweep_path, default_registry());
+      const LoadedSweep ls = load_sweep_and_methods(sweep_path);
+      const Sweep& s = ls.sweep;
       std::optional<Cache> pc;
       if (fs::is_directory(cache)) pc.emplace(cache);
-      const Plan p = make_plan(s, expand(s), default_registry(), pc ? &*pc : nullptr);
+      const Plan p = make_plan(s, expand(s), *ls.reg, pc ? &*pc : nullptr);
       if (out.empty()) out = "out/" + s.name + "/plan.json";
       if (!fs::path(out).parent_path().empty()) fs::create_directories(fs::path(out).parent_path());
       json j = plan_to_json(p);
@@ -236,7 +251,8 @@ int main(int argc, char** argv) {
         throw bs::InputError("run-job: give --index or --key");
       }
       const Cache c(cache);
-      const JobOutcome o = run_job(*jb, default_registry(), c, threads, quiet);
+      const auto methods = registry_for(p.sweep, plan_path, bs::directory_of(plan_path));
+      const JobOutcome o = run_job(*jb, *methods, c, threads, quiet);
       if (o.status == JobStatus::Failed) throw std::runtime_error(jb->label() + ": " + o.error);
       if (o.status == JobStatus::Interrupted) return 130;
       fmt::print("compare: {} {} -> {} ({:.1f} s)\n", o.status == JobStatus::Ran ? "ran" : "found", jb->label(),

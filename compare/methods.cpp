@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/json_fields.h"
+#include "external_method.h"
 
 #if defined(BS_HAVE_PATHTRACER) && __has_include("pathtracer/pathtracer_method.h")
 #include "pathtracer/pathtracer_method.h"
@@ -80,6 +82,32 @@ void add_default_methods(MethodRegistry& r) {
 }
 
 }  // namespace
+
+std::unique_ptr<MethodRegistry> registry_for(const nlohmann::json& sweep, const std::string& source,
+                                             const std::string& base_dir) {
+  auto r = std::make_unique<MethodRegistry>();
+  add_default_methods(*r);
+  if (!sweep.is_object() || !sweep.contains("methods") || !sweep.at("methods").is_array()) return r;
+  const auto& methods = sweep.at("methods");
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const auto& m = methods[i];
+    if (!m.is_object() || !m.contains("command")) continue;
+    const Fields f(m, source, fmt::format("methods.{}", i));
+    const ExternalSpec spec = parse_external(f, base_dir);
+    if (!f.has("kinds") || !f.raw("kinds").is_array() || f.raw("kinds").empty())
+      f.fail("kinds", "an outside method must list the kinds it produces: [\"image\"], [\"psi\"] or both");
+    for (const auto& k : f.raw("kinds")) {
+      const std::string kind = k.is_string() ? k.get<std::string>() : "";
+      if (kind != "image" && kind != "psi") f.fail("kinds", "entries must be \"image\" or \"psi\"");
+      if (default_registry().find(kind, spec.name) || r->find(kind, spec.name))
+        f.fail("name", fmt::format("'{}' already names a {} method", spec.name, kind));
+      // Like the built-in methods: a camera change does not recompute Psi, nor a grid change an image.
+      r->add({kind, spec.name, spec.budget_unit, "", 0, {kind == "psi" ? "camera" : "psi"},
+              [spec, kind] { return make_external_method(spec, kind); }});
+    }
+  }
+  return r;
+}
 
 const MethodRegistry& default_registry() {
   static const MethodRegistry* r = [] {

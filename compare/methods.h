@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/estimator.h"
 
 namespace bs::cmp {
@@ -52,5 +54,12 @@ std::string value_channel(const std::string& kind);
 
 // The real methods, for whichever libraries were linked into this build.
 const MethodRegistry& default_registry();
+
+// The real methods plus a sweep's outside methods: the entries of its
+// "methods" that have a "command" (external_method.h), each registered for
+// its "kinds" (required). `sweep` is a sweep file or the "sweep" of a plan;
+// base_dir is the sweep file's folder. Throws InputError naming the field.
+std::unique_ptr<MethodRegistry> registry_for(const nlohmann::json& sweep, const std::string& source,
+                                             const std::string& base_dir);
 
 }  // namespace bs::cmp

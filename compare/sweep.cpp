@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/fileio.h"
 #include "core/json_fields.h"
+#include "external_method.h"
 #include "hash.h"
 
 namespace bs::cmp {
@@ -58,11 +59,18 @@ Axis parse_axis(const Fields& f) {
 }
 
 MethodSpec parse_method(const json& v, const std::string& source, const std::string& path,
-                        const std::vector<std::string>& sweep_kinds, const MethodRegistry& reg) {
+                        const std::vector<std::string>& sweep_kinds, const MethodRegistry& reg,
+                        const std::string& sweep_dir) {
   MethodSpec m;
   const json obj = v.is_string() ? json{{"name", v}} : v;
   const Fields f(obj, source, path);
   m.name = f.string("name");
+  if (f.has("command")) {  // an outside method (registry_for registered it)
+    const ExternalSpec e = parse_external(f, sweep_dir);
+    m.outside = {{"command", e.command},         {"version", e.version},     {"deterministic", e.deterministic},
+                 {"budget_unit", e.budget_unit}, {"channel", e.channel},     {"timeout_s", e.timeout_s},
+                 {"working_dir", e.base_dir}};
+  }
   if (f.has("kinds")) {
     for (const auto& k : f.array("kinds")) {
       if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
@@ -107,6 +115,7 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   Sweep s;
   s.file = file;
   s.base_dir = base_dir;
+  const std::string sweep_dir = base_dir;
   const Fields top(j, file, "");
   s.name = top.string("name");
   if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos || s.name == "." || s.name == "..")
@@ -149,7 +158,7 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   const json& methods = top.array("methods");
   if (methods.empty()) top.fail("methods", "needs at least one method");
   for (size_t i = 0; i < methods.size(); ++i) {
-    MethodSpec m = parse_method(methods[i], file, fmt::format("methods.{}", i), s.kinds, reg);
+    MethodSpec m = parse_method(methods[i], file, fmt::format("methods.{}", i), s.kinds, reg, sweep_dir);
     for (const auto& k : m.kinds)
       if (std::find(s.kinds.begin(), s.kinds.end(), k) == s.kinds.end())
         top.fail(fmt::format("methods.{}.kinds", i), fmt::format("kind '{}' is not in the sweep's kinds", k));
@@ -215,7 +224,11 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   a["kinds"] = s.kinds;
   a["seed"] = s.seed;
   a["methods"] = json::array();
-  for (const auto& m : s.methods) a["methods"].push_back({{"name", m.name}, {"kinds", m.kinds}, {"budgets", m.budgets}});
+  for (const auto& m : s.methods) {
+    json e = {{"name", m.name}, {"kinds", m.kinds}, {"budgets", m.budgets}};
+    if (!m.outside.is_null()) e.update(m.outside);
+    a["methods"].push_back(e);
+  }
   a["reference"] = json::object();
   for (const auto& [k, r] : s.reference) {
     a["reference"][k] = {{"method", r.method}, {"budget", r.budget}, {"seed", r.seed}};

@@ -24,6 +24,7 @@ struct MethodSpec {
   std::string name;
   std::vector<std::string> kinds;                      // resolved against the registry
   std::map<std::string, std::vector<uint64_t>> budgets;  // per kind; never empty after parsing
+  nlohmann::json outside;  // an outside method's settings (external_method.h), working_dir absolute; else null
 };
 
 struct ReferenceSpec {

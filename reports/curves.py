@@ -142,7 +142,8 @@ def time_figure(kind: str, rows: list[Row], path: str, labels: dict[str, str]) -
         _log_ticks(ax, "x")
         _log_ticks(ax, "y")
     _legend(fig, axes, any(r.above_noise is False for r in rows if r.kind == kind and r.config_id in shown))
-    fig.suptitle(f"{KIND_NAME[kind]}: error against run time (numbers at the points: budget)", x=0.01, ha="left",
+    # Two lines: one panel is narrower than the one-line title plus the legend.
+    fig.suptitle(f"{KIND_NAME[kind]}: error against run time\n(numbers at the points: budget)", x=0.01, ha="left",
                  fontsize=10)
     fig.savefig(path, dpi=100)
     plt.close(fig)

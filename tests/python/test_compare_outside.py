@@ -1,0 +1,116 @@
+"""Outside methods in a sweep (compare/external_method.h): a program run per
+job. Its rows must equal those of the same method built in, when the program
+is beamshaft's own tool; failures and bad settings are reported clearly."""
+import json
+import os
+import subprocess
+
+import pytest
+
+from conftest_tools import REPO, need
+
+SET = ["camera.width=12", "camera.height=9", "psi.nz=8", "psi.nr=6", "psi.z_max=4", "psi.r_max=1"]
+
+
+def tool(name):
+    # Absolute: the program runs in the sweep's folder.
+    return os.path.abspath(need(name))
+
+
+def sweep(tmp_path, methods, kinds=("image", "psi")):
+    s = {"name": "outside", "scene": str(REPO / "scenes" / "paper_like.json"), "set": SET, "kinds": list(kinds),
+         "methods": methods,
+         "reference": {k: v for k, v in {"image": {"budget": 4, "seed": 1}, "psi": {"budget": 2000, "seed": 1}}.items()
+                       if k in kinds}}
+    p = tmp_path / "sweep.json"
+    p.write_text(json.dumps(s))
+    return p
+
+
+def run(tmp_path, sweep_file, *extra):
+    return subprocess.run([need("compare"), "run", str(sweep_file), "--cache", str(tmp_path / "cache"), "--out",
+                           str(tmp_path / "out"), "--quiet", "--threads", "2", *extra],
+                          capture_output=True, text=True, timeout=300)
+
+
+def rows(tmp_path):
+    return json.loads((tmp_path / "out" / "results.json").read_text())["rows"]
+
+
+def test_outside_rows_equal_the_built_in_ones(tmp_path):
+    nb, pt = tool("narrowbeam"), tool("pathtracer")
+    methods = [
+        {"name": "proposed", "kinds": ["image", "psi"]},
+        {"name": "pathtracer", "budgets": [2]},
+        {"name": "mine", "kinds": ["image"], "budget_unit": "steps",
+         "command": [nb, "render", "{scene}", "--method", "proposed", "--out", "{out}", "--quiet", "--threads",
+                     "{threads}"]},
+        {"name": "mine_psi", "kinds": ["psi"],
+         "command": [nb, "psi", "{scene}", "--model", "proposed", "--out", "{out}", "--quiet"]},
+        {"name": "mine_mc", "kinds": ["image"], "deterministic": False, "budgets": [2], "budget_unit": "spp",
+         "command": [pt, "{scene}", "--spp", "{budget}", "--seed", "{seed}", "--out", "{out}", "--quiet"]},
+    ]
+    p = run(tmp_path, sweep(tmp_path, methods))
+    assert p.returncode == 0, p.stderr
+    by = {(r["kind"], r["method"]): r for r in rows(tmp_path)}
+    for mine, builtin in [(("image", "mine"), ("image", "proposed")), (("psi", "mine_psi"), ("psi", "proposed")),
+                          (("image", "mine_mc"), ("image", "pathtracer"))]:
+        a, b = by[mine], by[builtin]
+        for k in ("rel_rms", "max_rel", "p95_rel", "noise_floor", "rel_rms_se", "elements"):
+            assert a[k] == b[k], (mine, k, a[k], b[k])
+        assert a["wall_time_s"] > 0
+    assert by[("image", "mine_mc")]["method_noise"] == by[("image", "pathtracer")]["method_noise"]
+    assert by[("image", "mine")]["budget_unit"] == "steps"
+    # Planned again, every outside job is found in the cache.
+    again = run(tmp_path, sweep(tmp_path, methods))
+    assert again.returncode == 0, again.stderr
+    plan = subprocess.run([need("compare"), "plan", str(tmp_path / "sweep.json"), "--cache", str(tmp_path / "cache"),
+                           "--out", str(tmp_path / "plan.json")], capture_output=True, text=True, check=True)
+    jobs = json.loads((tmp_path / "plan.json").read_text())["jobs"]
+    assert all(j["cached"] for j in jobs), plan.stdout
+    # Other executors run a plan's outside jobs from the plan alone (its sweep
+    # keeps the command, with the working folder made absolute).
+    i = next(k for k, j in enumerate(jobs) if j["method"] == "mine")
+    one = subprocess.run([tool("compare"), "run-job", str(tmp_path / "plan.json"), "--index", str(i), "--cache",
+                          str(tmp_path / "cache2"), "--quiet"], capture_output=True, text=True, cwd="/")
+    assert one.returncode == 0, one.stderr
+    assert (tmp_path / "cache2" / (jobs[i]["key"] + ".exr")).exists() or any((tmp_path / "cache2").rglob("*.exr"))
+
+
+def test_outside_failures_name_the_program_and_its_last_words(tmp_path):
+    script = tmp_path / "fail.sh"
+    script.write_text("#!/bin/sh\necho 'my renderer: out of coffee' >&2\nexit 3\n")
+    script.chmod(0o755)
+    methods = [{"name": "broken", "kinds": ["image"], "command": [str(script), "{scene}", "{out}"]},
+               {"name": "absent", "kinds": ["image"], "command": ["/no/such/program", "{out}"]},
+               {"name": "silent", "kinds": ["image"], "command": ["true"]}]
+    p = run(tmp_path, sweep(tmp_path, methods, kinds=("image",)))
+    assert p.returncode == 1
+    assert "exited with 3: my renderer: out of coffee" in p.stderr
+    assert "cannot start '/no/such/program'" in p.stderr
+    assert "silent" in p.stderr and "wrote no EXR" in p.stderr
+
+
+def test_outside_wrong_raster_is_refused(tmp_path):
+    nb = tool("narrowbeam")
+    methods = [{"name": "wide", "kinds": ["image"],
+                "command": [nb, "render", "{scene}", "--method", "proposed", "--out", "{out}", "--quiet",
+                            "--set", "camera.width=13"]}]
+    p = run(tmp_path, sweep(tmp_path, methods, kinds=("image",)))
+    assert p.returncode == 1
+    assert "13x9, the scene asks for 12x9" in p.stderr
+
+
+@pytest.mark.parametrize("bad,expect", [
+    ({"name": "proposed", "kinds": ["image"], "command": ["true"]}, "'proposed' already names a image method"),
+    ({"name": "x", "command": ["true"]}, "methods.0.kinds"),
+    ({"name": "x", "kinds": ["image"], "command": []}, "methods.0.command"),
+    ({"name": "x", "kinds": ["image"], "command": ["true"], "colour": 1}, "methods.0.colour"),
+    ({"name": "x", "kinds": ["image"], "command": ["true"], "working_dir": "nope"}, "methods.0.working_dir"),
+])
+def test_outside_bad_settings_are_refused_before_work(tmp_path, bad, expect):
+    p = run(tmp_path, sweep(tmp_path, [bad], kinds=("image",)))
+    assert p.returncode == 2, p.stderr
+    lines = [line for line in p.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and expect in lines[0], lines
+    assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").iterdir())

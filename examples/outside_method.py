@@ -1,0 +1,59 @@
+"""Template of an outside method: your renderer as a method of a compare sweep.
+
+compare runs it once per job (docs/sweep-format.md, "Outside methods"), as
+scenes/outside_example.json says:
+
+    python outside_method.py SCENE.json OUT.exr BUDGET
+
+SCENE.json is the job's effective scene (docs/scene-format.md): the camera,
+medium, phase function and beams to render. OUT.exr must hold the image of
+the scene's camera, height x width, row 0 at the top, each pixel the mean
+radiance over its area (W / (m^2 sr) per unit beam power), in a float
+channel (here "Y", which the sweep names as the method's "channel"). The
+string attribute beamshaft:wall_time_s is the run time compare records, so
+time your render, not Python's start-up or the file writing.
+
+Replace render() with your method. As shipped it runs beamshaft's own
+proposed renderer with BUDGET ray-march steps, so the example runs as is and
+its rows must match those of the built-in "proposed".
+"""
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+import time
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+from reports.exr import read_exr, write_exr  # noqa: E402
+
+
+def render(scene: dict, scene_path: str, budget: int):
+    """The image of scene["camera"] as a (height, width) float array."""
+    build = pathlib.Path(os.environ.get("BS_BUILD_DIR", REPO / "build"))
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "nb.exr")
+        steps = ["--set", f"narrowbeam.steps={budget}"] if budget > 0 else []
+        subprocess.run([str(build / "narrowbeam" / "narrowbeam"), "render", scene_path, "--method", "proposed",
+                        "--out", out, "--quiet", *steps], check=True)
+        return read_exr(out).channel("medium")
+
+
+def main(argv):
+    if len(argv) != 4:
+        sys.exit("usage: outside_method.py SCENE.json OUT.exr BUDGET")
+    scene_path, out, budget = argv[1], argv[2], int(argv[3])
+    scene = json.loads(pathlib.Path(scene_path).read_text())
+    t0 = time.perf_counter()
+    image = render(scene, scene_path, budget)
+    seconds = time.perf_counter() - t0
+    cam = scene["camera"]
+    if image.shape != (cam["height"], cam["width"]):
+        sys.exit(f"rendered {image.shape}, the camera is {cam['height']} x {cam['width']}")
+    write_exr(out, {"Y": image}, {"wall_time_s": f"{seconds:.9g}"})
+
+
+if __name__ == "__main__":
+    main(sys.argv)

@@ -114,3 +114,25 @@ def test_outside_bad_settings_are_refused_before_work(tmp_path, bad, expect):
     lines = [line for line in p.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and expect in lines[0], lines
     assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").iterdir())
+
+
+def test_the_shipped_template_writes_what_compare_reads(tmp_path):
+    """examples/outside_method.py as shipped: its EXR scores 0 against the
+    built-in renderer it wraps, and carries its own timing."""
+    nb = tool("narrowbeam")
+    scene = tmp_path / "scene.json"
+    s = json.loads((REPO / "scenes" / "paper_like.json").read_text())
+    s["camera"].update(width=12, height=9)
+    scene.write_text(json.dumps(s))
+    env = dict(os.environ, BS_BUILD_DIR=os.path.dirname(os.path.dirname(nb)))
+    py = str(REPO / ".venv" / "bin" / "python")
+    subprocess.run([py, str(REPO / "examples" / "outside_method.py"), str(scene), str(tmp_path / "mine.exr"), "8"],
+                   check=True, env=env, timeout=60)
+    subprocess.run([nb, "render", str(scene), "--method", "proposed", "--set", "narrowbeam.steps=8", "--out",
+                    str(tmp_path / "nb.exr"), "--quiet"], check=True)
+    p = subprocess.run([tool("compare"), "score", str(tmp_path / "nb.exr"), str(tmp_path / "mine.exr"), "--channel",
+                        "Y", "--json", str(tmp_path / "s.json")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert json.loads((tmp_path / "s.json").read_text())["rel_rms"] == 0
+    from reports.exr import read_exr
+    assert float(read_exr(str(tmp_path / "mine.exr")).meta["wall_time_s"]) > 0

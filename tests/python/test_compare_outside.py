@@ -83,12 +83,14 @@ def test_outside_failures_name_the_program_and_its_last_words(tmp_path):
     script.chmod(0o755)
     methods = [{"name": "broken", "kinds": ["image"], "command": [str(script), "{scene}", "{out}"]},
                {"name": "absent", "kinds": ["image"], "command": ["/no/such/program", "{out}"]},
-               {"name": "silent", "kinds": ["image"], "command": ["true"]}]
+               {"name": "silent", "kinds": ["image"], "command": ["true"]},
+               {"name": "stuck", "kinds": ["image"], "command": ["sleep", "20"], "timeout_s": 0.3}]
     p = run(tmp_path, sweep(tmp_path, methods, kinds=("image",)))
     assert p.returncode == 1
     assert "exited with 3: my renderer: out of coffee" in p.stderr
     assert "cannot start '/no/such/program'" in p.stderr
     assert "silent" in p.stderr and "wrote no EXR" in p.stderr
+    assert "'stuck' (sleep) ran over its timeout_s of 0.3 s" in p.stderr
 
 
 def test_outside_wrong_raster_is_refused(tmp_path):

@@ -23,7 +23,8 @@ const std::vector<std::string>& result_columns() {
       "config_id",   "params",       "kind",          "method",     "budget",         "budget_unit",
       "rel_rms",     "max_rel",      "p95_rel",       "noise_floor", "above_noise",   "region",
       "wall_time_s", "preprocess_s", "reference",     "reference_time_s", "output",   "reference_output",
-      "seed",        "method_noise", "rel_rms_se",    "elements",   "samples_done"};
+      "seed",        "method_noise", "rel_rms_se",    "elements",   "samples_done", "rel_bias",
+      "rel_bias_se"};
   return c;
 }
 
@@ -82,7 +83,9 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
           {"method_noise", xv ? num(m.method_noise) : json(nullptr)},
           {"rel_rms_se", num(m.rel_rms_se)},
           {"elements", m.elements},
-          {"samples_done", x.samples_done}};
+          {"samples_done", x.samples_done},
+          {"rel_bias", num(m.rel_bias)},
+          {"rel_bias_se", num(m.rel_bias_se)}};
 }
 
 std::string results_csv(const json& table) {

@@ -92,9 +92,12 @@ void print_score(const Score& r, const ScoreOptions& o) {
   if (m.non_finite) fmt::print("  {} non-finite values in the candidate: no error can be given\n", m.non_finite);
   fmt::print("  rel. RMS error  {:.4g} +- {:.2g}\n", m.rel_rms, m.rel_rms_se);
   fmt::print("  noise floor     {:.4g} (the reference's own; an exact method would score this)\n", m.noise_floor);
-  fmt::print("  verdict         {}\n", m.above_noise ? fmt::format("the error is the candidate's (above {} x the floor)",
+  fmt::print("  without noise   {:.4g} +- {:.2g} (the candidate's own error, both inputs' noise taken out)\n",
+             m.rel_bias, m.rel_bias_se);
+  fmt::print("  verdict         {}\n", m.above_noise ? fmt::format("the error is the candidate's (rel. RMS above {} x the floor)",
                                                                    o.metrics.above_noise_factor)
-                                                      : "not above the reference's noise: this reference cannot tell it from exact");
+                                                      : "rel. RMS within the noise factor of the floor: read the error without noise, or "
+                                                        "score against a longer reference");
   fmt::print("  max / p95 rel.  {:.4g} / {:.4g}\n", m.max_rel, m.p95_rel);
   if (r.cand_has_var) fmt::print("  candidate noise {:.4g}\n", m.method_noise);
   if (std::isfinite(o.time_s)) fmt::print("  time            {:.4g} s\n", o.time_s);

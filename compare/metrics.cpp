@@ -43,7 +43,7 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   for (size_t i = 0; i < n; ++i)
     if (region.mask[i]) ref_max = std::max(ref_max, std::abs(static_cast<double>(ref[i])));
   const double eps_floor = m.floor_fraction * ref_max;
-  double err2 = 0, ref2 = 0, rvar = 0, xvar = 0, d2v = 0, v2 = 0;
+  double err2 = 0, ref2 = 0, rvar = 0, xvar = 0, d2v = 0, b2v = 0, v2 = 0;
   std::vector<double> rel;
   for (size_t i = 0; i < n; ++i) {
     if (!region.mask[i]) continue;
@@ -61,6 +61,7 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
     }
     err2 += (v - r) * (v - r);
     d2v += (v - r) * (v - r) * (vr + vx);
+    b2v += std::max(0.0, (v - r) * (v - r) - vr - vx) * (vr + vx);  // bias_i^2 estimated without the noise
     const double denom = std::max(std::abs(r), eps_floor);
     rel.push_back(denom > 0 ? std::abs(v - r) / denom : (v == r ? 0.0 : std::numeric_limits<double>::infinity()));
   }
@@ -68,13 +69,17 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   out.noise_floor = norm > 0 ? std::sqrt(rvar) / norm : kNaN;
   out.method_noise = norm > 0 ? std::sqrt(xvar) / norm : kNaN;
   if (out.non_finite > 0 || !(norm > 0)) {
-    out.rel_rms = out.max_rel = out.p95_rel = out.rel_rms_se = kNaN;
+    out.rel_rms = out.max_rel = out.p95_rel = out.rel_rms_se = out.rel_bias = out.rel_bias_se = kNaN;
     out.above_noise = true;
     return out;
   }
   out.rel_rms = std::sqrt(err2) / norm;
   const double se2 = std::sqrt(4 * d2v + 2 * v2) / ref2;
   out.rel_rms_se = out.rel_rms > 0 ? se2 / (2 * out.rel_rms) : std::sqrt(se2);
+  const double bias2 = (err2 - rvar - xvar) / ref2;
+  out.rel_bias = std::sqrt(std::max(0.0, bias2));
+  const double se2_bias = std::sqrt(4 * b2v + 2 * v2) / ref2;
+  out.rel_bias_se = out.rel_bias > 0 ? se2_bias / (2 * out.rel_bias) : std::sqrt(se2_bias);
   out.max_rel = rel.empty() ? 0.0 : *std::max_element(rel.begin(), rel.end());
   out.p95_rel = percentile(rel, 0.95);
   out.above_noise = out.rel_rms > m.above_noise_factor * out.noise_floor;

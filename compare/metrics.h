@@ -17,7 +17,21 @@
 //                 (Gaussian errors), se(rel_rms) = se(rel_rms^2) / (2 rel_rms).
 //                 How much rel_rms would move with another seed; what
 //                 `compare regress` allows an error to grow by.
-// A non-finite x_i makes rel_rms, max_rel and p95_rel NaN (null in JSON) and
+//   rel_bias    = sqrt(max(0, rel_rms^2 - noise_floor^2 - method_noise^2)):
+//                 the error with both inputs' noise taken out, the method's
+//                 systematic error. Its square is unbiased (E[(x_i - ref_i)^2]
+//                 = bias_i^2 + var_ref_i + var_x_i, and each var is an
+//                 unbiased batch estimate). Its standard error uses the
+//                 Gaussian Var(d_i^2) = 4 bias_i^2 v_i + 2 v_i^2 with bias_i^2
+//                 estimated as max(0, d_i^2 - v_i): se(bias^2) = sqrt(4 sum
+//                 max(0, d_i^2 - v_i) v_i + 2 sum v_i^2) / sum ref_i^2, and
+//                 rel_bias_se = se(bias^2) / (2 rel_bias), or sqrt(se(bias^2))
+//                 where rel_bias is 0. (rel_rms_se, with d_i^2 in place of
+//                 bias_i^2, is larger: it stays as `compare regress` uses it.)
+//                 What to read when above_noise is false: a reference too
+//                 short to separate the error still gives its size, with an
+//                 honest error bar.
+// A non-finite x_i makes rel_rms, rel_bias, max_rel and p95_rel NaN (null in JSON) and
 // above_noise true: a broken output is never reported as accurate.
 #include <cstdint>
 #include <string>
@@ -41,6 +55,7 @@ Region make_region(const std::string& kind, int width, int height, const Metrics
 
 struct Metrics {
   double rel_rms = 0, max_rel = 0, p95_rel = 0, noise_floor = 0, method_noise = 0, rel_rms_se = 0;
+  double rel_bias = 0, rel_bias_se = 0;
   bool above_noise = false;
   size_t elements = 0, non_finite = 0;
 };

@@ -108,6 +108,8 @@ json score_json(const Score& s, const ScoreOptions& o) {
           {"non_finite", m.non_finite},
           {"rel_rms", num(m.rel_rms)},
           {"rel_rms_se", num(m.rel_rms_se)},
+          {"rel_bias", num(m.rel_bias)},
+          {"rel_bias_se", num(m.rel_bias_se)},
           {"max_rel", num(m.max_rel)},
           {"p95_rel", num(m.p95_rel)},
           {"noise_floor", num(m.noise_floor)},

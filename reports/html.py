@@ -52,7 +52,7 @@ def _figure(f: Figure) -> str:
 
 def _results_table(rep: Report) -> str:
     cols = ["#", "configuration", "kind", "method", "budget", "rel. RMS", "± s.e.", "noise floor", "RMS / noise",
-            "noise check", "max rel.", "p95 rel.", "method noise", "run time [s]", "pre-process [s]", "seed",
+            "noise check", "without noise", "± s.e.", "max rel.", "p95 rel.", "method noise", "run time [s]", "pre-process [s]", "seed",
             "region", "reference", "ref. time [s]", "output"]
     out = ["<table id=\"results\"><tr>" + "".join(f"<th>{e(c)}</th>" for c in cols) + "</tr>"]
     for r in rep.ds.rows:
@@ -67,6 +67,7 @@ def _results_table(rep: Report) -> str:
             + num("rel_rms", r.rel_rms) + num("rel_rms_se", _f(r.extra.get("rel_rms_se")), "{:.2g}")
             + num("noise_floor", r.noise_floor) + num("ratio", ratio, "{:.3g}")
             + f'<td class="flag">{e(FLAG_TEXT[flag])}</td>'
+            + num("rel_bias", _f(r.extra.get("rel_bias"))) + num("rel_bias_se", _f(r.extra.get("rel_bias_se")), "{:.2g}")
             + num("max_rel", r.max_rel) + num("p95_rel", r.p95_rel) + num("method_noise", _f(r.extra.get("method_noise")))
             + num("wall_time_s", r.wall_time_s) + num("preprocess_s", r.preprocess_s)
             + f"<td class=\"num\">{e(r.extra.get('seed') if r.extra.get('seed') is not None else '–')}</td>"
@@ -190,7 +191,10 @@ def write(rep: Report) -> str:
                  "rel. RMS = ||x − ref|| / ||ref|| over the "
                  "stated region; max/p95 rel. = maximum and 95th percentile of the per-element relative error; noise "
                  "floor = relative RMS of the reference's own standard error; ± s.e. = standard error of rel. RMS "
-                 "from the noise of both inputs; method noise = the same as the noise floor for the "
+                 "from the noise of both inputs; without noise = sqrt(rel. RMS² − noise floor² − method noise²), "
+                 "the method's own error with both inputs' noise taken out (its square is unbiased), with its "
+                 "standard error: the number to read where a row is not clearly above the noise; "
+                 "method noise = the same as the noise floor for the "
                  "method's own standard error (Monte Carlo methods). Figures of this report: "
                  + ", ".join(f"<a href=\"#fig-{e(os.path.splitext(f.file)[0])}\">{e(f.file)}</a>" for f in rep.figures)
                  + ".</p>")

@@ -76,10 +76,15 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   out.rel_rms = std::sqrt(err2) / norm;
   const double se2 = std::sqrt(4 * d2v + 2 * v2) / ref2;
   out.rel_rms_se = out.rel_rms > 0 ? se2 / (2 * out.rel_rms) : std::sqrt(se2);
-  const double bias2 = (err2 - rvar - xvar) / ref2;
-  out.rel_bias = std::sqrt(std::max(0.0, bias2));
-  const double se2_bias = std::sqrt(4 * b2v + 2 * v2) / ref2;
-  out.rel_bias_se = out.rel_bias > 0 ? se2_bias / (2 * out.rel_bias) : std::sqrt(se2_bias);
+  // Both sums freed of the noise: E[sum ref^2] = sum truth^2 + sum var_ref.
+  const double truth2 = ref2 - rvar;
+  if (truth2 > 0) {
+    out.rel_bias = std::sqrt(std::max(0.0, err2 - rvar - xvar) / truth2);
+    const double se2_bias = std::sqrt(4 * b2v + 2 * v2) / truth2;
+    out.rel_bias_se = out.rel_bias > 0 ? se2_bias / (2 * out.rel_bias) : std::sqrt(se2_bias);
+  } else {  // the reference is all noise: nothing to measure against
+    out.rel_bias = out.rel_bias_se = kNaN;
+  }
   out.max_rel = rel.empty() ? 0.0 : *std::max_element(rel.begin(), rel.end());
   out.p95_rel = percentile(rel, 0.95);
   out.above_noise = out.rel_rms > m.above_noise_factor * out.noise_floor;

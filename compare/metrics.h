@@ -17,20 +17,23 @@
 //                 (Gaussian errors), se(rel_rms) = se(rel_rms^2) / (2 rel_rms).
 //                 How much rel_rms would move with another seed; what
 //                 `compare regress` allows an error to grow by.
-//   rel_bias    = sqrt(max(0, rel_rms^2 - noise_floor^2 - method_noise^2)):
+//   rel_bias    = sqrt(max(0, sum d_i^2 - sum var_ref_i - sum var_x_i) /
+//                      (sum ref_i^2 - sum var_ref_i))
+//               = sqrt(max(0, rel_rms^2 - noise_floor^2 - method_noise^2) / (1 - noise_floor^2)):
 //                 the error with both inputs' noise taken out, the method's
-//                 systematic error. Its square is unbiased (E[(x_i - ref_i)^2]
-//                 = bias_i^2 + var_ref_i + var_x_i, and each var is an
-//                 unbiased batch estimate). Its standard error uses the
-//                 Gaussian Var(d_i^2) = 4 bias_i^2 v_i + 2 v_i^2 with bias_i^2
-//                 estimated as max(0, d_i^2 - v_i): se(bias^2) = sqrt(4 sum
-//                 max(0, d_i^2 - v_i) v_i + 2 sum v_i^2) / sum ref_i^2, and
-//                 rel_bias_se = se(bias^2) / (2 rel_bias), or sqrt(se(bias^2))
-//                 where rel_bias is 0. (rel_rms_se, with d_i^2 in place of
-//                 bias_i^2, is larger: it stays as `compare regress` uses it.)
-//                 What to read when above_noise is false: a reference too
-//                 short to separate the error still gives its size, with an
-//                 honest error bar.
+//                 systematic error ||bias|| / ||truth||. Numerator and
+//                 denominator are each unbiased (E[d_i^2] = bias_i^2 + var_ref_i
+//                 + var_x_i, E[ref_i^2] = truth_i^2 + var_ref_i, and each var is
+//                 an unbiased batch estimate); NaN if the denominator is not
+//                 positive (a reference that is all noise). Its standard error
+//                 uses the Gaussian Var(d_i^2) = 4 bias_i^2 v_i + 2 v_i^2 with
+//                 bias_i^2 estimated as max(0, d_i^2 - v_i): se(bias^2) =
+//                 sqrt(4 sum max(0, d_i^2 - v_i) v_i + 2 sum v_i^2) / (sum ref_i^2
+//                 - sum var_ref_i), rel_bias_se = se(bias^2) / (2 rel_bias), or
+//                 sqrt(se(bias^2)) where rel_bias is 0. (rel_rms_se, with d_i^2
+//                 in place of bias_i^2, is larger: it stays as `compare regress`
+//                 uses it.) What to read when above_noise is false: a reference
+//                 too short to separate the error still gives its size.
 // A non-finite x_i makes rel_rms, rel_bias, max_rel and p95_rel NaN (null in JSON) and
 // above_noise true: a broken output is never reported as accurate.
 #include <cstdint>

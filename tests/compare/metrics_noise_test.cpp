@@ -10,6 +10,23 @@
 
 using namespace bs::cmp;
 
+namespace {
+// The mean of `batches` Gaussian samples and the unbiased variance of that
+// mean from the same samples, as a Monte Carlo method reports them.
+void sample_batch_mean(std::mt19937_64& rng, std::normal_distribution<double>& gauss, double mean, double sigma,
+                       int batches, float& out, float& var_of_mean) {
+  double s = 0, s2 = 0;
+  for (int k = 0; k < batches; ++k) {
+    const double v = mean + sigma * gauss(rng);
+    s += v;
+    s2 += v * v;
+  }
+  const double mu = s / batches;
+  out = static_cast<float>(mu);
+  var_of_mean = static_cast<float>((s2 - batches * mu * mu) / (batches - 1) / batches);
+}
+}  // namespace
+
 TEST_CASE("metrics: rel_bias by hand", "[compare][metrics]") {
   MetricsSpec m;
   const std::vector<float> ref = {1, 2, 3, 4}, x = {1, 2, 3, 5}, x_var = {0, 0, 0.1f, 0.1f};
@@ -49,15 +66,7 @@ TEST_CASE("metrics: rel_bias^2 is unbiased when both inputs carry batch noise", 
   std::vector<double> est(trials), naive(trials), bias(trials), bias_se(trials);
   std::vector<float> ref(n), ref_var(n), x(n), x_var(n);
   auto batch_mean = [&](double mean, float& out, float& var_of_mean) {
-    double s = 0, s2 = 0;
-    for (int k = 0; k < batches; ++k) {
-      const double v = mean + sigma * gauss(rng);
-      s += v;
-      s2 += v * v;
-    }
-    const double mu = s / batches;
-    out = static_cast<float>(mu);
-    var_of_mean = static_cast<float>((s2 - batches * mu * mu) / (batches - 1) / batches);
+    sample_batch_mean(rng, gauss, mean, sigma, batches, out, var_of_mean);
   };
   for (int t = 0; t < trials; ++t) {
     double ref2 = 0;
@@ -120,15 +129,7 @@ TEST_CASE("metrics: rel_bias of a method half the truth is 0.5 however noisy the
     for (int i = 0; i < n; ++i) {
       const double truth = 1.0 + static_cast<double>(i) / n;
       x[i] = static_cast<float>(0.5 * truth);
-      double s = 0, s2 = 0;
-      for (int k = 0; k < batches; ++k) {
-        const double v = truth + sigma * gauss(rng);
-        s += v;
-        s2 += v * v;
-      }
-      const double mu = s / batches;
-      ref[i] = static_cast<float>(mu);
-      ref_var[i] = static_cast<float>((s2 - batches * mu * mu) / (batches - 1) / batches);
+      sample_batch_mean(rng, gauss, truth, sigma, batches, ref[i], ref_var[i]);
     }
     const Metrics e = compute_metrics(x, nullptr, ref, &ref_var, region, m);
     sum += e.rel_bias;

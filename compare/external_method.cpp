@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "core/fileio.h"
 #include "core/interrupt.h"
+#include "core/parallel.h"
 #include "hash.h"
 #include "methods.h"
 
@@ -116,7 +117,7 @@ class ExternalMethod final : public Method {
       v = replace_all(v, "{out}", out);
       v = replace_all(v, "{budget}", std::to_string(st.samples));
       v = replace_all(v, "{seed}", std::to_string(st.seed));
-      v = replace_all(v, "{threads}", std::to_string(st.threads > 0 ? st.threads : ThreadCount()));
+      v = replace_all(v, "{threads}", std::to_string(st.threads > 0 ? st.threads : ThreadLimit::hardware_threads()));
       args.push_back(replace_all(v, "{kind}", kind_));
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -154,9 +155,8 @@ class ExternalMethod final : public Method {
   }
 
  private:
-  static int ThreadCount() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
-
-  // The exit status of waitpid, or -1 (cannot start), -2 (interrupted), -3 (timed out).
+  // The exit status of waitpid, or -1 (waitpid failed), -2 (interrupted: the program got
+  // SIGTERM), -3 (timed out: SIGKILL). A program that cannot start throws.
   int spawn_and_wait(const std::vector<std::string>& args, const std::string& log) const {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);

@@ -172,6 +172,9 @@ def _curve_figures(rep: Report) -> None:
                "of rel. RMS where the table gives one. Dashed: the "
                "reference's noise floor, below which an error cannot be resolved; star: the reference run itself, at "
                "its run time and its noise floor (its own expected error).")
+        if info["bias_points"]:
+            cap += (" Hollow: not clearly above the noise floor; the x below it is the same error with both "
+                    "inputs' noise taken out (rel_bias), the estimate to read there.")
         if info["omitted"]:
             cap += f" {len(info['omitted'])} further configuration(s) not drawn."
         if info["skipped_points"]:

@@ -68,7 +68,12 @@ def _log_ticks(ax, axis: str) -> None:
         a.set_minor_formatter(ticker.NullFormatter())
 
 
-def _legend(fig, axes, any_hollow: bool) -> None:
+def _bias(r: Row):
+    v = r.extra.get("rel_bias")
+    return float(v) if _is_num(v) and v > 0 else None
+
+
+def _legend(fig, axes, any_hollow: bool, any_bias: bool = False) -> None:
     """One legend for the whole figure, outside the panels so it never hides a point."""
     seen = {}
     for ax in axes:
@@ -78,6 +83,9 @@ def _legend(fig, axes, any_hollow: bool) -> None:
     if any_hollow:
         handles.append(plt.Line2D([], [], ls="", marker="o", color="#555555", mfc="white", mew=1.3))
         labels.append("hollow: not clearly\nabove the noise floor")
+    if any_bias:
+        handles.append(plt.Line2D([], [], ls="", marker="x", color="#555555", mew=1.3))
+        labels.append("x: its error without\nthe noise (rel_bias)")
     fig.legend(handles, labels, fontsize=8, loc="outside right upper")
 
 
@@ -96,7 +104,8 @@ def _noise_lines(ax, rows: list[Row]):
 def time_figure(kind: str, rows: list[Row], path: str, labels: dict[str, str]) -> dict:
     """rel_rms against wall_time_s (log-log), one panel per configuration with data.
 
-    Returns {"configs": [...shown], "omitted": [...], "skipped_points": n} for the caption.
+    Returns {"configs": [...shown], "omitted": [...], "skipped_points": n, "bias_points": n} for the
+    caption; bias_points counts the x marks at rel_bias under points not clearly above the noise.
     """
     by_cfg: dict[str, list[Row]] = {}
     for r in rows:
@@ -112,6 +121,7 @@ def time_figure(kind: str, rows: list[Row], path: str, labels: dict[str, str]) -
     shown, omitted = cfgs[:MAX_PANELS], cfgs[MAX_PANELS:]
     fig, axes = _grid(len(shown))
     skipped = 0
+    bias_points = 0
     for ax, cid in zip(axes, shown):
         rs = by_cfg[cid]
         for m in sorted({r.method for r in rs}, key=method_sort_key):
@@ -122,6 +132,11 @@ def time_figure(kind: str, rows: list[Row], path: str, labels: dict[str, str]) -
                 continue
             _points(ax, [r.wall_time_s for r in ok], [r.rel_rms for r in ok], [r.above_noise for r in ok],
                     method_style(m), m, [_se(r) for r in ok])
+            # Where the noise hides the error, the estimate without it (rel_bias) under the hollow point.
+            fb = [(r.wall_time_s, _bias(r)) for r in ok if r.above_noise is False and _bias(r)]
+            if fb:
+                ax.plot([t for t, _ in fb], [b for _, b in fb], "x", color=method_style(m)["color"], ms=6, mew=1.3)
+                bias_points += len(fb)
             for i, r in enumerate(ok):
                 if r.budget is not None:  # alternate above/below so neighbouring budgets stay legible
                     ax.annotate(f"{r.budget}", (r.wall_time_s, r.rel_rms), textcoords="offset points",
@@ -141,13 +156,14 @@ def time_figure(kind: str, rows: list[Row], path: str, labels: dict[str, str]) -
         ax.tick_params(which="both", labelsize=7)
         _log_ticks(ax, "x")
         _log_ticks(ax, "y")
-    _legend(fig, axes, any(r.above_noise is False for r in rows if r.kind == kind and r.config_id in shown))
+    _legend(fig, axes, any(r.above_noise is False for r in rows if r.kind == kind and r.config_id in shown),
+            bias_points > 0)
     # Two lines: one panel is narrower than the one-line title plus the legend.
     fig.suptitle(f"{KIND_NAME[kind]}: error against run time\n(numbers at the points: budget)", x=0.01, ha="left",
                  fontsize=10)
     fig.savefig(path, dpi=100)
     plt.close(fig)
-    return {"configs": shown, "omitted": omitted, "skipped_points": skipped}
+    return {"configs": shown, "omitted": omitted, "skipped_points": skipped, "bias_points": bias_points}
 
 
 def param_figure(kind: str, key: str, rows: list[Row], path: str, skip_with=()) -> dict | None:

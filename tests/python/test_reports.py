@@ -301,3 +301,22 @@ def test_paper_table_flag_and_closest_reading(tmp_path):
     assert f"{best} (medium.albedo=" in res.statements[-1] and "comes closest" in res.statements[-1]
     other = next(c for c in dist if c != best)
     assert f"(the others: {other} {sum(dist[other]) / len(PUBLISHED):.3f})" in res.statements[-1]
+
+
+def test_time_figure_marks_the_error_without_noise_under_hollow_points(tmp_path):
+    """An x at rel_bias goes under each point not clearly above the noise,
+    and only there (rows of an older compare, without rel_bias, draw none)."""
+    from reports import curves
+    from reports.loader import Row
+
+    def row(budget, rel_rms, above, bias):
+        extra = {} if bias is None else {"rel_bias": bias}
+        return Row(config_id="c00", params={}, kind="image", method="proposed", budget=budget, budget_unit="steps",
+                   rel_rms=rel_rms, max_rel=None, p95_rel=None, noise_floor=0.3, above_noise=above, region="all pixels",
+                   wall_time_s=0.01 * budget, preprocess_s=0.0, reference="pathtracer spp=1024 seed=1",
+                   reference_time_s=10.0, output=None, reference_output=None, extra=extra)
+
+    rows = [row(1, 0.55, False, 0.44), row(2, 0.50, False, 0.40), row(4, 1.2, True, 1.15), row(8, 0.5, False, None)]
+    info = curves.time_figure("image", rows, str(tmp_path / "t.png"), {})
+    assert info["bias_points"] == 2
+    assert (tmp_path / "t.png").stat().st_size > 0

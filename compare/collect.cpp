@@ -30,8 +30,6 @@ const std::vector<std::string>& result_columns() {
 
 namespace {
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 std::string output_name(const Row& r) { return fmt::format("{}_{}_{}.exr", r.kind, r.method, r.budget); }
 
 // Places the cache file at dst: a hard link when the file system allows (no
@@ -61,31 +59,23 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
   const auto* rv = ro.channel_index(ch + ".var") >= 0 ? &ro.channel(ch + ".var") : nullptr;
   const Metrics m = compute_metrics(xo.channel(ch), xv, ro.channel(ch), rv, region, plan.metrics);
   const std::string dir = "configs/" + row.config_id + "/";
-  return {{"config_id", row.config_id},
-          {"params", row.params},
-          {"kind", row.kind},
-          {"method", row.method},
-          {"budget", row.budget},
-          {"budget_unit", row.budget_unit},
-          {"rel_rms", num(m.rel_rms)},
-          {"max_rel", num(m.max_rel)},
-          {"p95_rel", num(m.p95_rel)},
-          {"noise_floor", num(m.noise_floor)},
-          {"above_noise", m.above_noise},
-          {"region", region.description},
-          {"wall_time_s", x.run_seconds},
-          {"preprocess_s", x.preprocess_seconds},
-          {"reference", row.reference},
-          {"reference_time_s", ref.run_seconds + ref.preprocess_seconds},
-          {"output", dir + output_name(row)},
-          {"reference_output", dir + row.kind + "_reference.exr"},
-          {"seed", row.seed ? json(row.seed) : json(nullptr)},
-          {"method_noise", xv ? num(m.method_noise) : json(nullptr)},
-          {"rel_rms_se", num(m.rel_rms_se)},
-          {"elements", m.elements},
-          {"samples_done", x.samples_done},
-          {"rel_bias", num(m.rel_bias)},
-          {"rel_bias_se", num(m.rel_bias_se)}};
+  json r = {{"config_id", row.config_id},
+            {"params", row.params},
+            {"kind", row.kind},
+            {"method", row.method},
+            {"budget", row.budget},
+            {"budget_unit", row.budget_unit},
+            {"region", region.description},
+            {"wall_time_s", x.run_seconds},
+            {"preprocess_s", x.preprocess_seconds},
+            {"reference", row.reference},
+            {"reference_time_s", ref.run_seconds + ref.preprocess_seconds},
+            {"output", dir + output_name(row)},
+            {"reference_output", dir + row.kind + "_reference.exr"},
+            {"seed", row.seed ? json(row.seed) : json(nullptr)},
+            {"samples_done", x.samples_done}};
+  r.update(metrics_json(m, xv != nullptr));
+  return r;
 }
 
 std::string results_csv(const json& table) {

@@ -55,6 +55,12 @@ ExternalSpec parse_external(const Fields& f, const std::string& base_dir) {
   return s;
 }
 
+nlohmann::json external_json(const ExternalSpec& s) {
+  return {{"command", s.command},         {"version", s.version}, {"deterministic", s.deterministic},
+          {"budget_unit", s.budget_unit}, {"channel", s.channel}, {"timeout_s", s.timeout_s},
+          {"working_dir", s.base_dir}};
+}
+
 namespace {
 
 std::string last_lines(const std::string& path, int n) {

@@ -43,6 +43,10 @@ struct ExternalSpec {
 // for f.finish(). Throws InputError for a bad value.
 ExternalSpec parse_external(const Fields& f, const std::string& base_dir);
 
+// The settings parse_external reads, as JSON (working_dir absolute): what a
+// plan keeps so that parse_external gives the same spec on any machine.
+nlohmann::json external_json(const ExternalSpec& spec);
+
 std::shared_ptr<const Method> make_external_method(const ExternalSpec& spec, const std::string& kind);
 
 }  // namespace bs::cmp

@@ -99,7 +99,7 @@ std::unique_ptr<MethodRegistry> registry_for(const nlohmann::json& sweep, const 
     for (const auto& k : f.raw("kinds")) {
       const std::string kind = k.is_string() ? k.get<std::string>() : "";
       if (kind != "image" && kind != "psi") f.fail("kinds", "entries must be \"image\" or \"psi\"");
-      if (default_registry().find(kind, spec.name) || r->find(kind, spec.name))
+      if (r->find(kind, spec.name))  // a built-in method, or this one listed twice
         f.fail("name", fmt::format("'{}' already names a {} method", spec.name, kind));
       // Like the built-in methods: a camera change does not recompute Psi, nor a grid change an image.
       r->add({kind, spec.name, spec.budget_unit, "", 0, {kind == "psi" ? "camera" : "psi"},

@@ -43,6 +43,7 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   for (size_t i = 0; i < n; ++i)
     if (region.mask[i]) ref_max = std::max(ref_max, std::abs(static_cast<double>(ref[i])));
   const double eps_floor = m.floor_fraction * ref_max;
+  out.eps_floor = eps_floor;
   double err2 = 0, ref2 = 0, rvar = 0, xvar = 0, d2v = 0, b2v = 0, v2 = 0;
   std::vector<double> rel;
   for (size_t i = 0; i < n; ++i) {
@@ -89,6 +90,20 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   out.p95_rel = percentile(rel, 0.95);
   out.above_noise = out.rel_rms > m.above_noise_factor * out.noise_floor;
   return out;
+}
+
+nlohmann::json metrics_json(const Metrics& m, bool method_has_var) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"rel_rms", num(m.rel_rms)},
+          {"rel_rms_se", num(m.rel_rms_se)},
+          {"rel_bias", num(m.rel_bias)},
+          {"rel_bias_se", num(m.rel_bias_se)},
+          {"max_rel", num(m.max_rel)},
+          {"p95_rel", num(m.p95_rel)},
+          {"noise_floor", num(m.noise_floor)},
+          {"above_noise", m.above_noise},
+          {"method_noise", method_has_var ? num(m.method_noise) : nlohmann::json(nullptr)},
+          {"elements", m.elements}};
 }
 
 }  // namespace bs::cmp

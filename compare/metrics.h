@@ -59,12 +59,19 @@ Region make_region(const std::string& kind, int width, int height, const Metrics
 struct Metrics {
   double rel_rms = 0, max_rel = 0, p95_rel = 0, noise_floor = 0, method_noise = 0, rel_rms_se = 0;
   double rel_bias = 0, rel_bias_se = 0;
+  double eps_floor = 0;  // floor_fraction * max |ref| over the region: max_rel's smallest denominator
   bool above_noise = false;
   size_t elements = 0, non_finite = 0;
 };
 
 Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x_var, const std::vector<float>& ref,
                         const std::vector<float>* ref_var, const Region& region, const MetricsSpec& m);
+
+// The metrics as the fields of a results row (docs/compare-output.md):
+// rel_rms, rel_rms_se, rel_bias, rel_bias_se, max_rel, p95_rel, noise_floor,
+// above_noise, method_noise (null unless the method has a variance) and
+// elements; non-finite numbers are null.
+nlohmann::json metrics_json(const Metrics& m, bool method_has_var);
 
 // 95th (or any q in [0, 1]) percentile with linear interpolation; v is reordered.
 double percentile(std::vector<double>& v, double q);

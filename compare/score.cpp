@@ -14,8 +14,6 @@ namespace {
 
 using nlohmann::json;
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 std::string channel_list(const Image& img) {
   std::string s;
   for (const auto& c : img.channels) s += (s.empty() ? "" : ", ") + c;
@@ -79,14 +77,10 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
   auto& rel = s.maps.data[1];
   auto& z = s.maps.data[2];
   auto& scored = s.maps.data[3];
-  double ref_max = 0;
-  for (size_t i = 0; i < r.size(); ++i)
-    if (s.region.mask[i]) ref_max = std::max(ref_max, std::abs(static_cast<double>(r[i])));
-  const double eps_floor = o.metrics.floor_fraction * ref_max;  // as compute_metrics
   for (size_t i = 0; i < r.size(); ++i) {
     const double d = static_cast<double>(x[i]) - r[i];
     const double v = (rv ? std::max(0.0f, (*rv)[i]) : 0.0) + (xv ? std::max(0.0f, (*xv)[i]) : 0.0);
-    const double denom = std::max(std::abs(static_cast<double>(r[i])), eps_floor);
+    const double denom = std::max(std::abs(static_cast<double>(r[i])), s.m.eps_floor);
     err[i] = static_cast<float>(d);
     scored[i] = s.region.mask[i] ? 1.0f : 0.0f;
     rel[i] = s.region.mask[i] && denom > 0 ? static_cast<float>(std::abs(d) / denom) : 0.0f;
@@ -99,28 +93,19 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
 }
 
 json score_json(const Score& s, const ScoreOptions& o) {
-  const Metrics& m = s.m;
-  return {{"kind", s.kind},
-          {"reference_channel", s.ref_channel},
-          {"candidate_channel", s.cand_channel},
-          {"region", s.region.description},
-          {"elements", m.elements},
-          {"non_finite", m.non_finite},
-          {"rel_rms", num(m.rel_rms)},
-          {"rel_rms_se", num(m.rel_rms_se)},
-          {"rel_bias", num(m.rel_bias)},
-          {"rel_bias_se", num(m.rel_bias_se)},
-          {"max_rel", num(m.max_rel)},
-          {"p95_rel", num(m.p95_rel)},
-          {"noise_floor", num(m.noise_floor)},
-          {"above_noise", m.above_noise},
-          {"method_noise", s.cand_has_var ? num(m.method_noise) : json(nullptr)},
-          {"wall_time_s", num(o.time_s)},
-          {"metrics",
-           {{"psi_axis_bins", o.metrics.psi_axis_bins},
-            {"floor_fraction", o.metrics.floor_fraction},
-            {"above_noise_factor", o.metrics.above_noise_factor}}},
-          {"warnings", s.warnings}};
+  json j = metrics_json(s.m, s.cand_has_var);
+  j.update({{"kind", s.kind},
+            {"reference_channel", s.ref_channel},
+            {"candidate_channel", s.cand_channel},
+            {"region", s.region.description},
+            {"non_finite", s.m.non_finite},
+            {"wall_time_s", std::isfinite(o.time_s) ? json(o.time_s) : json(nullptr)},
+            {"metrics",
+             {{"psi_axis_bins", o.metrics.psi_axis_bins},
+              {"floor_fraction", o.metrics.floor_fraction},
+              {"above_noise_factor", o.metrics.above_noise_factor}}},
+            {"warnings", s.warnings}});
+  return j;
 }
 
 }  // namespace bs::cmp

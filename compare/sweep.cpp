@@ -65,12 +65,7 @@ MethodSpec parse_method(const json& v, const std::string& source, const std::str
   const json obj = v.is_string() ? json{{"name", v}} : v;
   const Fields f(obj, source, path);
   m.name = f.string("name");
-  if (f.has("command")) {  // an outside method (registry_for registered it)
-    const ExternalSpec e = parse_external(f, sweep_dir);
-    m.outside = {{"command", e.command},         {"version", e.version},     {"deterministic", e.deterministic},
-                 {"budget_unit", e.budget_unit}, {"channel", e.channel},     {"timeout_s", e.timeout_s},
-                 {"working_dir", e.base_dir}};
-  }
+  if (f.has("command")) m.outside = external_json(parse_external(f, sweep_dir));  // registry_for registered it
   if (f.has("kinds")) {
     for (const auto& k : f.array("kinds")) {
       if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())

@@ -133,7 +133,7 @@ def time_figure(kind: str, rows: list[Row], path: str, labels: dict[str, str]) -
             _points(ax, [r.wall_time_s for r in ok], [r.rel_rms for r in ok], [r.above_noise for r in ok],
                     method_style(m), m, [_se(r) for r in ok])
             # Where the noise hides the error, the estimate without it (rel_bias) under the hollow point.
-            fb = [(r.wall_time_s, _bias(r)) for r in ok if r.above_noise is False and _bias(r)]
+            fb = [(r.wall_time_s, b) for r in ok if r.above_noise is False and (b := _bias(r))]
             if fb:
                 ax.plot([t for t, _ in fb], [b for _, b in fb], "x", color=method_style(m)["color"], ms=6, mew=1.3)
                 bias_points += len(fb)

@@ -1,4 +1,4 @@
-// `direct`: Eq. 15 integrated over s (NOTES.md, "Direct integration"):
+// `direct`: Eq. 15 integrated over s (docs/paper-notes.md, "Direct integration"):
 //   Psi_d(z, r) = exp(-sigma_a zeta(z)) int_0^z E0(z') N(r; s2(z, z')) dz',
 //   E0(z') = rho(z') sigma_s exp(-sigma_s zeta(z')), N the 2-D Gaussian of
 //   per-axis variance s2 = 2 [B_l z^2 + B (z - z')^2 + X(z, z')],

@@ -1,5 +1,5 @@
 // `proposed`: the heuristic distribution function (Eqs. 27-29 as corrected in
-// NOTES.md), Psi = alpha(z) / r * G(r / beta(z)), beta^2 = (3/2) M2/M0,
+// docs/paper-notes.md), Psi = alpha(z) / r * G(r / beta(z)), beta^2 = (3/2) M2/M0,
 // alpha = M0 / (sqrt(2 pi) beta). Bin average = (1/dz) int over the z bin of
 // the exact annulus average (psi_heuristic_annulus: the 1/r singularity is
 // integrated, never sampled); alpha, beta come from the pre-processed table

@@ -1,7 +1,7 @@
 #pragma once
 // The multiply scattered phase function P_MS of Eqs. 30-33 and the reading
-// of those equations this project uses (NOTES.md, "Multiply scattered phase
-// function"):
+// of those equations this project uses (docs/paper-notes.md, "Multiply
+// scattered phase function (Eqs. 30-33)"):
 //   P_MS(theta; l) = k(theta / sqrt(u)) / N(u),  u = 1 - exp(-l),
 // N(u) = 2 pi int_0^pi k(theta / sqrt u) sin theta d theta (normalised on the sphere).
 //

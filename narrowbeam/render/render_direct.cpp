@@ -4,7 +4,7 @@
 //   pixel = power * I_d(z_c, r_c, s) + single scattering (as "single"),
 // with (z_c, r_c) the camera position in the beam frame and s the pixel's
 // direction of light propagation (-d, toward the camera) in that frame.
-// Eq. 15 with the NOTES.md fixes (sigma_s in A-hat, E0 = rho sigma_s e^{-sigma_s zeta}):
+// Eq. 15 with the fixes of docs/paper-notes.md (sigma_s in A-hat, E0 = rho sigma_s e^{-sigma_s zeta}):
 //   I_d = e^{-sigma_a zeta(z)} int_0^z E0(z') N2(s; 2 Sigma^2) N2(r - (z - B z'/Sigma^2) s; 2 C^2) dz',
 //   Sigma^2 = B + B_l + sigma_s B (zeta(z) - zeta(z')), C^2 = B z'^2 (1 - B / Sigma^2),
 //   N2(x; v) = exp(-|x|^2 / (2 v)) / (2 pi v)   (2-D Gaussian, variance v per axis),

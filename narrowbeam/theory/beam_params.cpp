@@ -1,5 +1,5 @@
 // Beam parameters along the axis (paper Eqs. 22, 24, 40-54 with the fixes of
-// NOTES.md). Both paths share the per-step rule of step_moments.h.
+// docs/paper-notes.md). Both paths share the per-step rule of step_moments.h.
 #include "beam_params.h"
 
 #include <fmt/format.h>
@@ -162,7 +162,7 @@ std::vector<double> M2_direct(const AxisMedium& m, const std::vector<double>& z,
     for (int j = 0; j < i; ++j) {
       double bracket;
       if (variant == M2Variant::Paper) {
-        // Eq. 24's bracket as printed, Eqs. 16-18 with sigma_s (NOTES.md), plus the
+        // Eq. 24's bracket as printed, Eqs. 16-18 with sigma_s (docs/paper-notes.md), plus the
         // in-step variance of z' (the bracket is quadratic in z' with coefficient B).
         const double Ahat = ss * B * (st.zeta[i] - zetabar[j]);
         const double Sigma2 = B + Bl + Ahat;
@@ -194,7 +194,7 @@ std::vector<double> M2_running_F(const AxisMedium& m, int n, double length) {
   const AxisSteps st = make_steps(m, n, length);
   const double h = st.h, ss = m.sigma_s, B = m.B, Bl = m.B_l;
   std::vector<double> M2(n + 1);
-  double F1 = 0, F2 = 0, F3 = 0, F4 = 0;  // Eqs. 41-44 (E0 in F4, NOTES.md)
+  double F1 = 0, F2 = 0, F3 = 0, F4 = 0;  // Eqs. 41-44 (E0 in F4, docs/paper-notes.md)
   for (int i = 0; i <= n; ++i) {
     const double z = st.z[i], zeta = st.zeta[i];
     // Eq. 40 with z^2 on F1 and F4: the bracket is M2 itself, not an increment.

@@ -1,6 +1,6 @@
 #pragma once
 // Narrow beam theory along one beam axis (paper section 3, with the fixes of
-// ../shared/paper/NOTES.md). Names follow the paper. Conventions:
+// docs/paper-notes.md). Names follow the paper. Conventions:
 //  * z: distance along the beam axis from the source (length); r: distance
 //    from the axis (length). rho(z) = the scene density at beam.position + z * axis.
 //  * zeta(z) = int_0^z rho (length), tau(z) = sigma_t zeta(z).
@@ -8,7 +8,7 @@
 //  * M2(z) (Eq. 24, corrected): second moment of |r| of that flux (length^2),
 //    carrying exp(-sigma_a zeta) like M0; M2/M0 = <|r|^2>.
 //  * Heuristic Psi(z, r) = alpha / r * G(r / beta), G(x) = erfc(x/sqrt 2)/2,
-//    with beta^2 = (3/2) M2/M0, alpha = M0 / (sqrt(2 pi) beta) (NOTES.md).
+//    with beta^2 = (3/2) M2/M0, alpha = M0 / (sqrt(2 pi) beta) (docs/paper-notes.md).
 //  * Quantities are per unit beam power; multiply by BeamLight::power().
 #include <string>
 #include <vector>
@@ -69,7 +69,7 @@ std::vector<double> M2_direct(const AxisMedium& m, const std::vector<double>& z,
 // first-scattering positions inside a step follow the resulting exponential.
 // Exact for uniform media, second order in dz for smooth layered ones.
 
-// The paper's literal O(n) form (Eqs. 40-51 as corrected in NOTES.md: cumulative
+// The paper's literal O(n) form (Eqs. 40-51 as corrected in docs/paper-notes.md: cumulative
 // F1..F4 about the origin, M2 = bracket, with E0 in F4), paper variant only.
 // Algebraically equal to compute_beam_params' M2, which keeps the same running
 // sums about the current z instead (only non-negative terms, no cancellation

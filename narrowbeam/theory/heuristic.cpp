@@ -1,4 +1,4 @@
-// The heuristic distribution function (Eqs. 25, 27 and 55, corrected in NOTES.md).
+// The heuristic distribution function (Eqs. 25, 27 and 55, corrected in docs/paper-notes.md).
 #include <cmath>
 
 #include "beam_params.h"

@@ -118,7 +118,7 @@ TEST_CASE("fermi-eyges M2/M0 agrees with photon counting at small B; the paper's
       INFO(z.message);
       CHECK(pass);
     } else {
-      // Reported, not hidden: the paper's form overestimates the spread (NOTES.md).
+      // Reported, not hidden: the paper's form overestimates the spread (docs/paper-notes.md).
       CHECK(worst > 0.05);
     }
   }

@@ -1,4 +1,4 @@
-// `single` against the exact airlight integral (NOTES.md): for a homogeneous
+// `single` against the exact airlight integral (docs/paper-notes.md): for a homogeneous
 // medium, in the angle theta of the foot-point parametrisation,
 //   L = (sigma_s / h) e^{-sigma_t Delta} int p(cos) I(psi) e^{-sigma_t h (tan + sec)} d theta,
 // here with the beam's radiant intensity I(psi) in place of the isotropic I.

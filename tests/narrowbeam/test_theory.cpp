@@ -138,7 +138,7 @@ TEST_CASE("M2 converges at second order in the axis step in a layered medium", "
 TEST_CASE("layered medium: M2 of both variants against nested adaptive quadrature of the continuous forms",
           "[theory]") {
   // Independent of the running sums and of the swap of integration order used
-  // for fermi-eyges: Eq. 24 (with NOTES.md's bracket) and the Fermi-Eyges form
+  // for fermi-eyges: Eq. 24 (with the bracket of docs/paper-notes.md) and the Fermi-Eyges form
   // integrated literally, rho and zeta from the scene's closed forms.
   const double s2 = 1 / std::sqrt(2.0);
   const bs::Scene sc = scene_with(

@@ -13,11 +13,11 @@ from dataclasses import dataclass, field
 from . import paper
 from .errors import ReportError
 from .exr import ExrData, read_exr
-from .loader import KIND_NAME, Dataset, Row, best_budget_rows, fmt_value, load, method_sort_key
+from .loader import KIND_NAME, Dataset, Row, best_budget_rows, fmt_interval, fmt_value, load, method_sort_key
 
 MAX_MAP_CONFIGS = 12   # maps for at most this many configurations per kind
 CHANNEL = {"psi": "psi", "image": "medium"}
-NOISE_FACTOR = 3.0     # default of the sweep's metrics.above_noise_factor: above_noise = rel_rms > factor * noise_floor
+RESOLVE_WIDTH, RESOLVE_FRACTION = 0.05, 0.1  # defaults of the sweep's metrics.resolve_width / resolve_fraction
 
 
 @dataclass
@@ -40,18 +40,19 @@ class Report:
     paper: paper.PaperComparison | None = None
     command: str = ""  # the command that built this report
 
-    @property
-    def noise_factor(self) -> float:
-        return self.ds.metric("above_noise_factor", NOISE_FACTOR)
+    def resolve_rule(self) -> str:
+        """The sweep's rule for `resolved`, in words."""
+        w = self.ds.metric("resolve_width", RESOLVE_WIDTH)
+        f = self.ds.metric("resolve_fraction", RESOLVE_FRACTION)
+        return f"half-width of the 95% interval ≤ max({w:g}, {f:g} × error)"
 
     def flag(self, r: Row) -> str:
-        """"above" | "not above" | "unknown" (no noise estimate) | "broken" (no error value: non-finite output)."""
-        if r.rel_rms is None:
+        """"resolved" | "unresolved" | "unknown" (resolved null) | "broken" (no error value: non-finite output).
+
+        From the row's `resolved` alone; above_noise stays in results.json for old readers and is never used here."""
+        if r.error is None or r.rel_rms is None:
             return "broken"
-        a = r.above_noise
-        if a is None and r.rel_rms is not None and r.noise_floor is not None:
-            a = r.rel_rms > self.noise_factor * r.noise_floor
-        return "unknown" if a is None else ("above" if a else "not above")
+        return "unknown" if r.resolved is None else ("resolved" if r.resolved else "unresolved")
 
 
 def config_label(ds: Dataset, cid: str) -> str:
@@ -90,17 +91,23 @@ def _values(ds: Dataset, rel: str, channel: str):
 
 
 def _check_consistency(rep: Report) -> None:
-    f = rep.noise_factor
+    w, f = rep.ds.metric("resolve_width", RESOLVE_WIDTH), rep.ds.metric("resolve_fraction", RESOLVE_FRACTION)
     for r in rep.ds.rows:
-        if r.above_noise is not None and r.rel_rms is not None and r.noise_floor is not None:
-            own = r.rel_rms > f * r.noise_floor
-            if own != r.above_noise:
-                rep.notes.append(f"row {r.index + 1} ({r.config_id} {r.kind} {r.method} {r.budget}): above_noise is "
-                                 f"{str(r.above_noise).lower()} but rel_rms {r.rel_rms:.4g} vs {f:g} x "
-                                 f"noise floor {f * r.noise_floor:.4g} says {str(own).lower()}")
-        if r.rel_rms is None and r.output:
-            rep.notes.append(f"row {r.index + 1} ({r.config_id} {r.kind} {r.method} {r.budget}): no error value "
-                             "(the output holds non-finite values)")
+        what = f"row {r.index + 1} ({r.config_id} {r.kind} {r.method} {r.budget})"
+        if r.error is None and r.output:
+            rep.notes.append(f"{what}: no error value (the output holds non-finite values)")
+        elif r.error is not None and not ((r.error_lo is None or r.error_lo <= r.error)
+                                          and (r.error_hi is None or r.error <= r.error_hi)):
+            rep.notes.append(f"{what}: error {r.error:.4g} lies outside its own interval "
+                             f"{fmt_interval(r.error, r.error_lo, r.error_hi)}")
+        if r.resolved and r.error_hi is None and r.error is not None:
+            rep.notes.append(f"{what}: resolved is true but the interval is unbounded above")
+        elif r.resolved is not None and r.error is not None and r.error_lo is not None and r.error_hi is not None:
+            own = (r.error_hi - r.error_lo) / 2 <= max(w, f * r.error) * (1 + 1e-9)  # docs/compare-output.md
+            if own != r.resolved:
+                rep.notes.append(f"{what}: resolved is {str(r.resolved).lower()} but its interval "
+                                 f"{fmt_interval(r.error, r.error_lo, r.error_hi)} against the rule "
+                                 f"({rep.resolve_rule()}) says {str(own).lower()}")
     versions = {}
     for rel, e in rep.exrs.items():
         if "code_version" in e.meta:
@@ -136,8 +143,9 @@ def _map_figures(rep: Report, kind: str) -> None:
         panels = [maps.Panel(f"{ref_method} (reference)", ref_values, None if var is None else var.clip(0) ** 0.5,
                              rows[0].reference or "")]
         for r in rows:
+            note = f"error {fmt_interval(r.error, r.error_lo, r.error_hi)}" if r.error is not None else "no error value"
             panels.append(maps.Panel(f"{r.method} ({r.budget_unit}={r.budget})", _values(ds, r.output, ch)[0],
-                                     note=f"rel. RMS {r.rel_rms:.3f}" if r.rel_rms is not None else ""))
+                                     note=note + ("" if r.resolved or r.error is None else " (not resolved)")))
         fname = f"map_{kind}_{_safe(cid)}.png"
         label = config_label(ds, cid)
         geom = ds.scenes.get(cid, {}).get("psi") if kind == "psi" else None
@@ -147,14 +155,37 @@ def _map_figures(rep: Report, kind: str) -> None:
         regions = sorted({r.region for r in rows if r.region})
         what = ("Ψ(z, r), z along the horizontal axis, r mirrored about the beam axis" if kind == "psi"
                 else "the medium channel of the camera image")
-        caption = (f"{what}. Top: reference and methods on one {'logarithmic' if scale.log else 'linear'} colour "
-                   f"scale ({scale.vmin:.3g} to {scale.vmax:.3g}). Bottom: signed error (x − ref) / rms(ref), "
-                   f"clipped at ±{scale.err_lim:.3g} (99th percentile of |error| over the scored region), red = "
-                   "too bright; under the reference its own standard error on the same scale. The maps show every "
-                   "element; the RMS "
-                   f"numbers are over: {'; '.join(regions) or 'region not stated'}"
+        if scale.log:
+            top = (f"one logarithmic colour scale from {scale.vmin:.3g} ({maps.FLOOR:g} × the reference's "
+                   f"{maps.TOP_PERCENTILE:g}th percentile; lower values in the darkest colour) to {scale.vmax:.3g} "
+                   f"(the largest {maps.TOP_PERCENTILE:g}th percentile of any panel; brighter elements, e.g. the "
+                   "reference's fireflies, saturate)")
+        else:
+            top = f"one linear colour scale ({scale.vmin:.3g} to {scale.vmax:.3g}; the reference has no positive value)"
+        caption = (f"{what}. Top: reference and methods on {top}, in {maps.VALUE_UNIT[kind]} ({maps.UNIT_NOTE}). "
+                   "Above each method its error (relative RMS, noise taken out) with its 95% interval. Bottom: "
+                   f"signed error (x − ref) / rms(ref), clipped at ±{scale.err_lim:.3g} (99th percentile of |error| "
+                   "over the scored region), red = too bright; under the reference its own standard error on the "
+                   "same scale. The maps show every element; the error numbers are over: "
+                   f"{'; '.join(regions) or 'region not stated'}"
                    + (f" (dotted lines: r = ±{excluded_r:.3g}, the excluded axis bins)" if excluded_r else "") + ".")
         rep.figures.append(Figure(fname, f"{kind} maps", label, caption, cid, kind))
+
+
+def _points_caption(rep: Report, info: dict) -> str:
+    from .points import CUT
+
+    pts = info["points"]
+    n_un = sum(not p["filled"] for p in pts)
+    out = (f"Bars: the 95% interval of the error. Filled: resolved ({rep.resolve_rule()}); hollow: not resolved, "
+           f"the interval too wide to rank the method ({n_un} of {len(pts)} points).")
+    if any(p["open"] for p in pts):
+        out += " A caret at a bar's top: the interval is unbounded above (the reference too noisy to bound it)."
+    if any(p["cut"] for p in pts):
+        out += f" A caret at a bar's foot: the interval reaches further down, cut at 1/{CUT:g} of the value."
+    if any(p["shape"] == "upper" for p in pts):
+        out += " An error of 0 is drawn at its interval's upper end."
+    return out
 
 
 def _curve_figures(rep: Report) -> None:
@@ -167,18 +198,17 @@ def _curve_figures(rep: Report) -> None:
             continue
         fname = f"time_{kind}.png"
         info = curves.time_figure(kind, ds.rows, os.path.join(rep.out_dir, fname), labels)
-        cap = ("Relative RMS error against the method's run time (pre-process excluded, see the table), log axes; "
-               "one curve per method over its budgets, the number at each point is the budget; bars: ± the standard error "
-               "of rel. RMS where the table gives one. Dashed: the "
-               "reference's noise floor, below which an error cannot be resolved; star: the reference run itself, at "
-               "its run time and its noise floor (its own expected error).")
-        if info["bias_points"]:
-            cap += (" Hollow: not clearly above the noise floor; the x below it is the same error with both "
-                    "inputs' noise taken out (rel_bias), the estimate to read there.")
+        cap = ("Error (relative RMS with both inputs' noise taken out) against the method's run time (pre-process "
+               "excluded; how it was timed is in the table), log axes; one curve per method over its budgets, the "
+               "number beside a point is its budget (left out where it would overlap another label or a point). "
+               + _points_caption(rep, info) + " Dashed: the reference's noise floor, the relative RMS its own noise "
+               "alone gives (the error, with that noise taken out, may lie below it); star: the reference run itself, "
+               "at its run time and its noise floor.")
         if info["omitted"]:
             cap += f" {len(info['omitted'])} further configuration(s) not drawn."
         if info["skipped_points"]:
-            cap += f" {info['skipped_points']} row(s) without a positive run time or error are not drawn."
+            cap += (f" {info['skipped_points']} row(s) are not drawn: no positive run time, no error value, or an "
+                    "error of 0 with no upper bound (nothing to place on a log axis).")
         rep.figures.append(Figure(fname, "time", f"{KIND_NAME[kind]}: error against run time", cap, None, kind))
     drawn = {"psi": [], "image": []}
     for key in ds.param_keys():
@@ -188,9 +218,9 @@ def _curve_figures(rep: Report) -> None:
             if info is None:
                 continue
             drawn[kind].append(key)
-            cap = (f"Relative RMS error against {key}, each method at its largest budget; one panel per "
-                   "combination of the other swept values; bars: ± the standard error of rel. RMS. Dashed: the "
-                   "reference's noise floor.")
+            cap = (f"Error (relative RMS with both inputs' noise taken out) against {key}, each method at its "
+                   "largest budget; one panel per combination of the other swept values. " + _points_caption(rep, info)
+                   + " Dashed: the reference's noise floor.")
             if info["omitted"]:
                 cap += f" {len(info['omitted'])} further panel(s) not drawn."
             rep.figures.append(Figure(fname, "param", f"{KIND_NAME[kind]}: error against {key}", cap, None,

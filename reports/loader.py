@@ -18,9 +18,11 @@ from .errors import ReportError
 ROW_FIELDS = (
     "config_id", "params", "kind", "method", "budget", "budget_unit", "rel_rms", "max_rel", "p95_rel",
     "noise_floor", "above_noise", "region", "wall_time_s", "preprocess_s", "reference",
-    "reference_time_s", "output", "reference_output",
+    "reference_time_s", "output", "reference_output", "error", "error_lo", "error_hi", "resolved",
+    "timing_repeats", "timing",
 )
-FLOAT_FIELDS = ("rel_rms", "max_rel", "p95_rel", "noise_floor", "wall_time_s", "preprocess_s", "reference_time_s")
+FLOAT_FIELDS = ("rel_rms", "max_rel", "p95_rel", "noise_floor", "wall_time_s", "preprocess_s", "reference_time_s",
+                "error", "error_lo", "error_hi")
 KINDS = ("psi", "image")
 KIND_NAME = {"psi": "Ψ grid", "image": "image"}
 # Display order of methods; others follow alphabetically.
@@ -38,6 +40,23 @@ def is_num(v) -> bool:
 def fmt_value(v) -> str:
     """A swept value as text: numbers with %g, anything else as is."""
     return f"{v:g}" if is_num(v) else str(v)
+
+
+def fmt_interval(error, lo, hi) -> str:
+    """"0.68 [0.66, 0.70]": one number of decimals for all three, enough for two significant digits of the
+    error and one of the half-width; an unbounded interval (hi null: reference too noisy) as "[lo, ∞)"."""
+    if error is None:
+        return "–"
+    def dec(v):
+        return 1 - math.floor(math.log10(v)) if v > 0 and math.isfinite(v) else 2
+    d = max(2, dec(error if error > 0 else (hi or 0)))
+    if lo is not None and hi is not None and hi > lo:
+        d = max(d, dec((hi - lo) / 2) - 1)
+    d = min(d, 6)
+    f = lambda v: "?" if v is None else f"{v:.{d}f}"  # noqa: E731
+    if lo is None and hi is None:
+        return f(error)
+    return f"{f(error)} [{f(lo)}, " + (f"{f(hi)}]" if hi is not None else "∞)")
 
 
 @dataclass
@@ -60,6 +79,12 @@ class Row:
     reference_time_s: float | None
     output: str | None
     reference_output: str | None
+    error: float | None = None       # relative RMS error with both inputs' noise taken out (the headline)
+    error_lo: float | None = None    # its 95% interval; error_hi None: unbounded (reference too noisy)
+    error_hi: float | None = None
+    resolved: bool | None = None     # the interval is narrow enough to rank the method
+    timing_repeats: int | None = None  # wall_time_s is the minimum of this many timed runs
+    timing: str | None = None        # how the time was measured, e.g. "min of 5 after a warm-up"
     index: int = 0  # position in results.json, for stable ids
     extra: dict = field(default_factory=dict)  # further columns (seed, method_noise, elements, samples_done ...)
 
@@ -96,7 +121,7 @@ class Dataset:
         return keys
 
     def metric(self, key: str, default: float) -> float:
-        """A setting of the sweep's "metrics" block (psi_axis_bins, floor_fraction, above_noise_factor)."""
+        """A setting of the sweep's "metrics" block (psi_axis_bins, floor_fraction, resolve_width, resolve_fraction)."""
         m = self.sweep.get("metrics")
         v = m.get(key) if isinstance(m, dict) else None
         return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else default
@@ -156,12 +181,17 @@ def _parse_row(raw: dict, where: str, index: int) -> Row:
         raise ReportError(f"{where}: config_id and method must be non-empty")
     vals = {k: _num(raw[k], where, k) for k in FLOAT_FIELDS}
     budget = _num(raw["budget"], where, "budget")
+    repeats = _num(raw["timing_repeats"], where, "timing_repeats")
+    if vals["error"] is None and (vals["error_lo"] is not None or vals["error_hi"] is not None):
+        raise ReportError(f"{where}: error is null but its interval is not")
     return Row(
         config_id=str(raw["config_id"]), params=params, kind=kind, method=str(raw["method"]),
         budget=None if budget is None else int(budget), budget_unit=raw["budget_unit"],
         above_noise=_bool(raw["above_noise"], where, "above_noise"), region=raw["region"],
         reference=raw["reference"], output=raw["output"], reference_output=raw["reference_output"],
-        index=index, extra={k: v for k, v in raw.items() if k not in ROW_FIELDS}, **vals,
+        resolved=_bool(raw["resolved"], where, "resolved"), timing_repeats=None if repeats is None else int(repeats),
+        timing=None if raw["timing"] is None else str(raw["timing"]), index=index,
+        extra={k: v for k, v in raw.items() if k not in ROW_FIELDS}, **vals,
     )
 
 
@@ -228,3 +258,8 @@ def best_budget_rows(rows: list[Row]) -> list[Row]:
         if k not in best or (r.budget or 0) > (best[k].budget or 0):
             best[k] = r
     return sorted(best.values(), key=lambda r: r.index)
+
+
+def interval_below(a: Row, b: Row) -> bool:
+    """a's 95% interval lies wholly below b's: the two errors are told apart (ranked), not just ordered."""
+    return a.error_hi is not None and b.error_lo is not None and a.error_hi < b.error_lo

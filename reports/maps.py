@@ -1,8 +1,10 @@
 """Side-by-side maps: Psi grids as the paper's Fig. 3, images as its Fig. 4.
 
-Top row: the reference and every method on one colour scale (log when the
-reference spans more than a decade between its median and its 99th
-percentile). Bottom row: the signed error e = (x - ref) / rms(ref), where
+Top row: the reference and every method on one logarithmic colour scale, from
+FLOOR x the reference's 99.5th percentile to the largest 99.5th percentile of
+any panel. A linear scale set by the reference's maximum is set by its
+fireflies, and the smooth methods then sit near black; the percentiles let a
+few fireflies saturate instead. Bottom row: the signed error e = (x - ref) / rms(ref), where
 rms(ref) = ||ref|| / sqrt(N); the mean of e^2 over the N elements is then
 rel_rms^2 over all elements, so the map shows where the table's RMS comes
 from. Under the reference sits its own standard error sqrt(var) / rms(ref) on
@@ -22,12 +24,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np
 from matplotlib import colors
 
-VALUE_LABEL = {
-    "psi": "Ψ, scattered fluence\n[W/m² per W of beam power]",
-    "image": "medium radiance\n[W/(m² sr) per W of beam power]",
-}
-LOG_DECADES = 1.0   # log colour scale when p99/median of the reference exceeds 10^this
-MAX_DECADES = 4.0   # a log scale shows at most this many decades below the maximum
+# Lengths are in the scene's own unit (whatever the user meant by it), so areas are "unit²", not m².
+VALUE_UNIT = {"psi": "W / unit² per W of beam power", "image": "W / (unit² sr) per W of beam power"}
+VALUE_LABEL = {"psi": f"Ψ, scattered fluence\n[{VALUE_UNIT['psi']}]",
+               "image": f"medium radiance\n[{VALUE_UNIT['image']}]"}
+UNIT_NOTE = "unit = the scene's length unit"
+TOP_PERCENTILE = 99.5  # top of the colour scale: brighter elements (fireflies) saturate
+FLOOR = 1e-3           # bottom of the colour scale, relative to the reference's TOP_PERCENTILE
 
 
 @dataclass
@@ -51,21 +54,24 @@ class Scale:
         return colors.Normalize(vmin=self.vmin, vmax=self.vmax)
 
 
-def choose_scale(ref: np.ndarray, errors: list[np.ndarray]) -> Scale:
+def choose_scale(ref: np.ndarray, errors: list[np.ndarray], others: list[np.ndarray] = ()) -> Scale:
     """One colour scale for all value panels and one symmetric limit for all error panels.
 
     The arrays hold only the scored elements (flattened), so an unscored axis spike cannot set the scale.
+    Log from FLOOR x the reference's TOP_PERCENTILE to the largest TOP_PERCENTILE of ref and others (the
+    methods' values), so a method brighter than the reference is not clipped at the reference's top.
     """
-    finite = ref[np.isfinite(ref)]
-    pos = finite[finite > 0]
-    vmax = float(pos.max()) if pos.size else 1.0
-    log = False
-    vmin = 0.0
-    if pos.size >= 4:
-        p50, p99 = np.percentile(pos, [50, 99])
-        log = p99 > 10 ** LOG_DECADES * p50
-        if log:
-            vmin = max(float(np.percentile(pos, 1)), vmax * 10 ** -MAX_DECADES)
+    def top(a):
+        pos = a[np.isfinite(a) & (a > 0)]
+        return float(np.percentile(pos, TOP_PERCENTILE)) if pos.size else 0.0
+    ref_top = top(ref)
+    if ref_top > 0:
+        vmax = max([ref_top] + [top(o) for o in others])
+        log, vmin = True, FLOOR * ref_top
+    else:  # no positive reference value: no log scale to anchor
+        finite = ref[np.isfinite(ref)]
+        log, vmin = False, float(finite.min()) if finite.size else 0.0
+        vmax = float(finite.max()) if finite.size and finite.max() > vmin else vmin + 1.0
     mags = [np.abs(e[np.isfinite(e)]) for e in errors]
     mags = np.concatenate(mags) if mags else np.zeros(1)
     lim = float(np.percentile(mags, 99)) if mags.size else 1.0
@@ -93,7 +99,15 @@ def _psi_view(a: np.ndarray) -> np.ndarray:
 
 def draw(kind: str, panels: list[Panel], path: str, title: str, psi_geom: dict | None = None,
          axis_bins: int = 0) -> Scale:
-    """Writes the figure to path (PNG); returns the colour scale used (for the caption).
+    """Writes the figure to path (PNG); returns the colour scale used (for the caption)."""
+    fig, scale = figure(kind, panels, title, psi_geom, axis_bins)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return scale
+
+
+def figure(kind: str, panels: list[Panel], title: str, psi_geom: dict | None = None, axis_bins: int = 0):
+    """(matplotlib figure, Scale); the caller saves and closes it.
 
     axis_bins > 0 (Psi only): r bins j < axis_bins are outside the scored region; they do not set the
     colour scales, and dotted lines at r = +-axis_bins * dr mark them on the error maps.
@@ -104,7 +118,8 @@ def draw(kind: str, panels: list[Panel], path: str, title: str, psi_geom: dict |
     scored = np.ones(ref.values.shape, bool)
     if kind == "psi" and axis_bins > 0:
         scored[:, :axis_bins] = False
-    scale = choose_scale(ref.values[scored], [a[scored] for a in errs + ([ref_noise] if ref_noise is not None else [])])
+    scale = choose_scale(ref.values[scored], [a[scored] for a in errs + ([ref_noise] if ref_noise is not None else [])],
+                         [p.values[scored] for p in panels[1:]])
 
     n = len(panels)
     if kind == "psi":
@@ -115,7 +130,7 @@ def draw(kind: str, panels: list[Panel], path: str, title: str, psi_geom: dict |
         excluded_r = axis_bins * r_max / nr if axis_bins > 0 else 0.0
         view = _psi_view
         pw, ph = 3.6, max(1.2, min(3.6, 3.6 * 2 * r_max / z_max)) + 0.6
-        xlabel, ylabel = "z along the beam [length]", "r, mirrored [length]"
+        xlabel, ylabel = "z along the beam [unit]", "r, mirrored [unit]"
         if not psi_geom:  # no scene.json: bin indices
             xlabel, ylabel = "z bin", "r bin, mirrored"
     else:
@@ -165,14 +180,12 @@ def draw(kind: str, panels: list[Panel], path: str, title: str, psi_geom: dict |
         ax2.tick_params(labelsize=7)
         if c == 0:
             ax2.set_ylabel(ylabel, fontsize=8)
-    cb = fig.colorbar(im_val, ax=axes[0, :].tolist(), shrink=0.9, pad=0.01, aspect=12, extend="min" if scale.log else "neither")
-    cb.set_label(VALUE_LABEL[kind] + (" (log)" if scale.log else ""), fontsize=8)
+    cb = fig.colorbar(im_val, ax=axes[0, :].tolist(), shrink=0.9, pad=0.01, aspect=12, extend="both")
+    cb.set_label(VALUE_LABEL[kind] + (", log" if scale.log else "") + f"\n({UNIT_NOTE})", fontsize=8)
     cb.ax.tick_params(labelsize=7)
     if im_err is not None:
         cb2 = fig.colorbar(im_err, ax=axes[1, :].tolist(), shrink=0.9, pad=0.01, aspect=12, extend="both")
         cb2.set_label("(x − ref) / rms(ref)", fontsize=8)
         cb2.ax.tick_params(labelsize=7)
     fig.suptitle(title, fontsize=10)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return scale
+    return fig, scale

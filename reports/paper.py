@@ -4,16 +4,21 @@ The paper (section 5, Figs. 3 and 4) prints, for sigma_t = 1, sigma_s = 0.95,
 "d theta = 40 degs": Psi RMS against photon counting proposed 0.20, direct
 (Eq. 15) 0.31, single scattering 0.36; image RMS of proposed against path
 tracing 0.18. Its exact setup (grid, region, B, camera) is not recoverable
-(/work/shared/paper/NOTES.md), so a measured value "matches" when it lies
-within MATCH_TOL of the printed two-digit value, and the ordering
+(docs/paper-notes.md), so a measured value "matches" when it lies within
+MATCH_TOL of the printed two-digit value, and the ordering
 proposed < direct < single is checked separately.
+
+The measured value is the row's `error` (relative RMS with both inputs' noise
+taken out), the report's headline: the paper's numbers are against a
+reference it treats as exact. A row whose 95% interval is too wide to rank
+the method (resolved false) says so in its verdict.
 """
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass
 
-from .loader import Dataset, Row, best_budget_rows
+from .loader import Dataset, Row, best_budget_rows, fmt_interval, interval_below
 
 PUBLISHED = {("psi", "proposed"): 0.20, ("psi", "direct"): 0.31, ("psi", "single"): 0.36,
              ("image", "proposed"): 0.18}
@@ -79,7 +84,8 @@ def _verdict(measured: float | None, published: float, row: Row | None) -> str:
     if measured is None:
         return "no value: the output holds non-finite values"
     d = measured - published
-    noise = "" if row is None or row.above_noise is not False else "; but NOT clearly above the noise floor"
+    noise = "" if row.resolved else (f"; but NOT resolved (95% interval "
+                                     f"{fmt_interval(row.error, row.error_lo, row.error_hi)} too wide to rank it)")
     if abs(d) <= MATCH_TOL:
         return f"matches (within ±{MATCH_TOL:g}){noise}"
     return f"does not match: {'higher' if d > 0 else 'lower'} by {abs(d):.3f} ({measured / published:.2f}x){noise}"
@@ -104,11 +110,11 @@ def compare(ds: Dataset) -> PaperComparison:
     for cid in cfgs:
         sc = ds.scenes.get(cid, {})
         phase[cid] = {k: sc[k] for k in ("phase", "beams") if k in sc}
-        measured = {}
+        measured, rows = {}, {}
         for (kind, method), pub in PUBLISHED.items():
             row = next((r for r in best if r.config_id == cid and r.kind == kind and r.method == method), None)
-            m = row.rel_rms if row else None
-            measured[(kind, method)] = m
+            m = row.error if row else None
+            measured[(kind, method)], rows[(kind, method)] = m, row
             v = _verdict(m, pub, row)
             lines.append(PaperLine(cid, kind, method, pub, m, row, v))
             what = "Ψ" if kind == "psi" else "image"
@@ -119,14 +125,20 @@ def compare(ds: Dataset) -> PaperComparison:
                 statements.append(f"{cid}: {what} RMS of {method} was not measured (no such row), so the "
                                   f"paper's {pub:.2f} cannot be checked.")
             else:
-                statements.append(f"{cid}: {what} RMS of {method}: measured {m:.3f}, paper {pub:.2f}: {v}.")
+                statements.append(f"{cid}: {what} RMS of {method}: measured {m:.3f} "
+                                  f"(95% interval {fmt_interval(row.error, row.error_lo, row.error_hi)}), "
+                                  f"paper {pub:.2f}: {v}.")
         distances[cid] = [abs(m - PUBLISHED[k]) for k, m in measured.items() if m is not None]
         ms = [measured[("psi", k)] for k in ("proposed", "direct", "single")]
         if all(x is not None for x in ms):
             order = ms[0] < ms[1] < ms[2]
+            rs = [rows[("psi", k)] for k in ("proposed", "direct", "single")]
+            apart = interval_below(rs[0], rs[1]) and interval_below(rs[1], rs[2])
             statements.append(f"{cid}: the paper's ordering of Ψ errors, proposed < direct < single, "
                               + ("holds" if order else "does NOT hold")
-                              + f" (measured {ms[0]:.3f}, {ms[1]:.3f}, {ms[2]:.3f}).")
+                              + f" (measured {ms[0]:.3f}, {ms[1]:.3f}, {ms[2]:.3f}"
+                              + (")." if apart or not order else "; but the 95% intervals overlap, so the "
+                                 "order is not resolved)."))
     full = {c: d for c, d in distances.items() if len(d) == len(PUBLISHED)}
     if len(full) > 1:  # several readings of the paper's setup (e.g. of "d theta = 40 degs"): which is closest
         best_c = min(full, key=lambda c: sum(full[c]))

@@ -3,6 +3,11 @@
 Checks: every figure file is produced and is a real PNG, the page references
 only files that exist, every number in the results and paper tables equals the
 fixture's value, and bad input gives one clear line (exit 2), not a traceback.
+
+conftest.make_compare_folder writes the first contract's fields;
+test_reports_fixtures.make_folder adds those every results row now carries
+(error, its 95% interval, resolved, timing_repeats, timing), so the fixtures
+here are folders of today's compare.
 """
 from __future__ import annotations
 
@@ -16,14 +21,26 @@ from html.parser import HTMLParser
 import pytest
 
 from conftest import ROOT
+from test_reports_fixtures import NEW_FIELDS, make_folder
 
 import reports
 from reports.loader import load
+from reports.loader import fmt_interval
 from reports.paper import MATCH_TOL, PUBLISHED
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 NUM_FIELDS = ("rel_rms", "rel_rms_se", "noise_floor", "max_rel", "p95_rel", "wall_time_s", "preprocess_s",
-              "reference_time_s")
+              "reference_time_s", "error", "timing_repeats")
+@pytest.fixture(scope="session")
+def compare_folder(tmp_path_factory):
+    """conftest's fixture folder with today's fields (a folder of its own: conftest's stays as written)."""
+    return make_folder(str(tmp_path_factory.mktemp("cmp_new") / "out"))
+
+
+@pytest.fixture(scope="session")
+def paper_folder(tmp_path_factory):
+    return make_folder(str(tmp_path_factory.mktemp("paper_new") / "out"), name="paper", sigma_s_values=(0.95,),
+                       noise=0.01)
 
 
 class Page(HTMLParser):
@@ -57,6 +74,8 @@ class Page(HTMLParser):
             self._row = None
         if tag == "td" and self._row is not None and "data-field" in a:
             self._row["cells"][a["data-field"]] = a["data-value"]
+            if a["data-field"] == "error":
+                self._row["interval"] = (a["data-lo"], a["data-hi"])
 
 
 def run_cli(*args):
@@ -130,9 +149,60 @@ def test_results_table_equals_fixture_rows(built):
         for k in NUM_FIELDS:
             assert float(got["cells"][k]) == want[k], (i, k)
         assert float(got["cells"]["ratio"]) == pytest.approx(want["rel_rms"] / want["noise_floor"], rel=1e-12)
-        assert a["data-flag"] == ("above" if want["above_noise"] else "not above"), i
-    # The fixture has rows on both sides of the 3x noise-floor rule, so the flag is exercised.
-    assert {r["above_noise"] for r in fx["rows"]} == {True, False}
+        assert a["data-flag"] == ("resolved" if want["resolved"] else "unresolved"), i
+        lo, hi = got["interval"]
+        assert float(lo) == want["error_lo"] and (hi == "" if want["error_hi"] is None else float(hi) == want["error_hi"])
+    # The fixture has resolved and unresolved rows, an unbounded interval among them.
+    assert {r["resolved"] for r in fx["rows"]} == {True, False}
+    assert any(r["error_hi"] is None for r in fx["rows"])
+
+
+class Ranking(HTMLParser):
+    """The summary's ranking items: (kind, config, methods in order, text)."""
+
+    def __init__(self):
+        super().__init__()
+        self.items, self._cur = [], None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "li" and "data-ranking" in a:
+            self._cur = [a["data-kind"], a["data-config"], a["data-ranking"].split(","), ""]
+            self.items.append(self._cur)
+
+    def handle_endtag(self, tag):
+        if tag == "li":
+            self._cur = None
+
+    def handle_data(self, data):
+        if self._cur is not None:
+            self._cur[3] += data
+
+
+def test_summary_ranks_methods_by_error_at_the_largest_budget(built):
+    fx, index = built
+    p = Ranking()
+    p.feed(open(index, encoding="utf-8").read())
+    best = {}
+    for r in fx["rows"]:
+        k = (r["kind"], r["config_id"], r["method"])
+        if k not in best or r["budget"] > best[k]["budget"]:
+            best[k] = r
+    want = {}
+    for (kind, cid, m), r in best.items():
+        want.setdefault((kind, cid), []).append(r)
+    assert sorted((k, c) for k, c, _, _ in p.items) == sorted(want)
+    for kind, cid, methods, text in p.items:
+        ranked = sorted(want[(kind, cid)], key=lambda r: r["error"])
+        assert methods == [r["method"] for r in ranked]
+        # "<" exactly where two neighbours' intervals are disjoint, "≈" where they overlap.
+        apart = [a["error_hi"] is not None and a["error_hi"] < b["error_lo"] for a, b in zip(ranked, ranked[1:])]
+        assert text.count(" < ") == sum(apart) and text.count(" ≈ ") == len(apart) - sum(apart), text
+        for r in ranked:
+            assert f"{r['method']} {fmt_interval(r['error'], r['error_lo'], r['error_hi'])}" in text
+            assert (f"{fmt_interval(r['error'], r['error_lo'], r['error_hi'])} (not resolved)" in text) == \
+                   (not r["resolved"])
+    assert any(" ≈ " in t for *_, t in p.items) and any(" < " in t for *_, t in p.items)
 
 
 def test_provenance_on_the_page(built):
@@ -167,15 +237,25 @@ def test_paper_table_equals_measured_and_states_verdicts(built_paper):
     text = open(index, encoding="utf-8").read()
     for line in page.paper:
         k = (line["attrs"]["data-kind"], line["attrs"]["data-method"])
+        b = best[k]
         assert float(line["cells"]["published"]) == PUBLISHED[k]
-        assert float(line["cells"]["measured"]) == best[k]["rel_rms"]
-        matched = abs(best[k]["rel_rms"] - PUBLISHED[k]) <= MATCH_TOL
+        assert float(line["cells"]["measured"]) == b["error"]  # the headline error, not rel_rms
+        assert float(line["cells"]["rel_rms"]) == b["rel_rms"]
+        matched = abs(b["error"] - PUBLISHED[k]) <= MATCH_TOL
         what = "Ψ" if k[0] == "psi" else "image"
-        sentence = f"{what} RMS of {k[1]}: measured {best[k]['rel_rms']:.3f}, paper {PUBLISHED[k]:.2f}: " + \
-                   ("matches" if matched else "does not match")
+        sentence = (f"{what} RMS of {k[1]}: measured {b['error']:.3f} (95% interval "
+                    f"{fmt_interval(b['error'], b['error_lo'], b['error_hi'])}), paper {PUBLISHED[k]:.2f}: "
+                    + ("matches" if matched else "does not match"))
         assert sentence in text
-    order = best[("psi", "proposed")]["rel_rms"] < best[("psi", "direct")]["rel_rms"] < best[("psi", "single")]["rel_rms"]
+        assert ("NOT resolved" in sentence_after(text, sentence)) == (not b["resolved"]), k
+    assert not best[("psi", "single")]["resolved"]  # WIDE: so the verdict's "NOT resolved" is exercised
+    order = best[("psi", "proposed")]["error"] < best[("psi", "direct")]["error"] < best[("psi", "single")]["error"]
     assert ("proposed &lt; direct &lt; single, " + ("holds" if order else "does NOT hold")) in text
+
+
+def sentence_after(text: str, start: str) -> str:
+    i = text.index(start)
+    return text[i:text.index("</li>", i)]
 
 
 def test_csv_is_read_when_json_is_absent(compare_folder, tmp_path):
@@ -186,8 +266,9 @@ def test_csv_is_read_when_json_is_absent(compare_folder, tmp_path):
     assert ds.source == "results.csv" and len(ds.rows) == len(compare_folder["rows"])
     for got, want in zip(ds.rows, compare_folder["rows"]):
         assert got.params == want["params"] and got.above_noise == want["above_noise"]
-        for k in NUM_FIELDS:
-            assert (getattr(got, k) if hasattr(got, k) else float(got.extra[k])) == want[k]
+        for k in NUM_FIELDS + NEW_FIELDS:
+            v = getattr(got, k) if hasattr(got, k) else float(got.extra[k])
+            assert v == want[k] and type(v) is type(want[k]), k
 
 
 def _broken(compare_folder, tmp_path, how):
@@ -207,6 +288,11 @@ def _broken(compare_folder, tmp_path, how):
             os.remove(os.path.join(folder, f))
         json.dump({"columns": [], "rows": []}, open(os.path.join(folder, "results.json"), "w"))
         return folder, "results.json", "empty"
+    if how == "missing new field":
+        t = json.load(open(os.path.join(folder, "results.json")))
+        del t["rows"][2]["resolved"]
+        json.dump(t, open(os.path.join(folder, "results.json"), "w"))
+        return folder, "row 3", "resolved"
     if how == "missing field":
         t = json.load(open(os.path.join(folder, "results.json")))
         del t["rows"][3]["noise_floor"]
@@ -215,7 +301,7 @@ def _broken(compare_folder, tmp_path, how):
     raise AssertionError(how)
 
 
-@pytest.mark.parametrize("how", ["missing exr", "corrupt exr", "empty table", "missing field"])
+@pytest.mark.parametrize("how", ["missing exr", "corrupt exr", "empty table", "missing field", "missing new field"])
 def test_bad_input_gives_one_clear_line(compare_folder, tmp_path, how):
     folder, names, says = _broken(compare_folder, tmp_path, how)
     res = run_cli(folder)
@@ -248,9 +334,7 @@ def test_signed_error_map_carries_the_tables_rms(compare_folder):
 
 
 def test_paper_sweep_without_the_paper_medium_says_so(tmp_path):
-    from conftest import make_compare_folder
-
-    fx = make_compare_folder(str(tmp_path / "out"), name="paper-variant", sigma_s_values=(0.5,))
+    fx = make_folder(str(tmp_path / "out"), name="paper-variant", sigma_s_values=(0.5,))
     from reports.paper import compare as paper_compare
 
     res = paper_compare(load(fx["folder"]))
@@ -258,30 +342,36 @@ def test_paper_sweep_without_the_paper_medium_says_so(tmp_path):
     assert "No configuration of this sweep has sigma_t = 1, sigma_s = 0.95" in res.statements[0]
 
 
-def test_contradicting_noise_flag_is_reported_and_factor_is_the_sweeps(compare_folder, tmp_path):
+def test_verdicts_come_from_resolved_not_above_noise(compare_folder, tmp_path):
+    """Flipping above_noise changes nothing the report says; resolved decides the flag; an error outside its own
+    interval and a "resolved" unbounded interval are reported."""
     from reports.builder import Report, _check_consistency
 
     folder = str(tmp_path / "out")
     shutil.copytree(compare_folder["folder"], folder)
     t = json.load(open(os.path.join(folder, "results.json")))
-    t["rows"][0]["above_noise"] = not t["rows"][0]["above_noise"]  # contradicts rel_rms vs 3 x noise_floor
-    t["rows"][1]["above_noise"] = None                              # left to the report: computed from the numbers
+    for r in t["rows"]:
+        r["above_noise"] = not r["above_noise"]
+    t["rows"][2]["error_lo"] = t["rows"][2]["error"] * 1.1     # the error outside its interval
+    t["rows"][3]["error_hi"], t["rows"][3]["resolved"] = None, True
+    assert t["rows"][5]["resolved"]
+    t["rows"][5]["resolved"] = False                              # against the rule and its narrow interval
     json.dump(t, open(os.path.join(folder, "results.json"), "w"))
     rep = Report(ds=load(folder), out_dir=str(tmp_path / "r"), exrs={})
     _check_consistency(rep)
-    assert len(rep.notes) == 1 and rep.notes[0].startswith("row 1 ")
-    r1 = compare_folder["rows"][1]
-    assert rep.flag(rep.ds.rows[1]) == ("above" if r1["rel_rms"] > 3 * r1["noise_floor"] else "not above")
-    rep.ds.sweep["metrics"]["above_noise_factor"] = r1["rel_rms"] / r1["noise_floor"] * 1.01
-    assert rep.flag(rep.ds.rows[1]) == "not above"
+    assert [n.split(" (")[0] for n in rep.notes] == ["row 3", "row 4", "row 6"], rep.notes
+    assert "outside its own interval" in rep.notes[0] and "unbounded" in rep.notes[1]
+    assert "resolved is false" in rep.notes[2] and "says true" in rep.notes[2]
+    assert rep.flag(rep.ds.rows[5]) == "unresolved"  # the row's own word, noted but not overridden
+    for got, want in zip(rep.ds.rows[6:], compare_folder["rows"][6:]):
+        assert rep.flag(got) == ("resolved" if want["resolved"] else "unresolved")
 
 
 def test_paper_table_flag_and_closest_reading(tmp_path):
     """"paper_table" in sweep.json decides over the name; with several readings the closest one is named."""
-    from conftest import make_compare_folder
     from reports.paper import compare as paper_compare
 
-    fx = make_compare_folder(str(tmp_path / "out"), name="paper", sigma_s_values=(0.95, 0.5))
+    fx = make_folder(str(tmp_path / "out"), name="paper", sigma_s_values=(0.95, 0.5))
     ds = load(fx["folder"])
     ds.sweep["paper_table"] = False
     assert not paper_compare(ds).applies
@@ -301,22 +391,3 @@ def test_paper_table_flag_and_closest_reading(tmp_path):
     assert f"{best} (medium.albedo=" in res.statements[-1] and "comes closest" in res.statements[-1]
     other = next(c for c in dist if c != best)
     assert f"(the others: {other} {sum(dist[other]) / len(PUBLISHED):.3f})" in res.statements[-1]
-
-
-def test_time_figure_marks_the_error_without_noise_under_hollow_points(tmp_path):
-    """An x at rel_bias goes under each point not clearly above the noise,
-    and only there (rows of an older compare, without rel_bias, draw none)."""
-    from reports import curves
-    from reports.loader import Row
-
-    def row(budget, rel_rms, above, bias):
-        extra = {} if bias is None else {"rel_bias": bias}
-        return Row(config_id="c00", params={}, kind="image", method="proposed", budget=budget, budget_unit="steps",
-                   rel_rms=rel_rms, max_rel=None, p95_rel=None, noise_floor=0.3, above_noise=above, region="all pixels",
-                   wall_time_s=0.01 * budget, preprocess_s=0.0, reference="pathtracer spp=1024 seed=1",
-                   reference_time_s=10.0, output=None, reference_output=None, extra=extra)
-
-    rows = [row(1, 0.55, False, 0.44), row(2, 0.50, False, 0.40), row(4, 1.2, True, 1.15), row(8, 0.5, False, None)]
-    info = curves.time_figure("image", rows, str(tmp_path / "t.png"), {})
-    assert info["bias_points"] == 2
-    assert (tmp_path / "t.png").stat().st_size > 0

@@ -57,6 +57,9 @@ def test_report_of_a_real_compare_run(tmp_path):
     for i, want in enumerate(rows):
         got = page.rows[f"row-{i + 1}"]
         assert got["attrs"]["data-method"] == want["method"]
+        # The verdict is the row's resolved (null error: a broken output), never above_noise.
+        assert got["attrs"]["data-flag"] == ("broken" if want["error"] is None else
+                                             "resolved" if want["resolved"] else "unresolved"), i
         for k in NUM_FIELDS:
             v = got["cells"][k]
             assert (v == "" and want.get(k) is None) or float(v) == want[k], (i, k)

@@ -33,7 +33,11 @@ def main(argv: list[str] | None = None) -> int:
     sub = ap.add_subparsers(dest="engine", required=True)
     d = sub.add_parser("dask", help="run the missing jobs on a Dask distributed scheduler, then collect")
     _common(d)
-    d.add_argument("--scheduler", required=True, help="scheduler address, e.g. tcp://10.0.0.5:8786")
+    d.add_argument("--scheduler", required=True, help="scheduler address, e.g. tls://10.0.0.5:8786 (or tcp:// on a "
+                                                      "private network: docs/distributed.md, trust model)")
+    d.add_argument("--tls-ca-file", metavar="PEM", help="TLS: the cluster's CA certificate(s); needs --tls-cert")
+    d.add_argument("--tls-cert", metavar="PEM", help="TLS: this client's certificate, signed by that CA")
+    d.add_argument("--tls-key", metavar="PEM", help="TLS: its private key (unless it is in the --tls-cert file)")
     d.add_argument("--out", dest="results", help="output folder of `compare collect` (default out/<sweep name>)")
     d.add_argument("--retries", type=int, default=2, help="retries of a failed job (default 2)")
     d.add_argument("--wait-workers", type=float, default=60.0, help="seconds to wait for a first worker (default 60)")
@@ -51,6 +55,9 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--log-dir", help="folder of the tasks' logs (default slurm-logs/ beside the script)")
     a = ap.parse_args(argv)
     try:
+        if a.engine == "dask":  # checked before planning: a bad option costs nothing
+            from . import tls
+            security, scheduler = tls.security(a.scheduler, a.tls_ca_file, a.tls_cert, a.tls_key)
         compare = plans.find_compare(a.compare)
         info = plans.prepare(a.plan, a.cache, compare, a.plan_out)
         cache = os.path.abspath(a.cache)
@@ -72,8 +79,8 @@ def main(argv: list[str] | None = None) -> int:
                   f"submit with `sbatch {a.script}`, then collect with: {collect}")
             return 0
         from . import dask_executor
-        rep = dask_executor.run(info, a.scheduler, cache, compare, out, a.threads_per_job, a.retries,
-                                a.wait_workers, a.quiet)
+        rep = dask_executor.run(info, scheduler, cache, compare, out, a.threads_per_job, a.retries,
+                                a.wait_workers, a.quiet, security)
         keys = {j["key"] for j in info.jobs}
         # References with a target noise wait for their pilot runs: plan the sweep again (at most 3 waves,
         # as compare run does) once the pilots are in the cache.
@@ -82,8 +89,8 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)
             info = plans.prepare(a.plan, a.cache, compare, a.plan_out)
             keys |= {j["key"] for j in info.jobs}
-            rep.merge(dask_executor.run(info, a.scheduler, cache, compare, out, a.threads_per_job, a.retries,
-                                        a.wait_workers, a.quiet), keys)
+            rep.merge(dask_executor.run(info, scheduler, cache, compare, out, a.threads_per_job, a.retries,
+                                        a.wait_workers, a.quiet, security), keys)
         if info.plan.get("pending_references", 0):
             hint = "" if info.validated else ": give the sweep file, not a plan, to plan again"
             print(f"cluster: warning: {info.plan['pending_references']} references still wait for their pilot "

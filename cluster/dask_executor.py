@@ -105,7 +105,8 @@ def _collect(compare: str, info: PlanInfo, cache: str, out: str) -> None:
 
 def run(info: PlanInfo, scheduler: str, cache: str, compare: str, out: str | None = None,
         threads_per_job: int | None = None, retries: int = 2, wait_workers_s: float = 60.0,
-        quiet: bool = False) -> Report:
+        quiet: bool = False, security=None) -> Report:
+    """security: a distributed.Security (cluster/tls.py) or None for Dask's configured default."""
     from cloudpickle import register_pickle_by_value
     from distributed import Client, as_completed
 
@@ -119,10 +120,13 @@ def run(info: PlanInfo, scheduler: str, cache: str, compare: str, out: str | Non
     todo = list(info.missing)
     rep.already = rep.total - len(todo)
     try:
-        client = Client(scheduler, timeout=wait_workers_s)
+        client = Client(scheduler, timeout=wait_workers_s, security=security)
     except Exception as e:  # OSError, TimeoutError, ValueError for a bad address
         raise ClusterError(f"--scheduler {scheduler}: cannot connect: {e}") from None
     with client:
+        if scheduler.startswith("tcp://"):
+            _log(quiet, "note: tcp:// is unencrypted and unauthenticated: whoever reaches the scheduler runs code "
+                        "as the workers' user; on anything but a private network use TLS (docs/distributed.md)")
         n = _cores_budget(client, threads_per_job, wait_workers_s) if todo else threads_per_job or 1
         _log(quiet, f"{rep.total} jobs, {rep.already} already in the cache {cache}, {len(todo)} to run on "
                     f"{scheduler} with {n} threads each")

@@ -12,6 +12,12 @@ and sets a bad file aside as <key>.exr.bad). For a plan given as a file, a
 result counts as present when its file exists; a present file that turns out
 bad is caught by compare when it is read (run-job and collect validate every
 load) and the executor runs it again (dask_executor.run).
+
+Every plan, given or made here, is checked (check_plan) before any of it is
+used: a key becomes a file name in the cache and a Dask task key, a name a file
+name and a line of the Slurm script, a config id a log line. A plan file is
+input from anyone, and compare's own checks may change, so this does not rely
+on them.
 """
 from __future__ import annotations
 
@@ -20,10 +26,13 @@ import hashlib
 import json
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 
 PLAN_FORMAT = "beamshaft-compare-plan/1"
+KEY = re.compile(r"[0-9a-f]{32}")              # compare/hash.h hash_hex: 32 lowercase hex digits
+CONFIG_ID = re.compile(r"c[0-9]+-[0-9a-f]{8}")  # compare/sweep.cpp: c<index>-<8 hex of the scene's hash>
 REPO = pathlib.Path(__file__).resolve().parents[1]
 
 
@@ -57,6 +66,56 @@ def read_json(path: str) -> dict:
         raise ClusterError(f"{path}: cannot read: {e.strerror}") from None
     except json.JSONDecodeError as e:
         raise ClusterError(f"{path}: not valid JSON: {e}") from None
+
+
+def printable(what: str, v) -> str:
+    """v if it is a string without control characters (str.isprintable: no newline, CR, tab, escape, NUL,
+    Unicode line separators), which could end a line of a script or a log and start a new one."""
+    if not isinstance(v, str) or not v.isprintable():
+        raise ClusterError(f"{what} {v!r}: must be a string without control characters")
+    return v
+
+
+def check_plan(plan: dict, path: str) -> dict:
+    """Refuses a plan unless the fields this package writes into file names, Slurm scripts, Dask task keys
+    and logs are in compare's own formats. Returns plan."""
+    def fail(what: str, v) -> None:
+        raise ClusterError(f"{path}: {what} {v!r}: not as compare writes it")
+
+    def items(field: str) -> list[dict]:
+        v = plan.get(field, None if field == "jobs" else [])
+        if not isinstance(v, list) or not all(isinstance(x, dict) for x in v):
+            fail(field, type(v).__name__)
+        return v
+
+    def check(what: str, v, form: re.Pattern, empty_ok: bool = False) -> None:
+        if not (isinstance(v, str) and (form.fullmatch(v) or (empty_ok and v == ""))):
+            fail(what, v)
+
+    if not isinstance(plan, dict):
+        fail("plan", type(plan).__name__)
+    sweep = plan.get("sweep")
+    name = sweep.get("name") if isinstance(sweep, dict) else None
+    # It names <cache>/plans/<name>-<hash>.json and out/<name>: one path component.
+    if not isinstance(name, str) or not name.isprintable() or "/" in name or name in ("", ".", ".."):
+        fail("sweep name", name)
+    for c in items("configs"):
+        check("config id", c.get("id"), CONFIG_ID)
+    for j in items("jobs"):
+        check("job key", j.get("key"), KEY)
+        ids = j.get("configs", [])
+        if not isinstance(ids, list):
+            fail(f"job {j['key']}: configs", ids)
+        for c in ids:
+            check(f"job {j['key']}: config id", c, CONFIG_ID)
+        for f in ("role", "kind", "method", "budget_unit"):  # job_label's words, printed in logs
+            if f in j and not (isinstance(j[f], str) and j[f].isprintable()):
+                fail(f"job {j['key']}: {f}", j[f])
+    for r in items("rows"):
+        check("row config_id", r.get("config_id"), CONFIG_ID)
+        check("row job_key", r.get("job_key"), KEY)
+        check("row ref_key", r.get("ref_key", ""), KEY, empty_ok=True)
+    return plan
 
 
 def content_hash(plan: dict) -> str:
@@ -100,6 +159,7 @@ def prepare(path: str, cache: str, compare: str, plan_out: str | None = None) ->
     if isinstance(j, dict) and "jobs" in j:
         if j.get("format") != PLAN_FORMAT:
             raise ClusterError(f"{path}: not a compare plan (format {j.get('format')!r}, expected {PLAN_FORMAT!r})")
+        check_plan(j, path)
         missing = [i for i, job in enumerate(j["jobs"]) if not os.path.isfile(result_path(cache, job["key"]))]
         return PlanInfo(path, j, missing, validated=False)
     plans_dir = os.path.dirname(os.path.abspath(plan_out)) if plan_out else os.path.join(cache, "plans")
@@ -107,7 +167,7 @@ def prepare(path: str, cache: str, compare: str, plan_out: str | None = None) ->
     tmp = os.path.join(plans_dir, f".planning-{os.getpid()}.json")
     try:
         run_compare(compare, ["plan", path, "--out", tmp, "--cache", cache], f"compare plan {path}")
-        plan = read_json(tmp)
+        plan = check_plan(read_json(tmp), f"compare plan {path}")
         final = os.path.abspath(plan_out) if plan_out else os.path.join(
             plans_dir, f"{plan['sweep']['name']}-{content_hash(plan)}.json")
         os.replace(tmp, final)

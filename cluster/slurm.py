@@ -7,14 +7,31 @@ and checks the cache under it, so a task whose result appeared meanwhile (an
 earlier array, another sweep) is a no-op, and a corrupted or partial result
 file is set aside and recomputed. Slurm does not retry a failed task: rerun
 by generating the script again (it lists what is still missing).
+
+Nothing reaches the script unchecked: a shell word is shlex-quoted, and every
+value in a comment or an #SBATCH line (the sweep name, the paths in the
+collect line, the options) is refused if it has a control character, since a
+newline there would end the comment and start a command. #SBATCH values are
+parsed by sbatch, not bash, so they are held to a plain character set.
 """
 from __future__ import annotations
 
 import datetime
 import os
+import re
 import shlex
 
-from .plans import ClusterError, PlanInfo
+from .plans import ClusterError, PlanInfo, printable
+
+# Characters of an #SBATCH value (partition, time, memory, the log folder): sbatch splits its lines at
+# blanks and reads quotes and `%` patterns its own way, so nothing beyond these is passed on.
+SBATCH_VALUE = re.compile(r"[A-Za-z0-9_.,:=@+/-]+")
+
+
+def sbatch_value(what: str, v: str) -> str:
+    if not SBATCH_VALUE.fullmatch(v):
+        raise ClusterError(f"{what} {v!r}: only letters, digits and _.,:=@+/- can go into an #SBATCH line")
+    return v
 
 
 def array_spec(indices: list[int]) -> str:
@@ -45,7 +62,16 @@ def script(info: PlanInfo, cache: str, compare: str, out: str, log_dir: str, thr
     if max_parallel is not None and max_parallel < 1:
         raise ClusterError(f"--max-parallel {max_parallel}: must be at least 1")
     q = shlex.quote
-    name = "bs-" + "".join(c if c.isalnum() or c in "-_." else "_" for c in info.name)
+    printable("sweep name", info.name)
+    for what, path in (("compare binary", compare), ("plan", info.path), ("cache", cache), ("--results", out),
+                       ("working directory", os.getcwd())):
+        printable(what, path)  # in the comments (the collect line) or shell words: a newline has no place
+    sbatch_value("--log-dir", log_dir)
+    extra = [printable("--sbatch", e) for e in extra or []]
+    for e in extra:
+        if not e.startswith("-"):
+            raise ClusterError(f"--sbatch {e!r}: must be an sbatch option (-X or --name=value)")
+    name = "bs-" + "".join(c if c.isascii() and c.isalnum() or c in "-_." else "_" for c in info.name)
     array = array_spec(info.missing) + (f"%{max_parallel}" if max_parallel else "")
     collect = collect_command(compare, info, cache, out)
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -68,12 +94,12 @@ def script(info: PlanInfo, cache: str, compare: str, out: str, log_dir: str, thr
         f"#SBATCH --output={log_dir}/%x-%A_%a.out",
     ]
     if partition:
-        lines.append(f"#SBATCH --partition={partition}")
+        lines.append(f"#SBATCH --partition={sbatch_value('--partition', partition)}")
     if time_limit:
-        lines.append(f"#SBATCH --time={time_limit}")
+        lines.append(f"#SBATCH --time={sbatch_value('--time', time_limit)}")
     if mem:
-        lines.append(f"#SBATCH --mem={mem}")
-    for e in extra or []:
+        lines.append(f"#SBATCH --mem={sbatch_value('--mem', mem)}")
+    for e in extra:
         lines.append(f"#SBATCH {e}")
     lines += [
         "set -euo pipefail",
@@ -89,9 +115,9 @@ def script(info: PlanInfo, cache: str, compare: str, out: str, log_dir: str, thr
 def write(info: PlanInfo, cache: str, compare: str, out_script: str, out: str, **kw) -> str:
     """Writes the script (executable, atomically); returns the collect command."""
     out_script = os.path.abspath(out_script)
-    log_dir = kw.pop("log_dir", None) or os.path.join(os.path.dirname(out_script), "slurm-logs")
+    log_dir = os.path.abspath(kw.pop("log_dir", None) or os.path.join(os.path.dirname(out_script), "slurm-logs"))
+    text = script(info, os.path.abspath(cache), compare, os.path.abspath(out), log_dir, **kw)  # checks log_dir
     os.makedirs(log_dir, exist_ok=True)  # sbatch does not create it, and drops the log if it is missing
-    text = script(info, os.path.abspath(cache), compare, os.path.abspath(out), os.path.abspath(log_dir), **kw)
     tmp = out_script + f".tmp-{os.getpid()}"
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(text)

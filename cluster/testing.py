@@ -9,8 +9,9 @@ import sys
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 SMALL_SWEEP = REPO / "scenes" / "cluster_small.json"
-# Columns that hold measured times: they differ between any two runs, local or not.
-TIMING_COLUMNS = ("wall_time_s", "preprocess_s", "reference_time_s")
+# Columns that hold measured times, and how they were measured (how many timed repeats fit depends on
+# the load): they differ between any two runs, local or not.
+TIMING_COLUMNS = ("wall_time_s", "preprocess_s", "reference_time_s", "timing_repeats", "timing")
 
 
 def compare_binary() -> str:

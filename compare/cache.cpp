@@ -38,10 +38,12 @@ std::pair<int, int> expected_raster(const Job& job) {
 
 namespace {
 
-// Checksum of every channel's name and float bits: catches bit rot inside the
-// compressed pixel data, which still decodes to (wrong) finite values.
-// Channels in name order: EXR stores them sorted, so a read may reorder them.
-std::string pixel_hash(const Image& img) {
+// Checksum of every channel's name and float bits and of every metadata
+// entry (the run's times, sample count, job record): catches bit rot inside
+// the compressed pixel data, which still decodes to (wrong) finite values,
+// and an edited time or count. Channels in name order: EXR stores them
+// sorted, so a read may reorder them; std::map orders the metadata.
+std::string content_hash(const Image& img) {
   std::vector<size_t> order(img.channels.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return img.channels[a] < img.channels[b]; });
@@ -52,7 +54,25 @@ std::string pixel_hash(const Image& img) {
     const auto& plane = img.data[c];
     bytes.append(reinterpret_cast<const char*>(plane.data()), plane.size() * sizeof(float));
   }
+  for (const auto& [k, v] : img.meta) {
+    if (k == "content_hash") continue;
+    bytes += k;
+    bytes.push_back('\0');
+    bytes += v;
+    bytes.push_back('\0');
+  }
   return hash_hex(bytes);
+}
+
+// The job record stored with a result (what it was computed for), without
+// what may differ between users of one cache (the checkout folder, which
+// sweeps use it). Its content is checked by its key, which run-job
+// recomputes before it stores or reads anything (executor.cpp).
+std::string job_record(const Job& job) {
+  json record = job_to_json(job);
+  record.erase("configs");
+  record.erase("base_dir");
+  return record.dump();
 }
 
 double meta_number(const Image& img, const std::string& k) {
@@ -75,12 +95,15 @@ std::optional<CachedResult> Cache::load(const Job& job) const {
     if (k == r.out.meta.end() || k->second != job.key) problem = "its key does not match its name";
     else if (r.out.width != w || r.out.height != h) problem = fmt::format("size {}x{}, expected {}x{}", r.out.width, r.out.height, w, h);
     else if (r.out.channel_index(value_channel(job.kind)) < 0) problem = "no channel " + value_channel(job.kind);
-    else if (r.out.meta.count("pixel_hash") == 0 || r.out.meta.at("pixel_hash") != pixel_hash(r.out))
-      problem = "its pixel data do not match their checksum";
+    else if (r.out.meta.count("content_hash") == 0 || r.out.meta.at("content_hash") != content_hash(r.out))
+      problem = "its pixel data or metadata do not match their checksum";
     if (problem.empty()) {
       r.run_seconds = meta_number(r.out, "wall_time_s");
       r.preprocess_seconds = meta_number(r.out, "preprocess_s");
       r.samples_done = static_cast<uint64_t>(meta_number(r.out, "samples_done"));
+      r.timing_repeats = std::max(1, static_cast<int>(meta_number(r.out, "timing_repeats")));
+      const auto t = r.out.meta.find("timing");
+      r.timing = t == r.out.meta.end() ? "single run" : t->second;
       return r;
     }
   } catch (const std::exception& e) {
@@ -93,15 +116,13 @@ std::optional<CachedResult> Cache::load(const Job& job) const {
 
 void Cache::store(const Job& job, const RunResult& r) const {
   Image img = r.out;
-  json record = job_to_json(job);
-  record.erase("configs");  // which sweeps use a result is not part of it
   img.meta["cache_key"] = job.key;
-  img.meta["job"] = record.dump();
+  img.meta["job"] = job_record(job);
   img.meta["wall_time_s"] = fmt::format("{:.17g}", r.run_seconds);
   img.meta["preprocess_s"] = fmt::format("{:.17g}", r.preprocess_seconds);
   img.meta["samples_done"] = std::to_string(r.samples_done);
   img.meta["compare_code_version"] = kCodeVersion;
-  img.meta["pixel_hash"] = pixel_hash(img);
+  img.meta["content_hash"] = content_hash(img);
   write_exr(path(job.key), img);
 }
 

@@ -17,6 +17,8 @@ struct CachedResult {
   Image out;
   double run_seconds = 0, preprocess_seconds = 0;
   uint64_t samples_done = 0;
+  int timing_repeats = 1;   // run_seconds is the minimum of this many timed runs
+  std::string timing;       // how it was timed, for the rows ("min of 5 after a warm-up", ...)
 };
 
 // Raster a job's output must have: camera width x height (image) or nr x nz (psi).

@@ -24,7 +24,8 @@ const std::vector<std::string>& result_columns() {
       "rel_rms",     "max_rel",      "p95_rel",       "noise_floor", "above_noise",   "region",
       "wall_time_s", "preprocess_s", "reference",     "reference_time_s", "output",   "reference_output",
       "seed",        "method_noise", "rel_rms_se",    "elements",   "samples_done", "rel_bias",
-      "rel_bias_se"};
+      "rel_bias_se", "error",        "error_lo",      "error_hi",   "resolved",       "timing_repeats",
+      "timing"};
   return c;
 }
 
@@ -57,7 +58,8 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
   const Region region = make_region(row.kind, ro.width, ro.height, plan.metrics);
   const auto* xv = xo.channel_index(ch + ".var") >= 0 ? &xo.channel(ch + ".var") : nullptr;
   const auto* rv = ro.channel_index(ch + ".var") >= 0 ? &ro.channel(ch + ".var") : nullptr;
-  const Metrics m = compute_metrics(xo.channel(ch), xv, ro.channel(ch), rv, region, plan.metrics);
+  const Metrics m = compute_metrics(xo.channel(ch), xv, ro.channel(ch), rv, region, plan.metrics,
+                                    {variance_dof_of(xo), variance_dof_of(ro)});
   const std::string dir = "configs/" + row.config_id + "/";
   json r = {{"config_id", row.config_id},
             {"params", row.params},
@@ -73,7 +75,9 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
             {"output", dir + output_name(row)},
             {"reference_output", dir + row.kind + "_reference.exr"},
             {"seed", row.seed ? json(row.seed) : json(nullptr)},
-            {"samples_done", x.samples_done}};
+            {"samples_done", x.samples_done},
+            {"timing_repeats", x.timing_repeats},
+            {"timing", x.timing}};
   r.update(metrics_json(m, xv != nullptr));
   return r;
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -28,12 +29,68 @@ void check_output(const Job& job, const Image& out) {
     throw std::runtime_error(fmt::format("Monte Carlo method output has no channel '{}.var'", ch));
 }
 
+// A job whose first run took less than this is "fast": its first run was a
+// warm-up (page faults, thread pools, caches) and its time is the minimum of
+// repeats until kTimedTotal seconds and kMinRepeats repeats (at most
+// kMaxRepeats). Slower jobs are timed by their one run: a warm-up is lost in
+// their noise, and repeating them would multiply a sweep's cost.
+constexpr double kFastJob = 0.2, kTimedTotal = 0.2, kMaxWall = 1.0, kHardWall = 10.0;
+constexpr int kMinRepeats = 5, kMaxRepeats = 1000;
+
+void time_repeats(const Method& method, const Scene& scene, const RunSettings& st, RunResult& r) {
+  const auto note = r.out.meta.find("timing");  // a method's own account (outside methods)
+  const std::string own = note == r.out.meta.end() ? "" : note->second + "; ";
+  int n = 0;
+  if (r.run_seconds + r.preprocess_seconds < kFastJob) {
+    RunSettings q = st;
+    q.quiet = true;
+    double best = std::numeric_limits<double>::infinity(), total = 0, best_run = 0, best_pre = 0, spent = 0;
+    // Enough when kMinRepeats are done and they timed kTimedTotal, or cost
+    // kMaxWall of wall time (a program's start-up is paid per repeat though
+    // it reports only its render).
+    while (n < kMaxRepeats && spent < kHardWall && !(n >= kMinRepeats && (total >= kTimedTotal || spent >= kMaxWall)) &&
+           !interrupted()) {
+      const double t0 = now_seconds();
+      const RunResult k = method.run(scene, q);
+      const double wall = now_seconds() - t0;
+      spent += wall;
+      if (k.interrupted) break;
+      const double run = k.run_seconds > 0 ? k.run_seconds : std::max(0.0, wall - k.preprocess_seconds);
+      total += run + k.preprocess_seconds;
+      ++n;
+      if (run + k.preprocess_seconds < best) {
+        best = run + k.preprocess_seconds;
+        best_run = run;
+        best_pre = k.preprocess_seconds;
+      }
+    }
+    if (n > 0) {
+      r.run_seconds = best_run;
+      r.preprocess_seconds = best_pre;
+    }
+  }
+  r.out.meta["timing_repeats"] = std::to_string(std::max(n, 1));
+  r.out.meta["timing"] = own + (n > 0 ? fmt::format("min of {} after a warm-up", n) : "single run");
+}
+
 }  // namespace
+
+void verify_job_key(const Job& job, const MethodRegistry& reg) {
+  // A plan is a file from elsewhere: its key must be the one its content
+  // gives, or an edited job would store under (or take the result of)
+  // another job's key and poison the cache for every later run.
+  if (!is_key(job.key)) throw InputError(fmt::format("job key '{}' is not 32 hex digits", job.key));
+  const Scene scene = parse_scene(job.scene, "job " + job.key, job.base_dir);
+  if (expected_key(job, reg, scene) != job.key)
+    throw InputError(fmt::format("job {}: the key does not match the job's content (an edited plan, or one made "
+                                 "by another version): make the plan again", job.key));
+}
 
 JobOutcome run_job(const Job& job, const MethodRegistry& reg, const Cache& cache, int threads, bool quiet) {
   JobOutcome o;
   const double t0 = now_seconds();
   try {
+    verify_job_key(job, reg);
     const Cache::Lock lock(cache, job.key);
     if (cache.has(job)) {
       o.status = JobStatus::Cached;
@@ -51,11 +108,14 @@ JobOutcome run_job(const Job& job, const MethodRegistry& reg, const Cache& cache
       const double r0 = now_seconds();
       RunResult r = method->run(scene, st);
       const double wall = now_seconds() - r0;
+      if (!r.interrupted && !interrupted()) {
+        check_output(job, r.out);
+        if (!(r.run_seconds > 0)) r.run_seconds = std::max(0.0, wall - r.preprocess_seconds);
+        time_repeats(*method, scene, st, r);
+      }
       if (r.interrupted || interrupted()) {
         o.status = JobStatus::Interrupted;
       } else {
-        check_output(job, r.out);
-        if (!(r.run_seconds > 0)) r.run_seconds = std::max(0.0, wall - r.preprocess_seconds);
         if (r.samples_done == 0) r.samples_done = job.budget;
         cache.store(job, r);
         o.status = JobStatus::Ran;
@@ -87,21 +147,32 @@ ExecReport run_jobs(const std::vector<Job>& jobs, const MethodRegistry& reg, con
   const int share = std::max(1, total_threads / workers);
   std::atomic<size_t> next{0}, done{0};
   std::mutex mu;
-  // ETA from the times seen so far: each remaining job is estimated by the
-  // mean time of earlier jobs of its kind, method and budget (the other
-  // configurations'), else by the mean of all jobs so far.
-  std::map<std::string, std::pair<double, int>> seen;
+  // ETA weighted by cost: a job's expected time is its budget times the
+  // measured seconds per budget unit of its kind and method (a reference of
+  // 1024 spp costs 16x the 64-spp row), refined as jobs finish; jobs without a
+  // budget, or of a method not seen yet, count the mean time of their method,
+  // else of every job so far.
+  struct Rate {
+    double seconds = 0, budget = 0, budgetless_seconds = 0;
+    int jobs = 0, budgetless = 0;
+  };
+  std::map<std::string, Rate> seen;
   double seen_total = 0;
   std::vector<uint8_t> finished(todo.size(), 0);
-  auto klass = [](const Job& j) { return fmt::format("{}/{}/{}", j.kind, j.method, j.budget); };
+  auto klass = [](const Job& j) { return j.kind + "/" + j.method; };
+  auto expected = [&](const Job& j, double mean_all) {
+    const auto it = seen.find(klass(j));
+    if (it == seen.end()) return mean_all;
+    const Rate& r = it->second;
+    if (j.budget > 0 && r.budget > 0) return r.seconds / r.budget * static_cast<double>(j.budget);
+    if (r.budgetless > 0) return r.budgetless_seconds / r.budgetless;
+    return (r.seconds + r.budgetless_seconds) / r.jobs;
+  };
   auto eta = [&] {
     const double mean_all = done > 0 ? seen_total / static_cast<double>(done) : 0.0;
     double t = 0;
-    for (size_t k = 0; k < todo.size(); ++k) {
-      if (finished[k]) continue;
-      const auto it = seen.find(klass(*todo[k]));
-      t += it != seen.end() ? it->second.first / it->second.second : mean_all;
-    }
+    for (size_t k = 0; k < todo.size(); ++k)
+      if (!finished[k]) t += expected(*todo[k], mean_all);
     return t / workers;
   };
   const double start = now_seconds();
@@ -128,9 +199,12 @@ ExecReport run_jobs(const std::vector<Job>& jobs, const MethodRegistry& reg, con
       if (o.status == JobStatus::Interrupted) continue;
       const size_t d = ++done;
       finished[i] = 1;
-      auto& sc = seen[klass(job)];
-      sc.first += o.seconds;
-      sc.second += 1;
+      if (o.status == JobStatus::Ran) {  // a cache hit says nothing of the cost
+        Rate& sc = seen[klass(job)];
+        ++sc.jobs;
+        if (job.budget > 0) sc.seconds += o.seconds, sc.budget += static_cast<double>(job.budget);
+        else sc.budgetless_seconds += o.seconds, ++sc.budgetless;
+      }
       seen_total += o.seconds;
       if (!opt.quiet) {
         const double t = now_seconds() - start;

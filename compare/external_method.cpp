@@ -13,6 +13,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -103,10 +105,14 @@ class ExternalMethod final : public Method {
   std::string version() const override { return version_; }
 
   RunResult run(const Scene& scene, const RunSettings& st) const override {
-    static std::atomic<unsigned> counter{0};
-    const fs::path dir = fs::temp_directory_path() /
-                         fmt::format("beamshaft-ext-{}-{}", ::getpid(), counter.fetch_add(1));
-    fs::create_directories(dir);
+    // A private folder (mkdtemp: a new name, mode 0700) so that no other user
+    // of a shared /tmp can plant an out.exr, swap log.txt for a symlink or read
+    // the scene.
+    std::string tmpl = (fs::temp_directory_path() / "beamshaft-ext-XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr)
+      throw std::runtime_error(fmt::format("outside method '{}': cannot make a private temporary folder in {}: {}",
+                                           s_.name, fs::temp_directory_path().string(), std::strerror(errno)));
+    const fs::path dir = tmpl;
     struct Cleanup {
       fs::path p;
       ~Cleanup() {
@@ -127,6 +133,7 @@ class ExternalMethod final : public Method {
       args.push_back(replace_all(v, "{kind}", kind_));
     }
     const auto t0 = std::chrono::steady_clock::now();
+    const auto started = fs::file_time_type::clock::now();
     const int status = spawn_and_wait(args, log);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     RunResult r;
@@ -141,7 +148,15 @@ class ExternalMethod final : public Method {
       throw std::runtime_error(fmt::format("{} was killed by signal {}: {}", who, WTERMSIG(status), last_lines(log, 3)));
     if (WEXITSTATUS(status) != 0)
       throw std::runtime_error(fmt::format("{} exited with {}: {}", who, WEXITSTATUS(status), last_lines(log, 3)));
-    if (!fs::exists(out)) throw std::runtime_error(fmt::format("{} wrote no EXR to {{out}}", who));
+    std::error_code ec;
+    const auto st_out = fs::symlink_status(out, ec);
+    if (ec || !fs::exists(st_out)) throw std::runtime_error(fmt::format("{} wrote no EXR to {{out}}", who));
+    // Only a regular file the program wrote itself is a result: not a link
+    // to elsewhere, not something older than the run.
+    if (!fs::is_regular_file(st_out))
+      throw std::runtime_error(fmt::format("{}: {{out}} is not a regular file (a link or a device): refused", who));
+    if (fs::last_write_time(out, ec) < started - std::chrono::seconds(1) || ec)
+      throw std::runtime_error(fmt::format("{}: {{out}} predates the program's start: refused", who));
     const Image theirs = read_exr(out);
     const std::string vc = value_channel(kind_), ch = s_.channel.empty() ? vc : s_.channel;
     if (theirs.channel_index(ch) < 0)
@@ -154,28 +169,84 @@ class ExternalMethod final : public Method {
     r.out.meta["tool"] = "outside:" + s_.command.front();
     r.out.meta["seed"] = std::to_string(st.seed);
     const double self = meta_seconds(theirs, "wall_time_s");
-    r.run_seconds = self >= 0 ? self : wall;
+    if (self >= 0) {
+      r.run_seconds = self;
+      r.out.meta["timing"] = "the program's own (beamshaft:wall_time_s)";
+    } else {
+      const Startup su = startup();
+      r.run_seconds = std::max(0.0, wall - su.seconds);
+      r.out.meta["timing"] = su.seconds > 0 ? fmt::format("whole program less {:.3g} s start-up of {}", su.seconds, su.what)
+                                            : "whole program (start-up included)";
+    }
     r.preprocess_seconds = std::max(0.0, meta_seconds(theirs, "preprocess_s"));
     r.samples_done = st.samples;
     return r;
   }
 
  private:
+  struct Startup {
+    double seconds = 0;  // 0 = not an interpreter we know how to start idle
+    std::string what;
+  };
+  // The start-up of the command's interpreter, for a program that reports no
+  // time of its own: the minimum of 3 idle runs (python3 -c pass, node -e '',
+  // ...), measured once per method. Imports the program makes are still
+  // counted; a compiled program's start-up is taken as 0.
+  Startup startup() const {
+    std::call_once(startup_once_, [this] {
+      const std::string prog = s_.command.front();
+      const std::string base = fs::path(prog).filename().string();
+      std::vector<std::string> idle;
+      if (base.rfind("python", 0) == 0 || base.rfind("pypy", 0) == 0) idle = {prog, "-c", "pass"};
+      else if (base == "node" || base == "ruby" || base == "perl" || base == "julia") idle = {prog, "-e", ""};
+      else if (base == "Rscript") idle = {prog, "-e", "0"};
+      else if (base == "bash" || base == "sh" || base == "dash") idle = {prog, "-c", ":"};
+      if (idle.empty()) return;
+      std::string tmpl = (fs::temp_directory_path() / "beamshaft-ext-XXXXXX").string();
+      if (::mkdtemp(tmpl.data()) == nullptr) return;
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3 && !interrupted(); ++k) {
+        const std::string log = (fs::path(tmpl) / fmt::format("idle-{}.txt", k)).string();
+        const auto t0 = std::chrono::steady_clock::now();
+        int status = -1;
+        try {
+          status = spawn_and_wait(idle, log);
+        } catch (const std::exception&) {
+          break;
+        }
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (status < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) break;
+        best = std::min(best, t);
+      }
+      std::error_code ec;
+      fs::remove_all(tmpl, ec);
+      if (std::isfinite(best)) startup_ = {best, base};
+    });
+    return startup_;
+  }
+
   // The exit status of waitpid, or -1 (waitpid failed), -2 (interrupted: the program got
   // SIGTERM), -3 (timed out: SIGKILL). A program that cannot start throws.
   int spawn_and_wait(const std::vector<std::string>& args, const std::string& log) const {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW, 0600);
     posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
     posix_spawn_file_actions_addchdir_np(&fa, s_.base_dir.c_str());
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
+    // Its own process group, so that a timeout or an interrupt ends the
+    // program's children too (a shell script, a Python driver's renderer).
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);
     pid_t pid = 0;
-    const int rc = posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+    const int rc = posix_spawnp(&pid, argv[0], &fa, &attr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&attr);
     if (rc != 0)
       throw std::runtime_error(fmt::format("outside method '{}': cannot start '{}': {}", s_.name, args.front(),
                                            std::strerror(rc)));
@@ -188,9 +259,10 @@ class ExternalMethod final : public Method {
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool over = s_.timeout_s > 0 && t > s_.timeout_s;
       if (interrupted() || over) {
-        ::kill(pid, over ? SIGKILL : SIGTERM);
+        ::kill(-pid, over ? SIGKILL : SIGTERM);
         while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
         }
+        ::kill(-pid, SIGKILL);  // what is left of the group after its leader ended
         return over ? -3 : -2;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(sleep_ms));
@@ -199,6 +271,8 @@ class ExternalMethod final : public Method {
 
   ExternalSpec s_;
   std::string kind_, version_;
+  mutable std::once_flag startup_once_;
+  mutable Startup startup_;
 };
 
 }  // namespace

@@ -35,6 +35,37 @@ using namespace bs::cmp;
 
 namespace {
 
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The programs a sweep's outside methods run ("command"), one line each: a
+// sweep file with commands is code, so nothing runs them without the user's
+// --allow-commands (docs/sweep-format.md, "Outside methods").
+std::vector<std::string> outside_commands(const json& sweep_as_run, const std::string& only_method = "") {
+  std::vector<std::string> out;
+  for (const auto& m : sweep_as_run.value("methods", json::array())) {
+    if (!m.is_object() || !m.contains("command")) continue;
+    if (!only_method.empty() && m.value("name", "") != only_method) continue;
+    std::string line = m.value("name", "?") + ":";
+    for (const auto& a : m.at("command")) line += " " + shell_quote(a.get<std::string>());
+    if (m.contains("working_dir")) line += "   (in " + m.at("working_dir").get<std::string>() + ")";
+    out.push_back(line);
+  }
+  return out;
+}
+
+void require_allowed(const std::vector<std::string>& cmds, bool allowed, bool quiet, const std::string& source) {
+  if (cmds.empty()) return;
+  std::string list;
+  for (const auto& c : cmds) list += "\n  " + c;
+  if (!allowed)
+    throw bs::InputError(fmt::format("{}: this sweep runs programs (outside methods):{}\nA sweep file with commands is "
+                                     "code: read it, then pass --allow-commands to run them", source, list));
+  if (!quiet) fmt::print(stderr, "compare: --allow-commands: this sweep runs these programs:{}\n", list);
+}
 
 std::string default_cache() {
   const char* env = std::getenv("BEAMSHAFT_CACHE");
@@ -63,7 +94,12 @@ LoadedSweep load_sweep_and_methods(const std::string& path) {
 // A plan file, or a sweep file planned now.
 Plan load_plan_or_sweep(const std::string& path, const Cache& cache) {
   const json j = read_json(path);
-  if (j.contains("jobs")) return plan_from_json(j, path);
+  if (j.contains("jobs")) {
+    Plan p = plan_from_json(j, path);
+    const auto methods = registry_for(p.sweep, path, bs::directory_of(path));
+    for (const Job& job : p.jobs) verify_job_key(job, *methods);  // a plan is a file from elsewhere
+    return p;
+  }
   const LoadedSweep ls = load_sweep_and_methods(path);
   return make_plan(ls.sweep, expand(ls.sweep), *ls.reg, &cache);
 }
@@ -79,25 +115,21 @@ json provenance(const std::string& command, const std::string& started, const st
           {"sweep_file", sweep}};
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 void print_score(const Score& r, const ScoreOptions& o) {
   const Metrics& m = r.m;
   fmt::print("compare score: {}, {} {} scored ({}), candidate channel '{}'\n", r.kind, m.elements,
              r.kind == "psi" ? "bins" : "pixels", r.region.description, r.cand_channel);
   if (m.non_finite) fmt::print("  {} non-finite values in the candidate: no error can be given\n", m.non_finite);
-  fmt::print("  rel. RMS error  {:.4g} +- {:.2g}\n", m.rel_rms, m.rel_rms_se);
-  fmt::print("  noise floor     {:.4g} (the reference's own; an exact method would score this)\n", m.noise_floor);
-  fmt::print("  without noise   {:.4g} +- {:.2g} (the candidate's own error, both inputs' noise taken out)\n",
-             m.rel_bias, m.rel_bias_se);
-  fmt::print("  verdict         {}\n", m.above_noise ? fmt::format("the error is the candidate's (rel. RMS above {} x the floor)",
-                                                                   o.metrics.above_noise_factor)
-                                                      : "rel. RMS within the noise factor of the floor: read the error without noise, or "
-                                                        "score against a longer reference");
+  const std::string hi = std::isfinite(m.error_hi) ? fmt::format("{:.4g}", m.error_hi) : "unbounded";
+  fmt::print("  error           {:.4g}, 95% interval [{:.4g}, {}] (relative RMS, both inputs' noise taken out)\n",
+             m.error, m.error_lo, hi);
+  fmt::print("  verdict         {}\n",
+             m.resolved ? fmt::format("resolved: the interval is narrow enough to rank (half-width <= max({}, {} x error))",
+                                      o.metrics.resolve_width, o.metrics.resolve_fraction)
+                        : "NOT resolved: the interval is too wide to rank this candidate; score against a longer reference");
+  fmt::print("  rel. RMS error  {:.4g} +- {:.2g} (noise included)\n", m.rel_rms, m.rel_rms_se);
+  fmt::print("  noise floor     {:.4g} (the reference's own; an exact method would score this rel. RMS)\n", m.noise_floor);
   fmt::print("  max / p95 rel.  {:.4g} / {:.4g}\n", m.max_rel, m.p95_rel);
   if (r.cand_has_var) fmt::print("  candidate noise {:.4g}\n", m.method_noise);
   if (std::isfinite(o.time_s)) fmt::print("  time            {:.4g} s\n", o.time_s);
@@ -115,13 +147,15 @@ int main(int argc, char** argv) {
   std::string sweep_path, plan_path, out, cache = default_cache(), key;
   long long index = -1;
   int threads = 0, jobs = 1;
-  bool quiet = false, partial = false, report = false;
+  bool quiet = false, partial = false, report = false, allow_commands = false;
   RegressOptions ropt;
   auto add_exec = [&](CLI::App* c) {
     c->add_option("--cache", cache, "Result cache folder, shared by sweeps (env BEAMSHAFT_CACHE)")->capture_default_str();
     c->add_option("--threads", threads, "Worker threads in total (0 = all cores)")->check(CLI::Range(0, 4096));
     c->add_option("--jobs", jobs, "Jobs run at once, each with threads/jobs workers")->check(CLI::Range(1, 4096))->capture_default_str();
     c->add_flag("--quiet", quiet, "No progress output");
+    c->add_flag("--allow-commands", allow_commands,
+                "Run the sweep's outside-method commands (a sweep file with commands is code: read it first)");
   };
   CLI::App* run = app.add_subcommand("run", "Plan the sweep, run the jobs the cache lacks, collect the results");
   run->add_option("sweep", sweep_path, "Sweep file (JSON)")->required();
@@ -164,7 +198,9 @@ int main(int argc, char** argv) {
   sc->add_option("--time", so.time_s, "The candidate's run time in seconds, recorded with the score")->check(CLI::NonNegativeNumber);
   sc->add_option("--psi-axis-bins", so.metrics.psi_axis_bins, "Psi: r bins left out at the axis")->check(CLI::Range(0, 1000000))->capture_default_str();
   sc->add_option("--floor-fraction", so.metrics.floor_fraction, "eps_floor of max_rel, as a fraction of max |ref|")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  sc->add_option("--above-noise-factor", so.metrics.above_noise_factor, "above_noise: rel_rms > factor x noise floor")->check(CLI::PositiveNumber)->capture_default_str();
+  sc->add_option("--above-noise-factor", so.metrics.above_noise_factor, "above_noise (kept for old readers): rel_rms > factor x noise floor")->check(CLI::PositiveNumber)->capture_default_str();
+  sc->add_option("--resolve-width", so.metrics.resolve_width, "resolved: the error's 95% half-width <= max(this, fraction x error)")->check(CLI::PositiveNumber)->capture_default_str();
+  sc->add_option("--resolve-fraction", so.metrics.resolve_fraction, "the relative part of resolved")->check(CLI::Range(0.0, 10.0))->capture_default_str();
   sc->add_option("--json", json_out, "Also write the score as JSON to this file");
   sc->add_option("--map", map_out, "Also write error maps (error, rel_error, z, scored) as EXR");
   sc->add_option("--max-rel-rms", max_rel_rms, "Exit 1 if rel_rms exceeds this (or is not finite): a gate for your own CI")->check(CLI::NonNegativeNumber);
@@ -179,6 +215,7 @@ int main(int argc, char** argv) {
       const LoadedSweep ls = load_sweep_and_methods(sweep_path);
       const Sweep& s = ls.sweep;
       make_plan(s, expand(s), *ls.reg);  // every configuration valid before any work
+      require_allowed(outside_commands(s.as_run), allow_commands, quiet, sweep_path);
       if (out.empty()) out = "out/" + s.name;
       fs::create_directories(out);
       bs::check_writable((fs::path(out) / "results.json").string());
@@ -253,6 +290,7 @@ int main(int argc, char** argv) {
       } else {
         throw bs::InputError("run-job: give --index or --key");
       }
+      require_allowed(outside_commands(p.sweep, jb->method), allow_commands, quiet, plan_path);
       const Cache c(cache);
       const auto methods = registry_for(p.sweep, plan_path, bs::directory_of(plan_path));
       const JobOutcome o = run_job(*jb, *methods, c, threads, quiet);

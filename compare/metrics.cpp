@@ -32,8 +32,41 @@ double percentile(std::vector<double>& v, double q) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
+std::pair<double, double> fieller_interval(double S, double T, double v_s, double c, double v_t, double z) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double z2 = z * z;
+  // rho^2 a - 2 rho b + k <= 0
+  const double a = T * T - z2 * v_t, b = S * T - z2 * c, k = S * S - z2 * v_s;
+  if (!(T > 0) || !(a > 0)) return {0.0, kInf};  // T not clearly above 0: no upper bound
+  const double disc = b * b - a * k;
+  double lo, hi;
+  if (disc >= 0) {
+    const double sq = std::sqrt(disc);
+    lo = (b - sq) / a;
+    hi = (b + sq) / a;
+  } else {  // plug-in variances not jointly positive: the delta method at rho = S / T
+    const double rho = S / T;
+    const double half = z * std::sqrt(std::max(0.0, v_s - 2 * rho * c + rho * rho * v_t)) / T;
+    lo = rho - half;
+    hi = rho + half;
+  }
+  return {std::max(0.0, lo), std::max(0.0, hi)};
+}
+
+double variance_dof_of(const Image& out) {
+  const auto it = out.meta.find("variance_dof");
+  if (it == out.meta.end()) return 0;
+  try {
+    const double d = std::stod(it->second);
+    return std::isfinite(d) && d > 0 ? d : 0;
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
 Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x_var, const std::vector<float>& ref,
-                        const std::vector<float>* ref_var, const Region& region, const MetricsSpec& m) {
+                        const std::vector<float>* ref_var, const Region& region, const MetricsSpec& m,
+                        VarianceDof dof) {
   const size_t n = ref.size();
   if (x.size() != n || region.mask.size() != n || (x_var && x_var->size() != n) || (ref_var && ref_var->size() != n))
     throw std::invalid_argument("compute_metrics: sizes differ");
@@ -45,6 +78,10 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   const double eps_floor = m.floor_fraction * ref_max;
   out.eps_floor = eps_floor;
   double err2 = 0, ref2 = 0, rvar = 0, xvar = 0, d2v = 0, b2v = 0, v2 = 0;
+  // Fieller's interval (header): unbiased sums for Var(S), Var(T), Cov(S, T)
+  // (unclipped per element, so that pure-noise elements add nothing on
+  // average) and the variance estimates' own noise.
+  double s_dv = 0, s_tv = 0, s_btv = 0, vr2 = 0, vx2 = 0, vrvx = 0;
   std::vector<double> rel;
   for (size_t i = 0; i < n; ++i) {
     if (!region.mask[i]) continue;
@@ -56,6 +93,10 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
     rvar += vr;
     xvar += vx;
     v2 += (vr + vx) * (vr + vx);
+    vr2 += vr * vr;
+    vx2 += vx * vx;
+    vrvx += vr * vx;
+    s_tv += (r * r - vr) * vr;
     if (!std::isfinite(v)) {
       ++out.non_finite;
       continue;
@@ -63,6 +104,8 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
     err2 += (v - r) * (v - r);
     d2v += (v - r) * (v - r) * (vr + vx);
     b2v += std::max(0.0, (v - r) * (v - r) - vr - vx) * (vr + vx);  // bias_i^2 estimated without the noise
+    s_dv += ((v - r) * (v - r) - vr - vx) * (vr + vx);
+    s_btv += ((v - r) * r + vr) * vr;
     const double denom = std::max(std::abs(r), eps_floor);
     rel.push_back(denom > 0 ? std::abs(v - r) / denom : (v == r ? 0.0 : std::numeric_limits<double>::infinity()));
   }
@@ -71,7 +114,9 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   out.method_noise = norm > 0 ? std::sqrt(xvar) / norm : kNaN;
   if (out.non_finite > 0 || !(norm > 0)) {
     out.rel_rms = out.max_rel = out.p95_rel = out.rel_rms_se = out.rel_bias = out.rel_bias_se = kNaN;
+    out.error = out.error_lo = out.error_hi = kNaN;
     out.above_noise = true;
+    out.resolved = false;
     return out;
   }
   out.rel_rms = std::sqrt(err2) / norm;
@@ -86,6 +131,31 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   } else {  // the reference is all noise: nothing to measure against
     out.rel_bias = out.rel_bias_se = kNaN;
   }
+  {
+    const double S = err2 - rvar - xvar, T = truth2;
+    // A variance from dof degrees of freedom has E[var_hat^2] = var^2 (1 + 2 / dof):
+    // k = 2 / (dof + 2) turns sums of var_hat^2 into the unbiased corrections.
+    const double kr = dof.ref > 0 ? 2 / (dof.ref + 2) : 0.0, kx = dof.x > 0 ? 2 / (dof.x + 2) : 0.0;
+    const double sum_v2 = vr2 * (1 - kr) + 2 * vrvx + vx2 * (1 - kx);  // sum v_i^2
+    const double sum_vr2 = vr2 * (1 - kr);                             // sum var_ref_i^2
+    // Not clipped at 0: a clipped estimate leans high where the error is
+    // small, and the interval would over-cover (tests/compare/metrics_interval_test.cpp).
+    const double b2v = s_dv + kr * vr2 + kx * vx2;                     // sum bias_i^2 v_i
+    const double t2v = s_tv + kr * vr2;                                // sum truth_i^2 var_ref_i
+    const double btv = s_btv - kr * vr2;                               // sum bias_i truth_i var_ref_i
+    const double nr = kr * vr2, nx = kx * vx2;                         // Var of the sums of var estimates
+    // Each variance at least its pure-noise part's half, should the bias
+    // terms' own noise pull it below that.
+    const double v_s = std::max(4 * b2v + 2 * sum_v2 + nr + nx, sum_v2);
+    const double v_t = std::max(4 * t2v + 2 * sum_vr2 + nr, sum_vr2);
+    const double c = 2 * sum_vr2 - 4 * btv + nr;
+    const auto [lo, hi] = fieller_interval(S, T, v_s, c, v_t);
+    out.error = truth2 > 0 ? out.rel_bias : kNaN;
+    out.error_lo = std::sqrt(lo);
+    out.error_hi = std::sqrt(hi);
+    out.resolved = std::isfinite(out.error) && std::isfinite(out.error_hi) &&
+                   out.error_hi - out.error_lo <= 2 * std::max(m.resolve_width, m.resolve_fraction * out.error);
+  }
   out.max_rel = rel.empty() ? 0.0 : *std::max_element(rel.begin(), rel.end());
   out.p95_rel = percentile(rel, 0.95);
   out.above_noise = out.rel_rms > m.above_noise_factor * out.noise_floor;
@@ -94,7 +164,11 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
 
 nlohmann::json metrics_json(const Metrics& m, bool method_has_var) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  return {{"rel_rms", num(m.rel_rms)},
+  return {{"error", num(m.error)},
+          {"error_lo", num(m.error_lo)},
+          {"error_hi", num(m.error_hi)},
+          {"resolved", m.resolved},
+          {"rel_rms", num(m.rel_rms)},
           {"rel_rms_se", num(m.rel_rms_se)},
           {"rel_bias", num(m.rel_bias)},
           {"rel_bias_se", num(m.rel_bias_se)},

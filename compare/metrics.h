@@ -34,6 +34,32 @@
 //                 in place of bias_i^2, is larger: it stays as `compare regress`
 //                 uses it.) What to read when above_noise is false: a reference
 //                 too short to separate the error still gives its size.
+//   error       = rel_bias, the headline error. error_lo, error_hi: its 95%
+//                 interval, by Fieller's method for the ratio rho = error^2 =
+//                 S / T of the two unbiased sums S = sum d_i^2 - sum var_ref_i -
+//                 sum var_x_i and T = sum ref_i^2 - sum var_ref_i: the rho with
+//                 (S - rho T)^2 <= z^2 Var(S - rho T), z = 1.96, where
+//                 Var(S - rho T) = V_S - 2 rho C + rho^2 V_T from the Gaussian
+//                 moments per element (v_i = var_ref_i + var_x_i, b_i the bias,
+//                 t_i the truth):
+//                   Var(d_i^2) = 4 b_i^2 v_i + 2 v_i^2,  Var(ref_i^2) = 4 t_i^2 var_ref_i + 2 var_ref_i^2,
+//                   Cov(d_i^2, ref_i^2) = 2 var_ref_i^2 - 4 b_i t_i var_ref_i,
+//                 the sums of b_i^2 v_i, t_i^2 var_ref_i and b_i t_i var_ref_i
+//                 estimated without bias from (d_i^2 - v_i) v_i, (ref_i^2 -
+//                 var_ref_i) var_ref_i and (d_i ref_i + var_ref_i) var_ref_i, with
+//                 the noise of the variance estimates themselves (a variance of
+//                 the mean from k batches has Var = 2 var^2 / dof, dof = k - 1;
+//                 VarianceDof, 0 = taken as exact) corrected for and counted: it
+//                 enters S and T alike for the reference. Solving the quadratic in rho and taking square
+//                 roots (rho < 0 clipped to 0) gives the interval; it is
+//                 unbounded above (error_hi = +inf, null in JSON) when T itself is
+//                 not clearly positive (the reference is mostly noise). Unlike
+//                 error +- 1.96 se it stays honest near 0 and where the noise is
+//                 the size of the error (tests/compare/metrics_interval_test.cpp
+//                 holds its coverage by simulation).
+//   resolved    = error_hi - error_lo <= 2 max(resolve_width, resolve_fraction * error):
+//                 the interval is narrow enough to rank the method. The verdict
+//                 to read; above_noise stays in the rows for older readers only.
 // A non-finite x_i makes rel_rms, rel_bias, max_rel and p95_rel NaN (null in JSON) and
 // above_noise true: a broken output is never reported as accurate.
 #include <cstdint>
@@ -60,15 +86,33 @@ struct Metrics {
   double rel_rms = 0, max_rel = 0, p95_rel = 0, noise_floor = 0, method_noise = 0, rel_rms_se = 0;
   double rel_bias = 0, rel_bias_se = 0;
   double eps_floor = 0;  // floor_fraction * max |ref| over the region: max_rel's smallest denominator
+  double error = 0, error_lo = 0, error_hi = 0;  // error = rel_bias; [lo, hi] its 95% interval
   bool above_noise = false;
+  bool resolved = false;
   size_t elements = 0, non_finite = 0;
 };
 
+// Degrees of freedom of each input's variance estimate (passes - 1 for the
+// path tracer, batches - 1 for photon counting; the outputs' `variance_dof`
+// metadata); 0 = unknown, the variance is then taken as exact.
+struct VarianceDof {
+  double x = 0, ref = 0;
+};
+
 Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x_var, const std::vector<float>& ref,
-                        const std::vector<float>* ref_var, const Region& region, const MetricsSpec& m);
+                        const std::vector<float>* ref_var, const Region& region, const MetricsSpec& m,
+                        VarianceDof dof = {});
+
+// Fieller's 95% interval [lo, hi] of rho = S / T from Var(S - rho T) =
+// v_s - 2 rho c + rho^2 v_t (see above), clipped to rho >= 0; hi = +inf
+// when T is not clearly positive. Exposed for the tests.
+std::pair<double, double> fieller_interval(double S, double T, double v_s, double c, double v_t, double z = 1.959963984540054);
+
+// The variance-estimate degrees of freedom an output's metadata records (0 if none).
+double variance_dof_of(const Image& out);
 
 // The metrics as the fields of a results row (docs/compare-output.md):
-// rel_rms, rel_rms_se, rel_bias, rel_bias_se, max_rel, p95_rel, noise_floor,
+// error, error_lo, error_hi, resolved, rel_rms, rel_rms_se, rel_bias, rel_bias_se, max_rel, p95_rel, noise_floor,
 // above_noise, method_noise (null unless the method has a variance) and
 // elements; non-finite numbers are null.
 nlohmann::json metrics_json(const Metrics& m, bool method_has_var);

@@ -1,5 +1,7 @@
 #include "plan.h"
 
+#include <cctype>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -52,6 +54,8 @@ const json* lookup(const json& j, const std::string& path) {
   return node;
 }
 
+}  // namespace
+
 std::string cache_key(const Job& job, const MethodEntry& e, const Scene& scene) {
   json s = job.scene;
   s.erase("name");
@@ -67,6 +71,23 @@ std::string cache_key(const Job& job, const MethodEntry& e, const Scene& scene) 
   if (!job.deterministic) k["seed"] = job.seed;
   return hash_json(k);
 }
+
+std::string expected_key(const Job& job, const MethodRegistry& reg, const Scene& scene) {
+  return cache_key(job, reg.get(job.kind, job.method), scene);
+}
+
+bool is_key(const std::string& k) {
+  return k.size() == 32 && k.find_first_not_of("0123456789abcdef") == std::string::npos;
+}
+
+bool is_safe_name(const std::string& n) {
+  if (n.empty() || n.size() > 64 || n == "." || n == "..") return false;
+  for (unsigned char c : n)
+    if (!std::isalnum(c) && c != '_' && c != '-' && c != '.' && c != '+') return false;
+  return true;
+}
+
+namespace {
 
 Job make_job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget,
              uint64_t seed, const Config& cfg, const Sweep& sw, const MethodRegistry& reg) {
@@ -226,6 +247,44 @@ json plan_to_json(const Plan& p) {
   return j;
 }
 
+namespace {
+
+// A plan file comes from elsewhere (another user, a cluster's shared folder):
+// every key, id and name that becomes a file name or a script word is checked
+// against its format before anything uses it.
+void check_plan_names(const Plan& p, const std::string& source) {
+  auto bad = [&](const std::string& what, const std::string& v) {
+    throw InputError(fmt::format("{}: {} '{}' is not of its format{}", source, what, v,
+                                 what.find("key") != std::string::npos ? " (32 hex digits)" : " (letters, digits, _-.+)"));
+  };
+  static const auto is_config_id = [](const std::string& id) {
+    const size_t dash = id.find('-');
+    return id.size() > 1 && id[0] == 'c' && dash != std::string::npos && dash > 1 &&
+           id.find_first_not_of("0123456789", 1) == dash && id.size() == dash + 9 &&
+           id.find_first_not_of("0123456789abcdef", dash + 1) == std::string::npos;
+  };
+  for (const auto& c : p.configs)
+    if (!is_config_id(c.id)) bad("config id", c.id);
+  for (const auto& jb : p.jobs) {
+    if (!is_key(jb.key)) bad("job key", jb.key);
+    if (!is_safe_name(jb.method)) bad("method name", jb.method);
+    if (jb.kind != "image" && jb.kind != "psi") bad("kind", jb.kind);
+    for (const auto& c : jb.configs)
+      if (!is_config_id(c)) bad("config id", c);
+  }
+  for (const auto& r : p.rows) {
+    if (!is_config_id(r.config_id)) bad("config id", r.config_id);
+    if (!is_key(r.job_key)) bad("row job_key", r.job_key);
+    if (!r.ref_key.empty() && !is_key(r.ref_key)) bad("row ref_key", r.ref_key);
+    if (!is_safe_name(r.method)) bad("method name", r.method);
+    if (r.kind != "image" && r.kind != "psi") bad("kind", r.kind);
+  }
+  const std::string name = p.sweep.value("name", "");
+  if (!is_safe_name(name)) bad("sweep name", name);
+}
+
+}  // namespace
+
 Plan plan_from_json(const json& j, const std::string& source) {
   try {
     if (j.at("format") != "beamshaft-compare-plan/1") throw InputError(fmt::format("{}: not a compare plan", source));
@@ -236,6 +295,8 @@ Plan plan_from_json(const json& j, const std::string& source) {
     p.metrics.psi_axis_bins = m.at("psi_axis_bins").get<int>();
     p.metrics.floor_fraction = m.at("floor_fraction").get<double>();
     p.metrics.above_noise_factor = m.at("above_noise_factor").get<double>();
+    p.metrics.resolve_width = m.value("resolve_width", 0.05);
+    p.metrics.resolve_fraction = m.value("resolve_fraction", 0.1);
     for (const auto& c : j.at("configs"))
       p.configs.push_back({c.at("id").get<std::string>(), c.at("index").get<int>(), c.at("params"), c.at("scene"),
                            c.at("base_dir").get<std::string>()});
@@ -249,6 +310,7 @@ Plan plan_from_json(const json& j, const std::string& source) {
                         r.at("budget").get<uint64_t>(), r.at("seed").get<uint64_t>(),
                         r.at("job_key").get<std::string>(), r.at("ref_key").get<std::string>(),
                         r.at("reference").get<std::string>()});
+    check_plan_names(p, source);
     return p;
   } catch (const json::exception& e) {
     throw InputError(fmt::format("{}: not a valid compare plan: {}", source, e.what()));

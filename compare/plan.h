@@ -82,6 +82,15 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
 nlohmann::json plan_to_json(const Plan& p);
 Plan plan_from_json(const nlohmann::json& j, const std::string& source);  // throws InputError
 nlohmann::json job_to_json(const Job& j);
+
+// The key a job's content gives (what make_plan computed): run-job checks a
+// plan's key against it, so an edited plan cannot store a result under
+// another job's key.
+std::string expected_key(const Job& job, const MethodRegistry& reg, const Scene& scene);
+bool is_key(const std::string& k);          // 32 lowercase hex digits
+// Sweep, method and output names: [A-Za-z0-9_.+-], 1-64 characters, not "." or
+// ".." (they name folders and files and appear in job scripts).
+bool is_safe_name(const std::string& n);
 Job job_from_json(const nlohmann::json& j);
 
 }  // namespace bs::cmp

@@ -54,8 +54,8 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
   s.ref_has_var = ref.channel_index(rvar) >= 0;
   s.cand_has_var = cand.channel_index(cvar) >= 0;
   if (!s.ref_has_var)
-    s.warnings.push_back(fmt::format("the reference has no '{}': its noise floor counts as 0, so above_noise cannot "
-                                     "tell noise from error",
+    s.warnings.push_back(fmt::format("the reference has no '{}': its noise floor counts as 0 and the error's "
+                                     "interval leaves the reference's noise out",
                                      rvar));
   const json rs = physical_scene(ref, s.kind), cs = physical_scene(cand, s.kind);
   if (!rs.is_null() && !cs.is_null() && rs != cs)
@@ -66,7 +66,7 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
   const std::vector<float>& r = ref.channel(s.ref_channel);
   const std::vector<float>* xv = s.cand_has_var ? &cand.channel(cvar) : nullptr;
   const std::vector<float>* rv = s.ref_has_var ? &ref.channel(rvar) : nullptr;
-  s.m = compute_metrics(x, xv, r, rv, s.region, o.metrics);
+  s.m = compute_metrics(x, xv, r, rv, s.region, o.metrics, {variance_dof_of(cand), variance_dof_of(ref)});
 
   s.maps = Image(ref.width, ref.height);
   s.maps.add_channel("error");
@@ -103,7 +103,9 @@ json score_json(const Score& s, const ScoreOptions& o) {
             {"metrics",
              {{"psi_axis_bins", o.metrics.psi_axis_bins},
               {"floor_fraction", o.metrics.floor_fraction},
-              {"above_noise_factor", o.metrics.above_noise_factor}}},
+              {"above_noise_factor", o.metrics.above_noise_factor},
+              {"resolve_width", o.metrics.resolve_width},
+              {"resolve_fraction", o.metrics.resolve_fraction}}},
             {"warnings", s.warnings}});
   return j;
 }

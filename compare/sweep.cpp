@@ -10,6 +10,7 @@
 #include "core/json_fields.h"
 #include "external_method.h"
 #include "hash.h"
+#include "plan.h"
 
 namespace bs::cmp {
 
@@ -65,6 +66,7 @@ MethodSpec parse_method(const json& v, const std::string& source, const std::str
   const json obj = v.is_string() ? json{{"name", v}} : v;
   const Fields f(obj, source, path);
   m.name = f.string("name");
+  if (!is_safe_name(m.name)) f.fail("name", "must be 1-64 letters, digits and _-.+ (it names output files)");
   if (f.has("command")) m.outside = external_json(parse_external(f, sweep_dir));  // registry_for registered it
   if (f.has("kinds")) {
     for (const auto& k : f.array("kinds")) {
@@ -113,8 +115,8 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   const std::string sweep_dir = base_dir;
   const Fields top(j, file, "");
   s.name = top.string("name");
-  if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos || s.name == "." || s.name == "..")
-    top.fail("name", "must be a non-empty name without slashes (it names the output folder)");
+  if (!is_safe_name(s.name))
+    top.fail("name", "must be 1-64 letters, digits and _-.+ (it names the output folder and cluster jobs)");
   top.string("description", "");
   top.boolean("paper_table", false);  // read by the report: put the paper's published RMS next to these rows
   const json& sc = top.raw("scene");
@@ -136,6 +138,7 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
       if (!v.is_string()) top.fail("set", "expected strings \"field=value\"");
       s.set.push_back(v.get<std::string>());
     }
+  s.design = top.choice("design", {"product", "one_at_a_time"}, "product");
   if (top.has("axes")) {
     const json& axes = top.array("axes");
     for (size_t i = 0; i < axes.size(); ++i) s.axes.push_back(parse_axis(Fields(axes[i], file, fmt::format("axes.{}", i))));
@@ -207,6 +210,10 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
     require_range(m, "floor_fraction", s.metrics.floor_fraction, 0, 1, true, true);
     s.metrics.above_noise_factor = m.number("above_noise_factor", 3);
     require_range(m, "above_noise_factor", s.metrics.above_noise_factor, 0, 1e6, true);
+    s.metrics.resolve_width = m.number("resolve_width", 0.05);
+    require_range(m, "resolve_width", s.metrics.resolve_width, 0, 10, true);
+    s.metrics.resolve_fraction = m.number("resolve_fraction", 0.1);
+    require_range(m, "resolve_fraction", s.metrics.resolve_fraction, 0, 10, false);
     m.finish();
   }
   top.finish();
@@ -215,6 +222,7 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   json& a = s.as_run;
   a = j;
   a["scene_file"] = s.scene_source;
+  a["design"] = s.design;
   a["scene"] = s.base_scene;
   a["kinds"] = s.kinds;
   a["seed"] = s.seed;
@@ -233,7 +241,8 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
     }
   }
   a["metrics"] = {{"psi_axis_bins", s.metrics.psi_axis_bins}, {"floor_fraction", s.metrics.floor_fraction},
-                  {"above_noise_factor", s.metrics.above_noise_factor}};
+                  {"above_noise_factor", s.metrics.above_noise_factor}, {"resolve_width", s.metrics.resolve_width},
+                  {"resolve_fraction", s.metrics.resolve_fraction}};
   return s;
 }
 
@@ -244,7 +253,75 @@ Sweep load_sweep(const std::string& path, const MethodRegistry& reg) {
   return parse_sweep(j, path, directory_of(path), reg);
 }
 
+namespace {
+
+// A field's value in a parsed scene: the effective scene's own, else the
+// derived block's (sigma_s of a scene written with sigma_t and albedo).
+json field_value(const Scene& sc, const std::string& field) {
+  const json* node = &sc.effective;
+  size_t a = 0;
+  for (;;) {
+    const size_t b = field.find('.', a);
+    const std::string part = field.substr(a, b == std::string::npos ? std::string::npos : b - a);
+    if (node->is_object() && node->contains(part)) node = &(*node)[part];
+    else if (node->is_array() && !part.empty() && part.find_first_not_of("0123456789") == std::string::npos &&
+             std::stoul(part) < node->size())
+      node = &(*node)[std::stoul(part)];
+    else { node = nullptr; break; }
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  if (node) return *node;
+  const json d = sc.derived();
+  const std::string last = field.substr(field.rfind('.') + 1);
+  return field.rfind("medium.", 0) == 0 && d.contains(last) ? d.at(last) : json(nullptr);
+}
+
+Config make_config(const Sweep& s, size_t c, int digits, json params, std::vector<std::string> overrides) {
+  Config cfg;
+  cfg.index = static_cast<int>(c);
+  cfg.params = std::move(params);
+  cfg.overrides = std::move(overrides);
+  const std::string source = fmt::format("{} (configuration {})", s.scene_source, c);
+  cfg.scene = parse_scene(s.base_scene, source, s.base_dir, cfg.overrides);
+  json key = cfg.scene.effective;
+  key.erase("name");
+  key.erase("description");
+  cfg.id = fmt::format("c{:0{}d}-{}", c, digits, hash_json(key).substr(0, 8));
+  return cfg;
+}
+
+std::vector<Config> expand_one_at_a_time(const Sweep& s) {
+  size_t n = 1;
+  for (const auto& a : s.axes) n += a.values.size();
+  if (n > 100000) throw InputError(fmt::format("{}: axes: more than 100000 configurations", s.file));
+  const int digits = std::max<int>(2, static_cast<int>(std::to_string(n - 1).size()));
+  std::vector<Config> out;
+  // The base: every axis field at the base scene's value, so that each
+  // parameter's plot has its working point.
+  out.push_back(make_config(s, 0, digits, json::object(), s.set));
+  for (const auto& a : s.axes)
+    for (const auto& f : a.fields) out[0].params[f] = field_value(out[0].scene, f);
+  for (const auto& a : s.axes)
+    for (const auto& vals : a.values) {
+      json params = json::object();
+      std::vector<std::string> ov = s.set;
+      for (size_t f = 0; f < a.fields.size(); ++f) {
+        params[a.fields[f]] = vals[f];
+        ov.push_back(a.fields[f] + "=" + vals[f].dump());
+      }
+      Config cfg = make_config(s, out.size(), digits, std::move(params), std::move(ov));
+      bool same = false;  // a value equal to the base's adds nothing
+      for (const auto& o : out) same |= o.scene.effective == cfg.scene.effective;
+      if (!same) out.push_back(std::move(cfg));
+    }
+  return out;
+}
+
+}  // namespace
+
 std::vector<Config> expand(const Sweep& s) {
+  if (s.design == "one_at_a_time") return expand_one_at_a_time(s);
   size_t n = 1;
   for (const auto& a : s.axes) {
     n *= a.values.size();
@@ -253,10 +330,8 @@ std::vector<Config> expand(const Sweep& s) {
   std::vector<Config> out;
   const int digits = std::max<int>(2, static_cast<int>(std::to_string(n - 1).size()));
   for (size_t c = 0; c < n; ++c) {
-    Config cfg;
-    cfg.index = static_cast<int>(c);
-    cfg.params = json::object();
-    cfg.overrides = s.set;
+    json params = json::object();
+    std::vector<std::string> overrides = s.set;
     size_t rest = c;  // the last axis varies fastest
     std::vector<size_t> pick(s.axes.size());
     for (size_t i = s.axes.size(); i-- > 0;) {
@@ -266,16 +341,10 @@ std::vector<Config> expand(const Sweep& s) {
     for (size_t i = 0; i < s.axes.size(); ++i)
       for (size_t f = 0; f < s.axes[i].fields.size(); ++f) {
         const json& v = s.axes[i].values[pick[i]][f];
-        cfg.params[s.axes[i].fields[f]] = v;
-        cfg.overrides.push_back(s.axes[i].fields[f] + "=" + v.dump());
+        params[s.axes[i].fields[f]] = v;
+        overrides.push_back(s.axes[i].fields[f] + "=" + v.dump());
       }
-    const std::string source = fmt::format("{} (configuration {})", s.scene_source, c);
-    cfg.scene = parse_scene(s.base_scene, source, s.base_dir, cfg.overrides);
-    json key = cfg.scene.effective;
-    key.erase("name");
-    key.erase("description");
-    cfg.id = fmt::format("c{:0{}d}-{}", c, digits, hash_json(key).substr(0, 8));
-    out.push_back(std::move(cfg));
+    out.push_back(make_config(s, c, digits, std::move(params), std::move(overrides)));
   }
   return out;
 }

@@ -42,11 +42,19 @@ struct ReferenceSpec {
 struct MetricsSpec {
   int psi_axis_bins = 1;        // r bins j < this are left out (the 1/r axis spike)
   double floor_fraction = 1e-2; // eps_floor = floor_fraction * max |ref| over the region
-  double above_noise_factor = 3;  // above_noise: rel_rms > factor * noise_floor
+  double above_noise_factor = 3;  // above_noise: rel_rms > factor * noise_floor (kept for old readers; no verdict uses it)
+  double resolve_width = 0.05;    // resolved: half-width of error's 95% interval <= max(resolve_width,
+  double resolve_fraction = 0.1;  //   resolve_fraction * error); absolute and relative parts
 };
 
 struct Sweep {
   std::string name, file, base_dir;
+  // "product": every combination of the axes' values (the last axis fastest).
+  // "one_at_a_time": the base scene, then each axis value alone on top of it
+  // (every other field at the base scene's value): error against each
+  // parameter around one working point, at the cost of a sum instead of a
+  // product, and with no interplay of medium forms between axes.
+  std::string design = "product";
   nlohmann::json base_scene;        // raw scene JSON (before overrides)
   std::string scene_source;         // file name or "<sweep>:scene"
   std::vector<std::string> set;     // overrides applied before the axes

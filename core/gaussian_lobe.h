@@ -1,6 +1,6 @@
 #pragma once
 // The spherical Gaussian lobe shared by the Gaussian phase function and the
-// beam's angular profile (NOTES.md, "Phase function and beam on the sphere"):
+// beam's angular profile (docs/paper-notes.md, "Phase function and beam on the sphere"):
 //   f(theta) = exp(-theta^2 / (4 B)) / N(B),  theta in [0, pi],
 //   N(B) = 2 pi int_0^pi exp(-theta^2/(4B)) sin(theta) dtheta,
 // a density over solid angle (1/sr) about a unit axis. For small B it is the

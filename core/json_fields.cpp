@@ -69,7 +69,15 @@ bool Fields::boolean(const std::string& key, bool fallback) const {
 std::string Fields::string(const std::string& key) const {
   const json& v = get(key);
   if (!v.is_string()) fail(key, "expected a string, got " + type_name(v));
-  return v.get<std::string>();
+  std::string s = v.get<std::string>();
+  // Names, paths and commands end up in file names, logs and job scripts: a
+  // newline there is an injection (a Slurm script's comment line), never a
+  // name. Only free text ("description") may break lines.
+  const bool text = key == "description";
+  for (unsigned char c : s)
+    if ((c < 0x20 && !(text && (c == '\n' || c == '\t'))) || c == 0x7f)
+      fail(key, fmt::format("contains a control character (code {}); names, paths and commands may not", int(c)));
+  return s;
 }
 std::string Fields::string(const std::string& key, const std::string& fallback) const {
   used_.insert(key);

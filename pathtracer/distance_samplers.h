@@ -7,7 +7,7 @@
 //                  (it does not integrate to 1: the rest is the escape/hit
 //                  probability T(0, t_end)). Used to continue paths.
 //  - Equiangular:  Kulla & Fajardo 2012, density ~ 1 / (h^2 + (t - Delta)^2)
-//                  about a point light (NOTES.md "Equiangular sampling").
+//                  about a point light (docs/paper-notes.md, "Exact references").
 //  - BeamProfile:  equiangular change of variable t <-> theta (the angle at
 //                  the light), then theta drawn from a truncated Gaussian
 //                  matching the beam's angular profile exp(-theta_l^2/(4 B_l))

@@ -53,6 +53,9 @@ Image Film::to_image() const {
       }
     }
   img.meta["samples"] = std::to_string(passes_);
+  // Degrees of freedom of the .var channels (passes are the batches): how
+  // noisy the variance estimates are themselves (compare's error interval).
+  img.meta["variance_dof"] = std::to_string(passes_ > 0 ? passes_ - 1 : 0);
   return img;
 }
 

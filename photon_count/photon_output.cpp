@@ -94,6 +94,8 @@ Image to_image(const PhotonCountResult& r) {
   img.meta["grid"] = grid_json(r.grid).dump();
   img.meta["moments"] = moments_json(r).dump();
   img.meta["totals"] = totals_json(r).dump();
+  // Degrees of freedom of the .var channels (from the batch scatter).
+  img.meta["variance_dof"] = std::to_string(r.batches > 0 ? r.batches - 1 : 0);
   return img;
 }
 

@@ -125,9 +125,14 @@ def build_param_figure(kind: str, key: str, rows: list[Row], skip_with=()):
         return None
     numeric = all(_is_num(r.params[key]) for r in rs)
     together = covarying(key, rs)
+    # Panels by the other swept values that every row has: in a one-at-a-time
+    # sweep the rows varying `key` name only it, and the base names every
+    # field, so they share one panel around the working point.
+    common = set.intersection(*(set(r.params) for r in rs))
     groups: dict[str, list[Row]] = {}
     for r in rs:
-        other = ", ".join(f"{k}={_fmt(v)}" for k, v in sorted(r.params.items()) if k != key and k not in together)
+        other = ", ".join(f"{k}={_fmt(v)}" for k, v in sorted(r.params.items())
+                          if k != key and k not in together and k in common)
         groups.setdefault(other or "other parameters at their base values", []).append(r)
     names = list(groups)[:MAX_PANELS]
     fig, axes = grid(len(names))

@@ -91,7 +91,7 @@ class DirectMethod : public Method {
     RunResult r;
     r.out = std::move(lr.image);
     add_common_meta(r.out, name(), scene, 0, sb.preprocess_s, lr.seconds + sb.splat_s);
-    r.out.meta["direct_form"] = "Eq. 15 (paper form, NOTES.md fixes), slope s, 0 outside the forward hemisphere";
+    r.out.meta["direct_form"] = "Eq. 15 (paper form, docs/paper-notes.md fixes), slope s, 0 outside the forward hemisphere";
     r.preprocess_seconds = sb.preprocess_s;
     r.run_seconds = lr.seconds + sb.splat_s;
     r.interrupted = lr.interrupted;

@@ -41,6 +41,10 @@ struct FakeConfig {
   std::string version = "1";
   int delay_ms = 0;
   int interrupt_on_run = 0;  // > 0: this run (1-based) raises the interrupt flag and stops
+  // Each run reports base_seconds + 0.001 x its call number: by default a
+  // "slow" job (>= 0.2 s), which compare times by its one run, so that run
+  // counts count jobs; below 0.2 s compare repeats it for its timing.
+  double base_seconds = 1.0;
 };
 
 class FakeMethod : public Method {
@@ -88,7 +92,7 @@ class FakeMethod : public Method {
     }
     r.out.meta["method"] = c_.name;
     r.samples_done = st.samples;
-    r.run_seconds = 0.001 * call;
+    r.run_seconds = c_.base_seconds + 0.001 * call;
     return r;
   }
   mutable std::atomic<int> runs{0};

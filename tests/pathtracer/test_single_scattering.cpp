@@ -1,4 +1,4 @@
-// Single scattering against the exact 1-D airlight integral (NOTES.md,
+// Single scattering against the exact 1-D airlight integral (docs/paper-notes.md,
 // "Exact references"): per pixel, the reference is the pixel-footprint mean of
 //   L = sigma_s / h  int_{theta_a}^{theta_b} rho p(cos) I(w) T_cam T_light d theta
 // (t = Delta + h tan theta, so dt / s^2 = d theta / h), integrated by adaptive

@@ -1,5 +1,5 @@
 #pragma once
-// Independent reference answers for the photon_count tests (NOTES.md).
+// Independent reference answers for the photon_count tests (docs/paper-notes.md).
 #include <cmath>
 
 #include "core/math.h"
@@ -8,7 +8,7 @@
 
 namespace bs::pc::pct {
 
-// Small-angle pencil beam (Fermi-Eyges, NOTES.md): scattered flux through the
+// Small-angle pencil beam (Fermi-Eyges, docs/paper-notes.md): scattered flux through the
 // plane z and its mean square radius, for a Gaussian phase function of width B.
 inline double fermi_eyges_M0(double z, double sigma_t, double sigma_s) {
   return std::exp(-(sigma_t - sigma_s) * z) - std::exp(-sigma_t * z);

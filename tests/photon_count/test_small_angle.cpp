@@ -1,4 +1,4 @@
-// Small-angle and angular-spread references (NOTES.md, "Exact references"):
+// Small-angle and angular-spread references (docs/paper-notes.md, "Exact references"):
 //  * Fermi-Eyges: a pencil beam with a narrow Gaussian phase function (B = 1e-4);
 //    the scattered flux M0(z) = exp(-sigma_a z) - exp(-sigma_t z) and its mean square radius
 //    <r^2>(z) = M2/M0 with M2 = int_0^z E0(z') e^{-sigma_a (z - z')} 4 [B (z-z')^2 + sigma_s B (z-z')^3 / 3] dz'.

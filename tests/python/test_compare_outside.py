@@ -27,9 +27,10 @@ def sweep(tmp_path, methods, kinds=("image", "psi")):
     return p
 
 
-def run(tmp_path, sweep_file, *extra):
+def run(tmp_path, sweep_file, *extra, allow=True):
     return subprocess.run([need("compare"), "run", str(sweep_file), "--cache", str(tmp_path / "cache"), "--out",
-                           str(tmp_path / "out"), "--quiet", "--threads", "2", *extra],
+                           str(tmp_path / "out"), "--quiet", "--threads", "2", *(["--allow-commands"] if allow else []),
+                           *extra],
                           capture_output=True, text=True, timeout=300)
 
 
@@ -71,8 +72,12 @@ def test_outside_rows_equal_the_built_in_ones(tmp_path):
     # Other executors run a plan's outside jobs from the plan alone (its sweep
     # keeps the command, with the working folder made absolute).
     i = next(k for k, j in enumerate(jobs) if j["method"] == "mine")
-    one = subprocess.run([tool("compare"), "run-job", str(tmp_path / "plan.json"), "--index", str(i), "--cache",
-                          str(tmp_path / "cache2"), "--quiet"], capture_output=True, text=True, cwd="/")
+    job = [tool("compare"), "run-job", str(tmp_path / "plan.json"), "--index", str(i), "--cache",
+           str(tmp_path / "cache2"), "--quiet"]
+    refused = subprocess.run(job, capture_output=True, text=True, cwd="/")
+    assert refused.returncode == 2 and "--allow-commands" in refused.stderr, refused.stderr
+    assert not (tmp_path / "cache2").exists() or not any((tmp_path / "cache2").glob("*.exr"))
+    one = subprocess.run(job + ["--allow-commands"], capture_output=True, text=True, cwd="/")
     assert one.returncode == 0, one.stderr
     assert (tmp_path / "cache2" / (jobs[i]["key"] + ".exr")).exists() or any((tmp_path / "cache2").rglob("*.exr"))
 
@@ -138,3 +143,97 @@ def test_the_shipped_template_writes_what_compare_reads(tmp_path):
     assert json.loads((tmp_path / "s.json").read_text())["rel_rms"] == 0
     from reports.exr import read_exr
     assert float(read_exr(str(tmp_path / "mine.exr")).meta["wall_time_s"]) > 0
+
+
+def test_a_sweep_with_commands_runs_nothing_without_allow_commands(tmp_path):
+    marker = tmp_path / "RAN"
+    methods = [{"name": "mine", "kinds": ["image"], "command": ["touch", str(marker)]}]
+    p = run(tmp_path, sweep(tmp_path, methods, kinds=("image",)), allow=False)
+    assert p.returncode == 2, p.stderr
+    assert "runs programs" in p.stderr and "touch" in p.stderr and "--allow-commands" in p.stderr
+    assert not marker.exists()
+    assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").glob("*.exr"))
+
+
+def _script(tmp_path, name, body):
+    f = tmp_path / name
+    f.write_text("#!/bin/sh\n" + body)
+    f.chmod(0o755)
+    return str(f)
+
+
+def test_outside_temporary_folder_is_private_and_fresh(tmp_path):
+    """The program's folder is made by mkdtemp (mode 0700, a name nobody can
+    guess from the pid) and removed afterwards."""
+    seen = tmp_path / "seen.txt"
+    s = _script(tmp_path, "probe.sh", f'd=$(dirname "$1"); stat -c "%a %U" "$d" > {seen}; echo "$d" >> {seen}; '
+                                      f'ls -A "$d" >> {seen}; exit 1\n')
+    p = run(tmp_path, sweep(tmp_path, [{"name": "probe", "kinds": ["image"], "command": [s, "{out}"]}],
+                            kinds=("image",)))
+    assert p.returncode == 1
+    mode_owner, folder, *files = seen.read_text().split("\n")
+    assert mode_owner.split()[0] == "700", mode_owner
+    assert str(os.getpid()) not in os.path.basename(folder)
+    assert sorted(f for f in files if f) == ["log.txt", "scene.json"]
+    assert not os.path.exists(folder), "the temporary folder was left behind"
+
+
+def test_outside_output_must_be_a_fresh_regular_file(tmp_path):
+    """A link to another file, or a file older than the run, is not a result
+    (a planted or forged output)."""
+    nb = tool("narrowbeam")
+    scene = tmp_path / "s.json"
+    sc = json.loads((REPO / "scenes" / "paper_like.json").read_text())
+    sc["camera"].update(width=12, height=9)
+    scene.write_text(json.dumps(sc))
+    old = tmp_path / "old.exr"
+    subprocess.run([nb, "render", str(scene), "--method", "proposed", "--out", str(old), "--quiet"], check=True)
+    os.utime(old, (1e9, 1e9))  # 2001
+    link = _script(tmp_path, "link.sh", f'ln -s {old} "$1"\n')
+    stale = _script(tmp_path, "stale.sh", f'cp -p {old} "$1"\n')
+    methods = [{"name": "link", "kinds": ["image"], "channel": "medium", "command": [link, "{out}"]},
+               {"name": "stale", "kinds": ["image"], "channel": "medium", "command": [stale, "{out}"]}]
+    p = run(tmp_path, sweep(tmp_path, methods, kinds=("image",)))
+    assert p.returncode == 1, p.stderr
+    assert "'link'" in p.stderr and "not a regular file" in p.stderr
+    assert "'stale'" in p.stderr and "predates the program's start" in p.stderr
+
+
+def test_outside_timeout_ends_the_whole_process_group(tmp_path):
+    pidfile = tmp_path / "child.pid"
+    s = _script(tmp_path, "spawner.sh", f"sleep 60 &\necho $! > {pidfile}\nwait\n")
+    p = run(tmp_path, sweep(tmp_path, [{"name": "spawner", "kinds": ["image"], "command": [s], "timeout_s": 1}],
+                            kinds=("image",)))
+    assert p.returncode == 1 and "timeout_s" in p.stderr, p.stderr
+    child = int(pidfile.read_text())
+    try:
+        os.kill(child, 0)
+        alive = open(f"/proc/{child}/stat").read().split()[2] != "Z"
+    except (ProcessLookupError, FileNotFoundError):
+        alive = False
+    assert not alive, "the program's child outlived its timeout"
+
+
+def test_outside_timing_is_said_in_the_row(tmp_path):
+    """The template reports its renderer's own time; a program that writes
+    none is timed whole less its interpreter's measured start-up."""
+    nb = tool("narrowbeam")
+    py = str(REPO / ".venv" / "bin" / "python")
+    wrapper = tmp_path / "plain.py"
+    wrapper.write_text("import subprocess, sys\n"
+                       f"sys.path.insert(0, {str(REPO)!r})\n"
+                       "from reports.exr import read_exr, write_exr\n"
+                       f"subprocess.run([{nb!r}, 'render', sys.argv[1], '--method', 'proposed', '--out', sys.argv[2] + '.nb.exr',"
+                       " '--quiet'], check=True)\n"
+                       "write_exr(sys.argv[2], {'medium': read_exr(sys.argv[2] + '.nb.exr').channel('medium')})\n")
+    env_build = os.path.dirname(os.path.dirname(nb))
+    methods = [{"name": "plain", "kinds": ["image"], "channel": "medium", "command": [py, str(wrapper), "{scene}", "{out}"]},
+               {"name": "template", "kinds": ["image"], "channel": "Y", "budgets": [8],
+                "command": ["env", f"BS_BUILD_DIR={env_build}", py, str(REPO / "examples" / "outside_method.py"),
+                            "{scene}", "{out}", "{budget}"]}]
+    p = run(tmp_path, sweep(tmp_path, methods, kinds=("image",)))
+    assert p.returncode == 0, p.stderr
+    by = {r["method"]: r for r in rows(tmp_path)}
+    assert by["template"]["timing"].startswith("the program's own"), by["template"]["timing"]
+    assert "start-up of python" in by["plain"]["timing"], by["plain"]["timing"]
+    assert by["template"]["timing_repeats"] >= 1

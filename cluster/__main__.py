@@ -26,6 +26,8 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads-per-job", type=int, help="threads of one job, = Dask resource 'cores' it holds "
                                                        "(dask default: the smallest 'cores' of the workers; slurm: 1)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--allow-commands", action="store_true",
+                   help="run the sweep's outside-method commands (a sweep file with commands is code: read it first)")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -62,6 +64,12 @@ def main(argv: list[str] | None = None) -> int:
         info = plans.prepare(a.plan, a.cache, compare, a.plan_out)
         cache = os.path.abspath(a.cache)
         out = a.results or os.path.join("out", info.name)
+        cmds = plans.outside_commands(info)
+        if cmds and not a.allow_commands:
+            raise ClusterError("this sweep runs programs (outside methods):\n  " + "\n  ".join(cmds) +
+                               "\nA sweep file with commands is code: read it, then pass --allow-commands")
+        if cmds:
+            print("cluster: --allow-commands: this sweep runs these programs:\n  " + "\n  ".join(cmds), file=sys.stderr)
         if a.engine == "slurm":
             from . import slurm
             if not info.missing:
@@ -74,13 +82,14 @@ def main(argv: list[str] | None = None) -> int:
                       "the next array", file=sys.stderr)
             collect = slurm.write(info, cache, compare, a.script, out, log_dir=a.log_dir,
                                   threads=a.threads_per_job or 1, max_parallel=a.max_parallel,
-                                  partition=a.partition, time_limit=a.time_limit, mem=a.mem, extra=a.sbatch)
+                                  partition=a.partition, time_limit=a.time_limit, mem=a.mem, extra=a.sbatch,
+                                  allow_commands=a.allow_commands)
             print(f"cluster: {a.script}: {len(info.missing)} array tasks (of {len(info.jobs)} jobs in {info.path}); "
                   f"submit with `sbatch {a.script}`, then collect with: {collect}")
             return 0
         from . import dask_executor
         rep = dask_executor.run(info, scheduler, cache, compare, out, a.threads_per_job, a.retries,
-                                a.wait_workers, a.quiet, security)
+                                a.wait_workers, a.quiet, security, a.allow_commands)
         keys = {j["key"] for j in info.jobs}
         # References with a target noise wait for their pilot runs: plan the sweep again (at most 3 waves,
         # as compare run does) once the pilots are in the cache.
@@ -90,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
             info = plans.prepare(a.plan, a.cache, compare, a.plan_out)
             keys |= {j["key"] for j in info.jobs}
             rep.merge(dask_executor.run(info, scheduler, cache, compare, out, a.threads_per_job, a.retries,
-                                        a.wait_workers, a.quiet, security), keys)
+                                        a.wait_workers, a.quiet, security, a.allow_commands), keys)
         if info.plan.get("pending_references", 0):
             hint = "" if info.validated else ": give the sweep file, not a plan, to plan again"
             print(f"cluster: warning: {info.plan['pending_references']} references still wait for their pilot "

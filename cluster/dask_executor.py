@@ -105,7 +105,7 @@ def _collect(compare: str, info: PlanInfo, cache: str, out: str) -> None:
 
 def run(info: PlanInfo, scheduler: str, cache: str, compare: str, out: str | None = None,
         threads_per_job: int | None = None, retries: int = 2, wait_workers_s: float = 60.0,
-        quiet: bool = False, security=None) -> Report:
+        quiet: bool = False, security=None, allow_commands: bool = False) -> Report:
     """security: a distributed.Security (cluster/tls.py) or None for Dask's configured default."""
     from cloudpickle import register_pickle_by_value
     from distributed import Client, as_completed
@@ -138,7 +138,8 @@ def run(info: PlanInfo, scheduler: str, cache: str, compare: str, out: str | Non
         for rnd in range(MAX_ROUNDS):
             rep.rounds = rnd + 1
             if todo:
-                _run_round(client, as_completed, info, todo, cache, compare, n, retries, rnd, rep, quiet)
+                _run_round(client, as_completed, info, todo, cache, compare, n, retries, rnd, rep, quiet,
+                           allow_commands)
             todo = missing()  # reported done but absent: runs again
             if not todo:
                 _collect(compare, info, cache, out)
@@ -161,7 +162,7 @@ def run(info: PlanInfo, scheduler: str, cache: str, compare: str, out: str | Non
 
 
 def _run_round(client, as_completed, info: PlanInfo, todo: list[int], cache: str, compare: str, n: int,
-               retries: int, rnd: int, rep: Report, quiet: bool) -> None:
+               retries: int, rnd: int, rep: Report, quiet: bool, allow_commands: bool = False) -> None:
     # A rerun round gets fresh task keys: the first round's key may still be held (with its
     # finished result) by this or another client, and Dask would hand that back instead of running.
     suffix = "" if rnd == 0 else f"-round{rnd + 1}"
@@ -170,7 +171,7 @@ def _run_round(client, as_completed, info: PlanInfo, todo: list[int], cache: str
     fn = jobs_module.task()
     for i in todo:
         job = info.jobs[i]
-        f = client.submit(fn, compare, info.path, job["key"], cache, n, cwd,
+        f = client.submit(fn, compare, info.path, job["key"], cache, n, cwd, allow_commands,
                           key=TASK_PREFIX + job["key"] + suffix, resources={"cores": n}, retries=retries)
         futures[f] = i
     rep.submitted += len(futures)

@@ -59,9 +59,13 @@ def task():
     return beamshaft_run_job
 
 
-def run_job(compare: str, plan: str, key: str, cache: str, threads: int, cwd: str | None = None) -> dict:
-    """Runs job `key` of `plan` into `cache` with `threads` threads; returns its outcome record."""
+def run_job(compare: str, plan: str, key: str, cache: str, threads: int, cwd: str | None = None,
+            allow_commands: bool = False) -> dict:
+    """Runs job `key` of `plan` into `cache` with `threads` threads; returns its outcome record.
+    allow_commands: the user's --allow-commands, passed on (a sweep's outside methods are code)."""
     cmd = [compare, "run-job", plan, "--key", key, "--cache", cache, "--threads", str(threads), "--quiet"]
+    if allow_commands:
+        cmd.append("--allow-commands")
     t0 = time.time()
     where = f"{socket.gethostname()}:{os.getpid()}"
     p = subprocess.run(cmd, capture_output=True, text=True, preexec_fn=_die_with_parent(os.getpid()),

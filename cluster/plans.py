@@ -25,6 +25,7 @@ import dataclasses
 import hashlib
 import json
 import os
+import shlex
 import pathlib
 import re
 import shutil
@@ -190,3 +191,13 @@ def job_label(job: dict) -> str:
     if not job.get("deterministic"):
         s += f" seed={job['seed']}"
     return s
+
+
+def outside_commands(info) -> list[str]:
+    """The programs the plan's outside methods run, one line each ("name: argv"): a sweep file with
+    commands is code, so nothing runs them without the user's --allow-commands."""
+    out = []
+    for m in info.plan.get("sweep", {}).get("methods", []):
+        if isinstance(m, dict) and "command" in m:
+            out.append(f"{m.get('name', '?')}: " + " ".join(shlex.quote(str(a)) for a in m["command"]))
+    return out

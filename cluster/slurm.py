@@ -54,7 +54,7 @@ def collect_command(compare: str, info: PlanInfo, cache: str, out: str) -> str:
 
 def script(info: PlanInfo, cache: str, compare: str, out: str, log_dir: str, threads: int = 1,
            max_parallel: int | None = None, partition: str | None = None, time_limit: str | None = None,
-           mem: str | None = None, extra: list[str] | None = None) -> str:
+           mem: str | None = None, extra: list[str] | None = None, allow_commands: bool = False) -> str:
     if not info.missing:
         raise ClusterError(f"nothing to run: all {len(info.jobs)} results of the plan are in the cache {cache}")
     if threads < 1:
@@ -106,7 +106,7 @@ def script(info: PlanInfo, cache: str, compare: str, out: str, log_dir: str, thr
         ': "${SLURM_ARRAY_TASK_ID:?submit with sbatch, or set SLURM_ARRAY_TASK_ID to a job index of the plan}"',
         f"cd {q(os.getcwd())}",
         f"exec {q(compare)} run-job {q(info.path)} --index \"$SLURM_ARRAY_TASK_ID\" --cache {q(cache)} "
-        f"--threads \"${{SLURM_CPUS_PER_TASK:-{threads}}}\" --quiet",
+        f"--threads \"${{SLURM_CPUS_PER_TASK:-{threads}}}\" --quiet" + (" --allow-commands" if allow_commands else ""),
         "",
     ]
     return "\n".join(lines)

@@ -167,3 +167,19 @@ def test_script_refuses_what_bypasses_the_plan_check(tmp_path):
         args.update(kw)
         with pytest.raises(ClusterError, match="control characters"):
             slurm.script(good, **args)
+
+
+def test_a_plan_with_commands_runs_nothing_without_allow_commands(stub, tmp_path):
+    """A sweep's outside methods are code: cluster refuses to send them to a cluster unless the user says
+    --allow-commands, and then passes that on to every run-job (compare refuses them otherwise)."""
+    plan = make_plan()
+    plan["sweep"]["methods"] = [{"name": "mine", "kinds": ["psi"], "command": ["touch", "/tmp/owned"]}]
+    plan_file = write_plan(tmp_path, plan)
+    script = tmp_path / "job.sh"
+    p = cli(stub, "slurm", str(plan_file), "--cache", str(tmp_path / "cache"), "--out", str(script))
+    assert p.returncode == 2 and "--allow-commands" in p.stderr and "touch" in p.stderr, p.stderr
+    assert not script.exists()
+    p = cli(stub, "slurm", str(plan_file), "--cache", str(tmp_path / "cache"), "--out", str(script),
+            "--allow-commands")
+    assert p.returncode == 0, p.stderr
+    assert "run-job" in script.read_text() and "--allow-commands" in script.read_text()

@@ -15,11 +15,25 @@
 // same fixed time.
 // Output: Markdown tables on stdout (and --csv FILE).
 //
-//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2]
+// --guiding: instead, the side-by-side of pt-2's auto (one join subpath per
+// camera path, no guiding) and today's (the joins' shared pool of
+// join_pool.h, light guiding where guide_train.h says it pays; its training
+// inside the same wall time) at 160 x 120 unless --width/--height say
+// otherwise, on the scene and on its variants albedo 0.5, 0.8 and phase
+// B = 0.005, 0.2; --ablation adds the new parts one at a time. Per run:
+// passes, the per-pixel noise floor of "medium" sqrt(sum var) / sqrt(sum
+// mean^2) (each run's own image), and the image sum with its standard error
+// from the per-pass sums (film.h; the sums must agree within their errors).
+// The runs go one after the other, so on a loaded machine compare the ratio,
+// not absolute figures.
+//
+//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation]]
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <fstream>
+#include <functional>
 
 #include "core/parallel.h"
 #include "core/scene.h"
@@ -66,6 +80,74 @@ Row run(const Scene& sc, const std::string& strategies, double seconds, const st
   return row;
 }
 
+struct SideBySide {
+  uint64_t passes = 0;
+  double floor = 0, sum = 0, se = 0, seconds = 0, train = 0;
+};
+
+// A configuration of the side-by-side: auto with some of the new parts.
+struct Config {
+  std::string name;
+  bool pool = true;
+  pt::PathTracerOptions::Guiding light = pt::PathTracerOptions::Guiding::Auto, camera = pt::PathTracerOptions::Guiding::Off;
+};
+
+SideBySide run_config(const Scene& sc, const Config& c, double seconds) {
+  pt::PathTracerOptions o;
+  pt::set_strategies(o, "auto");
+  o.join_pool = c.pool;
+  o.guide_light = c.light;
+  o.guide_camera = c.camera;
+  RunSettings rs;
+  rs.seed = 1;
+  rs.time_limit = seconds;
+  rs.quiet = true;
+  const RunResult r = pt::make_pathtracer_method(o)->run(sc, rs);
+  const auto& m = r.out.channel("medium");
+  const auto& v = r.out.channel("medium.var");
+  SideBySide out;
+  double sv = 0, sm2 = 0;
+  for (size_t i = 0; i < m.size(); ++i) sv += v[i], sm2 += double(m[i]) * m[i];
+  out.passes = r.samples_done;
+  out.floor = std::sqrt(sv) / std::sqrt(sm2);
+  // The image sum's own standard error (film.h: it counts the pixels' correlation).
+  std::sscanf(r.out.meta.at("pt.image_sum.medium").c_str(), "%lf %lf", &out.sum, &out.se);
+  out.seconds = r.preprocess_seconds + r.run_seconds;
+  out.train = std::stod(r.out.meta.at("pt.guide_train_s"));
+  return out;
+}
+
+void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation) {
+  using G = pt::PathTracerOptions::Guiding;
+  std::vector<Config> configs = {{"pt-2 auto", false, G::Off, G::Off}, {"auto", true, G::Auto, G::Off}};
+  if (ablation) {
+    configs.push_back({"pool only", true, G::Off, G::Off});
+    configs.push_back({"lguide only", false, G::On, G::Off});
+    configs.push_back({"pool+cguide", true, G::Off, G::On});
+    configs.push_back({"pool+lguide+cguide", true, G::On, G::On});
+  }
+  fmt::print("| scene | estimator | passes | wall s (training) | floor | sum +- se | floor vs pt-2 | sum vs pt-2 (se) |\n"
+             "|---|---|---|---|---|---|---|---|\n");
+  const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
+      {"as given", {}},
+      {"albedo 0.5", {"medium.albedo=0.5"}},
+      {"albedo 0.8", {"medium.albedo=0.8"}},
+      {"B 0.005", {"phase.B=0.005"}},
+      {"B 0.2", {"phase.B=0.2"}}};
+  for (const auto& [name, sets] : variants) {
+    const Scene sc = scene(sets);
+    SideBySide base;
+    for (const Config& c : configs) {
+      const SideBySide r = run_config(sc, c, seconds);
+      if (&c == &configs[0]) base = r;
+      fmt::print("| {} | {} | {} | {:.1f} ({:.1f}) | {:.3g} | {:.5g} +- {:.2g} | {:.2f}x | {:.2f} |\n", name, c.name,
+                 r.passes, r.seconds, r.train, r.floor, r.sum, r.se, base.floor / r.floor,
+                 std::abs(r.sum - base.sum) / std::sqrt(r.se * r.se + base.se * base.se));
+      std::fflush(stdout);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -79,9 +161,24 @@ int main(int argc, char** argv) {
   app.add_option("--width", width)->capture_default_str();
   app.add_option("--height", height)->capture_default_str();
   app.add_option("--csv", csv, "Also write the rows as CSV");
-  bool sweep_only = false;
+  bool sweep_only = false, guiding = false, ablation = false;
   app.add_flag("--sweep-only", sweep_only, "Only the B_l sweep");
+  app.add_flag("--guiding", guiding, "Only the side-by-side of pt-2's auto and today's (160x120 by default)");
+  app.add_flag("--ablation", ablation, "With --guiding: also the new parts one at a time");
   CLI11_PARSE(app, argc, argv);
+  if (guiding) {
+    if (app.count("--width") == 0) width = 160;
+    if (app.count("--height") == 0) height = 120;
+    ThreadLimit limit(threads);
+    fmt::print("scene {} at {}x{}, {} threads, {} s per run (training included)\n\n", scene_path, width, height,
+               threads, seconds);
+    guiding_table([&](const std::vector<std::string>& extra) {
+      std::vector<std::string> sets = {fmt::format("camera.width={}", width), fmt::format("camera.height={}", height)};
+      sets.insert(sets.end(), extra.begin(), extra.end());
+      return load_scene(scene_path, sets);
+    }, seconds, ablation);
+    return 0;
+  }
   ThreadLimit limit(threads);
   auto scene = [&](double B_l) {
     std::vector<std::string> sets = {fmt::format("camera.width={}", width), fmt::format("camera.height={}", height)};

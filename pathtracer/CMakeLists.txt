@@ -6,7 +6,8 @@
 #   pathtracer_method (the bs::Method), main (CLI), bench (efficiency table).
 add_library(bs_pathtracer
   truncated_normal.cpp equiangular.cpp beam_profile.cpp options.cpp tracing_context.cpp beam_line.cpp
-  integrator.cpp bidir_connect.cpp splat.cpp light_tracer.cpp film.cpp pathtracer_method.cpp)
+  integrator.cpp bidir_connect.cpp splat.cpp light_tracer.cpp film.cpp pathtracer_method.cpp
+  guide_fit.cpp guide_train.cpp join_pool.cpp)
 target_link_libraries(bs_pathtracer PUBLIC bs_core)
 add_executable(pathtracer main.cpp)
 target_link_libraries(pathtracer PRIVATE bs_pathtracer)

@@ -1,32 +1,14 @@
-// Technique X of path_mis.h: one light subpath per beam and camera path,
-// each of its vertices joined to each medium vertex of the camera path. The
-// joins take the long diffusive paths that neither walk alone samples well:
-// those that start near the source (bright, rarely reached from the camera)
-// and end near the camera (reached by light tracing only with a 1/t^2 splat).
+// Technique X of path_mis.h: each medium vertex x_i of a camera path joined
+// to every vertex of one light subpath per beam: the camera path's own, or
+// (the default) one of the pass's shared pool (join_pool.h). The joins take the long diffusive paths that neither
+// walk alone samples well: those that start near the source (bright, rarely
+// reached from the camera) and end near the camera (reached by light tracing
+// only with a 1/t^2 splat).
 #include "pathtracer/integrator.h"
 
 namespace bs::pt {
 
-void Integrator::trace_join_subpaths(Sampler& s, JoinSubpaths& js) const {
-  js.beam.resize(lines_.size());
-  const int max_j = std::min(kMaxJoinVertices, ctx_.options.max_depth - 1);
-  for (size_t b = 0; b < lines_.size(); ++b) {
-    LightSubpath& sub = js.beam[b].sub;
-    sub.n = 0;
-    walk_light(ctx_, lines_[b].beam(), max_j, s, [&](int j, const LightVertex& v) {
-      sub.v[j] = v;
-      sub.n = j;
-      return true;
-    });
-    if (sub.n >= 3) {
-      js.beam[b].pc_C3 = last_vertex_density(PathVertex::medium(sub.v[2].y, sub.v[3].din), lines_[b], sub.v[1].y);
-      sub.above[1] = js.beam[b].pc_C3 / sub.v[1].pl;
-      for (int m = 2; m <= sub.n - 2; ++m) sub.above[m] = sub.pc_fixed(m) / sub.v[m].pl * (1 + sub.above[m - 1]);
-    }
-  }
-}
-
-void Integrator::join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& js, Channels& out) const {
+void Integrator::join(const PathVertex& o, CameraPath& cp, const SubpathRef* subs, Channels& out) const {
   const PhaseFunction& ph = ctx_.phase();
   const int i = o.depth;
   const CameraPath::Rec& ri = cp.rec[i];
@@ -41,7 +23,7 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& j
     cp.below[m] = (cp.below[m - 1] + a) * inv_step;
   }
   for (size_t b = 0; b < lines_.size(); ++b) {
-    const LightSubpath& sub = js.beam[b].sub;
+    const SubpathRef& sub = subs[b];
     const int max_j = std::min(sub.n, ctx_.options.max_depth - i);
     for (int j = 1; j <= max_j; ++j) {
       const LightVertex& v = sub.v[j];
@@ -59,7 +41,9 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& j
       // The path x_1 .. x_i (camera), x_{i+1} .. x_k = y_j .. y_1 (light).
       const double pl_i = p_y * ri.sr * Tc / (tc * tc);
       const double pl_i1 = i >= 2 ? p_x * cp.rec[i - 1].sr * ri.T_back / (ri.d_back * ri.d_back) : 0.0;
-      const double pc_y = p_x * v.sr * Tc / (tc * tc);  // pc of y_j (j >= 2)
+      const double pc_y = o.pdir_medium(u, p_x) * v.sr * Tc / (tc * tc);  // pc of y_j (j >= 2)
+      // The camera walk's direction density at y_j toward y_{j-1}, arriving from x_i (j >= 3).
+      const double pd_y = j >= 3 ? guide_.pdf(v.cell, -u, -v.din, p_y) : 0.0;
       if (i + j <= kMaxJoinVertices) {
         // Every X is allowed: the balance heuristic from the fixed sums and the
         // four densities the join changes (pl_{i-1}, pl_i, pc_{i+1}, pc_{i+2}) plus pc_C.
@@ -75,10 +59,10 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& j
         if (j == 1) {
           above = last_vertex_density(o, lines_[b], v.y) / v.pl;
         } else if (j == 2) {
-          const PathVertex y2 = PathVertex::medium(v.y, -u);
+          const PathVertex y2 = medium_vertex(v.y, -u);
           above = pc_y / v.pl * (1 + last_vertex_density(y2, lines_[b], sub.v[1].y) / sub.v[1].pl);
         } else {
-          const double s1 = p_y * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in) / sub.v[j - 1].pl;
+          const double s1 = pd_y * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in) / sub.v[j - 1].pl;
           above = pc_y / v.pl * (1 + s1 * (1 + sub.above[j - 2]));
         }
         const double share = 1 / (1 + below + above);
@@ -95,11 +79,11 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& j
       P.pl[i] = pl_i;
       sub.fill_fixed(P, i, j);
       if (j >= 2) P.pc[i + 1] = pc_y;
-      if (j >= 3) P.pc[i + 2] = p_y * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in);
+      if (j >= 3) P.pc[i + 2] = pd_y * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in);
       if (j >= 3) {
-        P.pc_C = js.beam[b].pc_C3;
+        P.pc_C = sub.pc_C3;
       } else if (j == 2) {
-        const PathVertex y2 = PathVertex::medium(v.y, -u);
+        const PathVertex y2 = medium_vertex(v.y, -u);
         P.pc_C = last_vertex_density(y2, lines_[b], sub.v[1].y);
       } else {
         P.pc_C = last_vertex_density(o, lines_[b], v.y);

@@ -4,6 +4,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdlib>
 
 #include "core/error.h"
 
@@ -53,6 +54,15 @@ Image Film::to_image() const {
       }
     }
   img.meta["samples"] = std::to_string(passes_);
+  std::string state;
+  for (int c = 0; c < Channels::kCount; ++c) {
+    const double s1 = sum1_[c], s2 = sum2_[c];
+    const double var = passes_ > 1 ? std::max(0.0, s2 - s1 * s1 / n) / (n * (n - 1)) : 0.0;
+    img.meta[fmt::format("pt.image_sum.{}", channel_name(c))] =
+        fmt::format("{:.17g} {:.17g}", passes_ ? s1 / n : 0.0, std::sqrt(var));
+    state += fmt::format("{}{:a} {:a}", c ? " " : "", s1, s2);
+  }
+  img.meta["pt.state.image_sum"] = state;
   // Degrees of freedom of the .var channels (passes are the batches): how
   // noisy the variance estimates are themselves (compare's error interval).
   img.meta["variance_dof"] = std::to_string(passes_ > 0 ? passes_ - 1 : 0);
@@ -80,6 +90,20 @@ void Film::load(const Image& img) {
         dst[p * Channels::kCount + c] = std::bit_cast<double>(bits);
       }
     }
+  const auto st = img.meta.find("pt.state.image_sum");
+  if (st == img.meta.end()) throw InputError("resume: the file has no 'pt.state.image_sum' metadata");
+  {
+    const char* q = st->second.c_str();
+    for (int c = 0; c < Channels::kCount; ++c) {
+      char* end = nullptr;
+      sum1_[c] = std::strtod(q, &end);
+      if (end == q) throw InputError("resume: 'pt.state.image_sum' is corrupt");
+      q = end;
+      sum2_[c] = std::strtod(q, &end);
+      if (end == q) throw InputError("resume: 'pt.state.image_sum' is corrupt");
+      q = end;
+    }
+  }
   const auto it = img.meta.find("samples");
   if (it == img.meta.end()) throw InputError("resume: the file has no 'samples' metadata");
   passes_ = std::stoull(it->second);

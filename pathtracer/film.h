@@ -8,6 +8,12 @@
 // sums travel in the output as "pt.state.<X>.s1.<k>" / ".s2.<k>" channels
 // (k = 0..2: the 64 bits of the double as integers of 22, 21 and 21 bits,
 // each exact in a float), which --resume reads.
+//
+// The image sum of each channel is also kept per pass (its S1, S2 over
+// passes), so that its standard error counts the correlation between pixels
+// that shared light subpaths bring (light tracing, join_pool.h); summing the
+// pixels' variances would leave it out. Meta "pt.image_sum.<X>" = "sum se",
+// and "pt.state.image_sum" their exact state as hexadecimal doubles.
 #include <cstdint>
 #include <vector>
 
@@ -30,6 +36,10 @@ class Film {
       s2[c] += v[c] * v[c];
     }
   }
+  // Adds one pass's image sums, one per channel (call in pass order).
+  void add_pass_sum(const double* v) {
+    for (int c = 0; c < Channels::kCount; ++c) sum1_[c] += v[c], sum2_[c] += v[c] * v[c];
+  }
   void set_passes(uint64_t n) { passes_ = n; }
   // Mean and variance-of-the-mean channels plus the exact state channels.
   Image to_image() const;
@@ -41,6 +51,7 @@ class Film {
   size_t n_pix_;
   uint64_t passes_ = 0;
   std::vector<double> s1_, s2_;
+  double sum1_[Channels::kCount] = {}, sum2_[Channels::kCount] = {};
 };
 
 }  // namespace bs::pt

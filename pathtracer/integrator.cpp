@@ -2,6 +2,8 @@
 
 #include <array>
 
+#include "pathtracer/join_pool.h"
+
 
 namespace bs::pt {
 
@@ -14,13 +16,16 @@ struct Integrator::SegmentSamplers {
 };
 
 Integrator::Integrator(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam,
-                       uint64_t splats_per_pass, uint64_t light_paths_per_pass)
+                       uint64_t splats_per_pass, uint64_t light_paths_per_pass, const CameraGuide& guide,
+                       const LightGuide& light_guide)
     : ctx_(ctx),
       lines_(lines),
       cam_(cam),
       n_splat_(static_cast<double>(splats_per_pass)),
       n_light_(static_cast<double>(light_paths_per_pass)),
-      joins_(ctx.options.joins && ctx.medium_present && ctx.options.max_depth >= 2) {}
+      joins_(ctx.options.joins && ctx.medium_present && ctx.options.max_depth >= 2),
+      guide_(guide),
+      light_guide_(light_guide) {}
 
 double Integrator::segment_density(const PathVertex& o, const BeamLine& l, const Ray& r, double t0, double t1,
                                    double t, double dist_pdf, const SegmentSamplers* seg) const {
@@ -195,7 +200,7 @@ void Integrator::vertex_strategies(const PathVertex& o, const CameraPath& cp, Sa
   }
 }
 
-Channels Integrator::trace(const Ray& primary, Sampler& s) const {
+Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool, uint64_t pixel) const {
   const PathTracerOptions& opt = ctx_.options;
   const Medium& m = ctx_.medium();
   Channels out;
@@ -205,15 +210,24 @@ Channels Integrator::trace(const Ray& primary, Sampler& s) const {
   double fdir = 1, pdir = 1;  // directional factor and density of the current segment's direction
   bool first_medium = true;
   std::array<SegmentSamplers, 64> seg;  // scene.cpp allows at most 64 beams
-  // The record for path_mis.h, and the light subpaths to join (thread-local:
-  // they are large and reused by every path of the thread).
+  // The record for path_mis.h (thread-local: it is large and reused by every
+  // path of the thread).
   static thread_local CameraPath cp;
-  static thread_local JoinSubpaths js;
   cp.n_below = 0;
   cp.active = (n_light_ > 0 || joins_) && ctx_.medium_present;
   const double c0 = dot(primary.d, cam_.forward());
   cp.F = n_light_ * cam_.pixel_area() * c0 * c0 * c0;
-  if (joins_) trace_join_subpaths(s, js);
+  // Technique X's light subpaths: the pass's pool, or the path's own (traced
+  // first, from the path's stream).
+  static thread_local std::vector<LightSubpath> own;
+  std::array<SubpathRef, 64> subs;
+  if (joins_ && !pool) {
+    own.resize(lines_.size());
+    for (size_t b = 0; b < lines_.size(); ++b) {
+      trace_join_subpath(b, s, own[b]);
+      subs[b] = own[b].ref();
+    }
+  }
   for (;;) {
     const auto hit = ctx_.geometry.empty() ? std::nullopt : ctx_.geometry.intersect(ray, o.tmin(), kInf);
     const double t_hit = hit ? hit->t : kInf;
@@ -276,18 +290,28 @@ Channels Integrator::trace(const Ray& primary, Sampler& s) const {
     }
     o = n;
     if (o.depth >= opt.max_depth) break;
+    if (guide_.field && o.kind == PathVertex::Kind::Medium)
+      o.gd.init(guide_.find(o.x), guide_.share, -o.wo, guide_.kappa_p);
     const double expected = o.beta * (o.kind == PathVertex::Kind::Surface ? o.albedo : 1.0);
     o.q = o.depth < opt.rr_depth ? 1.0 : std::clamp(expected, 0.05, 1.0);
     vertex_strategies(o, cp, s, out, first_medium);
-    if (joins_ && cp.active && o.depth <= kMaxJoinVertices) join(o, cp, js, out);
+    if (joins_ && cp.active && o.depth <= kMaxJoinVertices) {
+      if (pool)
+        for (size_t b = 0; b < lines_.size(); ++b) subs[b] = pool->get(b, pool->index(b, pixel, o.depth));
+      join(o, cp, subs.data(), out);
+    }
     if (o.q < 1 && s.next() >= o.q) break;
     Vec3 w;
     if (o.kind == PathVertex::Kind::Medium) {
-      const PhaseSample ps = ctx_.phase().sample(o.wo, s);
-      w = -ps.wo;
-      fdir = ps.value;
-      pdir = ps.pdf;
-      if (cp.active && o.depth <= kMaxMisVertices) cp.rec[o.depth].pdir = ps.value;
+      // One-sample MIS of the phase function and the guide (guided_direction.h):
+      // the draw picks one, the density is the mixture's.
+      w = o.gd.sample(ctx_.phase(), o.wo, s, &fdir);
+      pdir = o.pdir_medium(w, fdir);
+      if (!(pdir > 0)) break;
+      if (cp.active && o.depth <= kMaxMisVertices) {
+        cp.rec[o.depth].pdir = pdir;
+        cp.rec[o.depth].phase = fdir;
+      }
     } else {
       // Cosine-weighted hemisphere about n (Malley's method).
       const double u1 = s.next(), u2 = s.next();

@@ -14,6 +14,11 @@
 // to the camera (light_tracer.h) or joined to the camera path's vertices
 // (bidir_connect.cpp), by the whole-path balance heuristic of path_mis.h.
 //
+// With guiding on (options.h), the camera walk's directions at medium
+// vertices come from guided_direction.h's mixture, and every camera-walk
+// density of path_mis.h is that mixture's (the light side asks
+// camera_guide() and medium_vertex() for it).
+//
 // Radiance is per the beam powers as given (W / (m^2 sr)).
 #include <vector>
 
@@ -48,10 +53,15 @@ class Integrator {
   // splats_per_pass: light-traced samples per pass and beam (splat.h), and
   // light_paths_per_pass: light subpaths per pass and beam (light_tracer.h,
   // 0 = none), for the balance heuristics of camera paths.
+  // guide: the camera walk's guide (field nullptr: phase sampling only).
   Integrator(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t splats_per_pass,
-             uint64_t light_paths_per_pass);
-  // One camera path for the primary ray (origin at the camera).
-  Channels trace(const Ray& primary, Sampler& s) const;
+             uint64_t light_paths_per_pass, const CameraGuide& guide = {}, const LightGuide& light_guide = {});
+  // One camera path for the primary ray (origin at the camera) of pixel
+  // `pixel`. pool: the pass's light subpaths for the joins (join_pool.h);
+  // without one each camera path traces its own, one per beam, from s.
+  Channels trace(const Ray& primary, Sampler& s, const struct JoinPool* pool = nullptr, uint64_t pixel = 0) const;
+  // Traces the pass's pool: per_beam subpaths per beam (join_pool.cpp).
+  void trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, struct JoinPool& pool) const;
 
   // path_mis.h pc_C: the density of the camera path's last-vertex strategies
   // for y, beam l's scattering point, reached from medium vertex o: volume
@@ -60,6 +70,15 @@ class Integrator {
   double last_vertex_density(const PathVertex& o, const BeamLine& l, const Vec3& y) const;
   // Whether technique X (joins, bidir_connect.cpp) is on.
   bool joins() const { return joins_; }
+  const CameraGuide& camera_guide() const { return guide_; }
+  const LightGuide* light_guide() const { return light_guide_.field ? &light_guide_ : nullptr; }
+  // A medium vertex at x with light leaving along wo, as the camera walk would
+  // hold it (its direction density guided where the camera walk's is).
+  PathVertex medium_vertex(const Vec3& x, const Vec3& wo) const {
+    PathVertex v = PathVertex::medium(x, wo);
+    if (guide_.field) v.gd.init(guide_.find(x), guide_.share, -wo, guide_.kappa_p);
+    return v;
+  }
 
  private:
   struct SegmentSamplers;  // per-beam eq / bp samplers of one segment
@@ -84,16 +103,19 @@ class Integrator {
   // pl_k the light walk's density of y and pc_C the camera's. 1 when no other technique applies.
   double camera_share(const PathVertex& o, const CameraPath& cp, double f_o, double phase_y, double T_oy, double t,
                       double pl_k, double pc_C) const;
-  // Technique X (bidir_connect.cpp): the light subpaths of one camera path,
-  // and their vertices joined to camera vertex o = x_i.
-  void trace_join_subpaths(Sampler& s, JoinSubpaths& js) const;
-  void join(const PathVertex& o, CameraPath& cp, const JoinSubpaths& js, Channels& out) const;
+  // Technique X (bidir_connect.cpp): camera vertex o = x_i joined to the
+  // vertices of one light subpath per beam, sub[b].
+  void join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub, Channels& out) const;
+  // One light subpath for the joins of beam b, from s (join_pool.cpp).
+  void trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub) const;
 
   const TracingContext& ctx_;
   const std::vector<BeamLine>& lines_;
   const Camera& cam_;
   double n_splat_, n_light_;
   bool joins_ = false;
+  CameraGuide guide_;
+  LightGuide light_guide_;
 };
 
 }  // namespace bs::pt

@@ -24,11 +24,10 @@ void LightTracer::trace(Sampler& s, LightSubpath& sub, std::vector<Splat>& out) 
   double pc_C3 = 0;  // pc_C of y_1 reached from y_2 after y_3
   sub.n = 0;
   walk_light(ctx_, line_.beam(), max_j, s, [&](int j, const LightVertex& v) {
-    sub.v[j] = v;
-    sub.n = j;
+    sub.store(j, v, camera_side_.camera_guide());
     if (j == 1) return true;
     if (j == 3) {
-      pc_C3 = camera_side_.last_vertex_density(PathVertex::medium(sub.v[2].y, v.din), line_, sub.v[1].y);
+      pc_C3 = camera_side_.last_vertex_density(camera_side_.medium_vertex(sub.v[2].y, v.din), line_, sub.v[1].y);
     }
     // Connect y_j to the camera: the path x_1 .. x_k = y_j .. y_1.
     CameraLink c;
@@ -39,19 +38,20 @@ void LightTracer::trace(Sampler& s, LightSubpath& sub, std::vector<Splat>& out) 
     P.k = j;
     P.F = n * A * c.cos3;
     P.joins = camera_side_.joins();
-    sub.fill_fixed(P, 0, j);
+    sub.ref().fill_fixed(P, 0, j);
     P.pc[1] = v.sr * c.T / (c.t * c.t);
     if (j >= 3) {
-      P.pc[2] = p1 * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in);
+      const double pd = camera_side_.camera_guide().pdf(sub.v[j].cell, -c.d, -v.din, p1);
+      P.pc[2] = pd * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in);
       P.pc_C = pc_C3;
     } else {
       // x_1 = y_2 as the camera path sees it
-      P.pc_C = camera_side_.last_vertex_density(PathVertex::medium(v.y, -c.d), line_, sub.v[1].y);
+      P.pc_C = camera_side_.last_vertex_density(camera_side_.medium_vertex(v.y, -c.d), line_, sub.v[1].y);
     }
     const double value = v.beta * p1 * c.T / (c.t * c.t * A * c.cos3 * n) * P.share(0);
     if (value > 0) out.push_back({c.pixel, false, true, value});
     return true;
-  });
+  }, camera_side_.light_guide());
 }
 
 }  // namespace bs::pt

@@ -1,7 +1,10 @@
 // pathtracer SCENE.json --spp N | --time S [--seed --threads --set --out --resume]
 // Thin main over bs_pathtracer: writes the EXR (atomically, also as periodic
-// checkpoints) and a PNG preview of channel "total". After Ctrl-C / SIGTERM
-// it writes what it has, with its true sample count, and exits 130.
+// checkpoints) and a PNG preview of channel "total", the two together (both
+// written and verified before either replaces an old file). After Ctrl-C /
+// SIGTERM it writes what it has, with its true sample count, and exits 130.
+// A non-finite value anywhere in the image (a checkpoint or the end) writes
+// OUT.nonfinite.exr instead and exits 3 (core/output_check.h).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -10,6 +13,7 @@
 #include "core/error.h"
 #include "core/fileio.h"
 #include "core/interrupt.h"
+#include "core/output_check.h"
 #include "core/parallel.h"
 #include "pathtracer/pathtracer_method.h"
 
@@ -20,7 +24,7 @@ int main(int argc, char** argv) {
   bs::add_common_options(app, common, "pathtracer.exr");
   uint64_t spp = 0;
   double time_limit = 0, checkpoint = 30;
-  std::string resume, strategies = "auto", png;
+  std::string resume, strategies = "auto", png, guide_light, guide_camera;
   bs::pt::PathTracerOptions opt;
   app.add_option("--spp", spp, "Paths per pixel (passes); default 64 unless --time is given")
       ->check(CLI::Range(decltype(spp){0}, decltype(spp){10000000}));  // 1e7 passes: beyond is a typo
@@ -28,7 +32,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--resume", resume, "Continue a partial output of the same scene, seed and options");
   app.add_option("--strategies", strategies,
-                 "Strategies: dist, eq, bp, line (last vertex), lt, join (light subpaths) joined by '+' (every beam), auto (all, bp and line for B_l < 1e-3), full (all, every beam), baseline (= dist)")
+                 "Strategies: dist, eq, bp, line (last vertex), lt, join (light subpaths), lguide, cguide (guided light / camera walks) joined by '+' (every beam), auto (the six, bp and line for B_l < 1e-3, lguide where it pays), full (all, every beam), baseline (= dist)")
       ->capture_default_str();
   app.add_option("--max-depth", opt.max_depth, "Maximum scattering events per path (1 = single scattering)")
       ->capture_default_str();
@@ -37,12 +41,26 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--light-paths", opt.light_paths, "Light subpaths per pixel, pass and beam (strategy lt)")
       ->capture_default_str();
+  app.add_option("--guide-light", guide_light,
+                 "Guide the light subpaths toward the camera's learned importance: on, off, auto "
+                 "(default: what --strategies says; auto = where it pays)");
+  app.add_option("--guide-camera", guide_camera,
+                 "Guide the camera paths toward the learned scattered radiance: on, off, auto (default: --strategies)");
+  app.add_option("--guide-fraction", opt.guide_fraction, "Share of a guided walk's directions drawn from its guide")
+      ->capture_default_str();
+  app.add_option("--guide-paths", opt.guide_paths, "Training paths per pixel (and beam) for each guide")
+      ->capture_default_str();
+  app.add_option("--join-pool", opt.join_pool,
+                 "Share the joins' light subpaths among a pass's camera paths (0: one per camera path, as pt-2)")
+      ->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
       ->capture_default_str();
   app.add_option("--png", png, "PNG preview path (default: --out with .png)");
   if (const int rc = bs::parse_cli(app, argc, argv, "pathtracer"); rc >= 0) return rc;
   return bs::run_tool("pathtracer", [&]() -> int {
     bs::pt::set_strategies(opt, strategies);
+    if (!guide_light.empty()) opt.guide_light = bs::pt::parse_guiding(guide_light, "--guide-light");
+    if (!guide_camera.empty()) opt.guide_camera = bs::pt::parse_guiding(guide_camera, "--guide-camera");
     const bs::Scene scene = bs::load_common(common);
     if (common.dump_scene) {
       fmt::print("{}\n", scene.effective.dump(2));
@@ -58,11 +76,11 @@ int main(int argc, char** argv) {
     auto finish = [&](bs::Image img) {
       for (const auto& [k, v] : meta)
         if (!img.meta.count(k)) img.meta[k] = v;
-      bs::write_exr(common.out, img);
+      bs::require_finite_output(img, common.out);
       return img;
     };
     opt.checkpoint_seconds = checkpoint;
-    opt.checkpoint = [&](const bs::Image& img) { finish(img); };
+    opt.checkpoint = [&](const bs::Image& img) { bs::write_exr(common.out, finish(img)); };
     const auto method = bs::pt::make_pathtracer_method(opt);
     bs::RunSettings rs;
     rs.seed = common.seed;
@@ -75,7 +93,10 @@ int main(int argc, char** argv) {
     bs::install_interrupt_handler();
     bs::RunResult r = method->run(scene, rs);
     const bs::Image img = finish(std::move(r.out));
-    bs::write_png_preview(png, img, "total");
+    bs::OutputSet outputs;
+    outputs.add(common.out, bs::byte_view(bs::encode_exr(img, common.out)));
+    outputs.add(png, bs::byte_view(bs::encode_png_preview(img, "total", png)));
+    outputs.commit();
     if (!common.quiet)
       fmt::print(stderr, "pathtracer: {} paths per pixel in {:.2f} s -> {}{}\n", r.samples_done, r.run_seconds,
                  common.out, r.interrupted ? " (interrupted)" : "");

@@ -24,14 +24,30 @@ struct PathTracerOptions {
   int rr_depth = 4;          // Russian roulette from this many events on
   int line_splats = 1;       // light-traced samples per pixel, pass and beam splatted to the camera (splat.h)
   int light_paths = 1;       // light subpaths per pixel, pass and beam (strategy lt)
+  // Guiding (guide_train.h, guided_direction.h): a walk's directions drawn
+  // from the one-sample mixture of the phase function and its product with a
+  // learned directional field. Auto: on where it pays (guide_train.h guiding_pays).
+  enum class Guiding { Off, On, Auto };
+  Guiding guide_light = Guiding::Auto;  // lguide: light subpaths toward the camera's importance
+  Guiding guide_camera = Guiding::Off;  // cguide: camera paths toward the scattered radiance
+  double guide_fraction = 0.5;  // the guide's share of a guided walk's directions, (0, 1)
+  int guide_paths = 4;          // training paths per pixel (and beam) for each guide, once per run
+  // Technique X's light subpaths: shared by the pass's camera paths
+  // (join_pool.h), or one per camera path from its own stream (false: as pt-2).
+  bool join_pool = true;
   double checkpoint_seconds = 0;                  // progressive output period, 0 = none
   std::function<void(const Image&)> checkpoint;  // called with the partial result
   std::string strategy_name() const;              // e.g. "dist+eq+bp+line"
 };
 
-// Parses "dist+eq+bp+line+lt+join" (any subset, for every beam), "auto" (all
-// six, bp and line only for beams with B_l < 1e-3: the default), "full" (= all
-// six for every beam) or "baseline" (= "dist").
+// "on", "off", "auto" (Guiding); throws InputError naming `what` otherwise.
+PathTracerOptions::Guiding parse_guiding(const std::string& s, const std::string& what);
+const char* guiding_name(PathTracerOptions::Guiding g);
+
+// Parses "dist+eq+bp+line+lt+join+lguide+cguide" (any subset, for every
+// beam), "auto" (the six sampling strategies, bp and line only for beams with
+// B_l < 1e-3, light guiding where it pays: the default), "full" (all eight
+// for every beam) or "baseline" (= "dist").
 // Throws InputError naming the option on an unknown strategy.
 void set_strategies(PathTracerOptions& o, const std::string& spec);
 

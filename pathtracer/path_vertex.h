@@ -2,6 +2,7 @@
 // A vertex of a camera subpath (integrator.cpp) as the strategies that
 // connect it to a beam see it, and the record of the camera path's medium
 // vertices that the whole-path MIS of path_mis.h reads.
+#include "pathtracer/guided_direction.h"
 #include "pathtracer/path_mis.h"
 #include "pathtracer/tracing_context.h"
 
@@ -17,6 +18,7 @@ struct PathVertex {
   double beta = 1;    // path throughput up to x, including x's albedo, excluding its directional factor
   double q = 1;       // probability that the path continues from x (0: it ends here)
   int depth = 0;      // scattering events up to and including x (0: the camera)
+  GuidedDirection gd; // medium: the camera walk's direction density at x (phase only when gd.g is null)
 
   // Directional factor toward path direction w (phase value or BRDF x cosine); 1 at the camera.
   double f(const Vec3& w, const PhaseFunction& p) const {
@@ -26,12 +28,15 @@ struct PathVertex {
   }
   // Density of the direction sampling at x (solid angle).
   double pdir(const Vec3& w, const PhaseFunction& p) const {
-    if (kind == Kind::Medium) return p.eval(-w, wo);
+    if (kind == Kind::Medium) return gd.pdf(w, p.eval(-w, wo));
     if (kind == Kind::Surface) return std::max(0.0, dot(n, w)) / kPi;
     return 1.0;
   }
   double tmin() const { return kind == Kind::Surface ? surface_eps(x) : 0.0; }
-  // A medium vertex as a camera path would hold it (what the light side needs for MIS densities).
+  // The same for a medium vertex given the phase value p.eval(-w, wo) = f(w).
+  double pdir_medium(const Vec3& w, double phase_value) const { return gd.pdf(w, phase_value); }
+  // A medium vertex as a camera path would hold it (what the light side needs
+  // for MIS densities; Integrator::medium_vertex adds the guide).
   static PathVertex medium(const Vec3& x, const Vec3& wo) {
     PathVertex v;
     v.kind = Kind::Medium;
@@ -48,7 +53,8 @@ struct CameraPath {
     double T_back = 0;  // T(x_{m-1}, x_m)
     double d_back = 0;  // |x_m - x_{m-1}|
     double pc = 0;      // the camera walk's density of x_m (path_mis.h pc_m)
-    double pdir = 0;    // phase value of the direction sampled at x_m (toward x_{m+1})
+    double pdir = 0;    // the camera walk's density of the direction sampled at x_m (toward x_{m+1}), 1/sr
+    double phase = 0;   // the phase value of that direction: the light walk's density of the reverse one
   };
   Rec rec[kMaxMisVertices + 1];  // rec[m] for the vertices x_m recorded so far (m = depth)
   bool active = false;  // every vertex so far is in the medium and the record is complete
@@ -56,7 +62,7 @@ struct CameraPath {
   // pl_m when x_{m+1} and x_{m+2} are camera vertices too.
   double pl_fixed(int m) const {
     const Rec& b = rec[m + 1];
-    return b.pdir * rec[m].sr * b.T_back / (b.d_back * b.d_back);
+    return b.phase * rec[m].sr * b.T_back / (b.d_back * b.d_back);
   }
   // below[m]: sum over the techniques u < m of p_u / p_m, from the fixed
   // densities only, for paths of at most kMaxJoinVertices events (all X

@@ -12,7 +12,9 @@
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "pathtracer/film.h"
+#include "pathtracer/guide_train.h"
 #include "pathtracer/integrator.h"
+#include "pathtracer/join_pool.h"
 #include "pathtracer/light_tracer.h"
 #include "pathtracer/splat.h"
 
@@ -22,6 +24,7 @@ namespace {
 
 constexpr uint64_t kSplatStream = 1ull << 62;  // stream keys of light tracing, apart from pixel indices
 constexpr uint64_t kDefaultPasses = 64;
+constexpr size_t kPoolSubpaths = 24576;  // join subpaths held at once (about 3 KB each)
 
 class PathTracerMethod final : public Method {
  public:
@@ -30,6 +33,9 @@ class PathTracerMethod final : public Method {
     if (opt_.rr_depth < 0) throw InputError(fmt::format("rr_depth = {}: must be >= 0", opt_.rr_depth));
     if (opt_.line_splats < 1) throw InputError(fmt::format("line_splats = {}: must be >= 1", opt_.line_splats));
     if (opt_.light_paths < 1) throw InputError(fmt::format("light_paths = {}: must be >= 1", opt_.light_paths));
+    if (!(opt_.guide_fraction > 0 && opt_.guide_fraction < 1))
+      throw InputError(fmt::format("guide_fraction = {}: must be in (0, 1)", opt_.guide_fraction));
+    if (opt_.guide_paths < 1) throw InputError(fmt::format("guide_paths = {}: must be >= 1", opt_.guide_paths));
   }
   std::string name() const override { return "pathtracer"; }
   bool produces_psi() const override { return false; }
@@ -43,7 +49,11 @@ class PathTracerMethod final : public Method {
             {"pt.max_depth", std::to_string(opt_.max_depth)},
             {"pt.rr_depth", std::to_string(opt_.rr_depth)},
             {"pt.line_splats", std::to_string(opt_.line_splats)},
-            {"pt.light_paths", std::to_string(opt_.light_tracing ? opt_.light_paths : 0)}};
+            {"pt.light_paths", std::to_string(opt_.light_tracing ? opt_.light_paths : 0)},
+            {"pt.guiding", fmt::format("light {}, camera {} (fraction {:g}, {} training paths per pixel)",
+                                       guiding_name(opt_.guide_light), guiding_name(opt_.guide_camera),
+                                       opt_.guide_fraction, opt_.guide_paths)},
+            {"pt.join_pool", opt_.join_pool ? "shared" : "per path"}};
   }
   PathTracerOptions opt_;
 };
@@ -86,7 +96,27 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   const size_t npix = film.pixels();
   const uint64_t n_splat = static_cast<uint64_t>(opt_.line_splats) * npix;
   const uint64_t n_light = opt_.light_tracing ? static_cast<uint64_t>(opt_.light_paths) * npix : 0;
-  const Integrator integrator(ctx, lines, cam, n_splat, n_light);
+  const double preprocess = now_seconds() - t_start;
+  // The guide's training is part of the estimator's work: it counts against
+  // the time limit (run_seconds), and --resume repeats it (guide_train.h).
+  const double t_run = now_seconds();
+  const bool guide_camera = camera_guiding_on(opt_, ctx), guide_light = light_guiding_on(opt_, ctx);
+  GuideField field, light_field;
+  CameraGuide guide;
+  LightGuide light_guide;
+  const double kappa_p = vmf_kappa_for_mean_cosine(ctx.phase().mean_cosine());
+  if (guide_camera) {
+    field = train_guide(ctx, lines, settings.seed, static_cast<uint64_t>(opt_.guide_paths) * npix, GuideFitOptions{});
+    guide = {&field, opt_.guide_fraction, kappa_p};
+  }
+  if (guide_light) {
+    light_field = GuideField::fit(
+        collect_importance_samples(ctx, cam, settings.seed, static_cast<uint64_t>(opt_.guide_paths) * npix),
+        GuideFitOptions{});
+    light_guide = {&light_field, opt_.guide_fraction, kappa_p};
+  }
+  const double train_seconds = now_seconds() - t_run;
+  const Integrator integrator(ctx, lines, cam, n_splat, n_light, guide, light_guide);
   // Light-side work of a pass: single-scattering splats and light subpaths, per beam.
   std::vector<std::function<void(uint64_t, Sampler&, std::vector<Splat>&)>> sources;
   std::vector<uint64_t> source_chunks;
@@ -108,14 +138,12 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
       source_chunks.push_back(lt.chunks());
     }
   }
-  const double preprocess = now_seconds() - t_start;
 
   uint64_t target = settings.samples;
   if (target == 0) target = settings.time_limit > 0 ? std::numeric_limits<uint64_t>::max() : kDefaultPasses;
   const bool timed = settings.time_limit > 0;
   Progress progress("pathtracer", timed ? static_cast<uint64_t>(settings.time_limit * 1000) : target - std::min(target, film.passes()),
                     settings.quiet);
-  const double t_run = now_seconds();
   double last_checkpoint = t_run;
   bool was_interrupted = false;
   uint64_t reported_ms = 0;
@@ -131,18 +159,33 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
     img.meta["wall_time_s"] = fmt::format("{:.6f}", wall_before + preprocess + run_seconds);
     img.meta["preprocess_s"] = fmt::format("{:.6f}", preprocess);
     img.meta["samples_unit"] = "paths per pixel (passes)";
+    img.meta["pt.guided"] = fmt::format("light {}, camera {}", guide_light ? "yes" : "no", guide_camera ? "yes" : "no");
+    img.meta["pt.guide_cells"] = fmt::format("light {} of {}, camera {} of {} (cells with a guide of all)",
+                                             light_field.guided_leaves(), light_field.leaves(), field.guided_leaves(),
+                                             field.leaves());
+    img.meta["pt.guide_train_s"] = fmt::format("{:.6f}", train_seconds);
     for (const auto& [k, v] : om) img.meta[k] = v;
     return img;
   };
 
   std::vector<double> vals;
   std::vector<std::vector<Splat>> splat_lists;
+  std::vector<JoinPool> pools;
+  const bool use_pool = integrator.joins() && opt_.join_pool;
+  // One join subpath per pixel and beam, as many as camera paths, within a
+  // memory bound for many beams.
+  const size_t pool_per_beam = std::max<size_t>(1, std::min(npix, kPoolSubpaths / std::max<size_t>(1, lines.size())));
   while (film.passes() < target) {
     const uint64_t p0 = film.passes();
     // A round of R passes: enough paths to keep every core busy, few enough
     // to react to interrupts and time limits within a fraction of a second.
-    const uint64_t R = std::min<uint64_t>(target - p0, std::max<uint64_t>(1, (1u << 15) / npix));
+    uint64_t R = std::min<uint64_t>(target - p0, std::max<uint64_t>(1, (1u << 15) / npix));
+    if (use_pool) R = std::min<uint64_t>(R, std::max<uint64_t>(1, kPoolSubpaths / (pool_per_beam * lines.size())));
     vals.assign(R * npix * Channels::kCount, 0.0);
+    if (use_pool) {  // the passes' shared light subpaths for the joins (join_pool.h)
+      pools.resize(std::max<size_t>(pools.size(), R));
+      parallel_for(R, [&](size_t r) { integrator.trace_join_pool(settings.seed, p0 + r, pool_per_beam, pools[r]); });
+    }
     std::atomic<bool> aborted{false};
     const size_t block = 64;
     parallel_for((npix + block - 1) / block, [&](size_t bi) {
@@ -152,7 +195,7 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
         for (uint64_t r = 0; r < R; ++r) {
           Sampler s(settings.seed, p, p0 + r);
           const Ray ray = cam.generate_ray(x + s.next(), y + s.next());
-          const Channels c = integrator.trace(ray, s);
+          const Channels c = integrator.trace(ray, s, use_pool ? &pools[r] : nullptr, p);
           double* v = &vals[(r * npix + p) * Channels::kCount];
           for (int k = 0; k < Channels::kCount; ++k) v[k] = c[k];
         }
@@ -184,6 +227,12 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
       for (size_t p = bi * block; p < std::min(npix, (bi + 1) * block); ++p)
         for (uint64_t r = 0; r < R; ++r) film.add(p, &vals[(r * npix + p) * Channels::kCount]);
     });
+    for (uint64_t r = 0; r < R; ++r) {  // the image sums, in pixel order
+      double sum[Channels::kCount] = {};
+      for (size_t p = 0; p < npix; ++p)
+        for (int k = 0; k < Channels::kCount; ++k) sum[k] += vals[(r * npix + p) * Channels::kCount + k];
+      film.add_pass_sum(sum);
+    }
     film.set_passes(p0 + R);
     const double now = now_seconds();
     if (timed) {

@@ -17,7 +17,7 @@
 namespace bs::pt {
 
 // Version of the estimator's numbers (part of compare's cache keys).
-inline constexpr const char* kPathTracerVersion = "pt-2";
+inline constexpr const char* kPathTracerVersion = "pt-3";  // pt-3: shared join subpaths, light guiding
 
 std::unique_ptr<Method> make_pathtracer_method(const PathTracerOptions& options = {});
 

@@ -1,17 +1,45 @@
 #pragma once
 // Density profile rho(h) of a layered medium, where h = dot(x, axis) is the
 // layer coordinate (length units) along a fixed world axis. rho is
-// dimensionless: the coefficients are sigma * rho (NOTES.md notation).
+// dimensionless: the coefficients are sigma * rho (docs/paper-notes.md, "Notation").
 //  - constant:    rho(h) = rho0
 //  - table:       piecewise linear through knots (h_k, rho_k), constant outside
 //  - exponential: rho(h) = rho0 * exp(-(h - h_ref) / H)
 // An optional slab [h_min, h_max] makes the medium vacuum outside it.
 // Every integral below is in closed form (exact for each profile).
+//
+// Tables: every query costs O(log knots) (core/table_index.h: sums of whole
+// pieces from a tree built on the first query, the knots a ray crosses found
+// by binary search). The knots must not change once a profile has been
+// queried (copy it and change the copy, or assign a whole new profile).
+#include <atomic>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "math.h"
 
 namespace bs {
+
+class TableIndex;
+
+// The table index of one profile, built on first use (thread-safe). A copy
+// starts empty and builds its own: it holds other knot vectors.
+class TableIndexCache {
+ public:
+  TableIndexCache();
+  ~TableIndexCache();
+  TableIndexCache(const TableIndexCache&);
+  TableIndexCache& operator=(const TableIndexCache&);
+  const TableIndex& get(const std::vector<double>& h, const std::vector<double>& rho) const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::unique_ptr<const TableIndex> owner_;
+  mutable std::atomic<const TableIndex*> ready_{nullptr};
+  mutable const double* built_h_ = nullptr;  // the knot data it was built from
+  mutable const double* built_rho_ = nullptr;
+};
 
 struct DensityProfile {
   enum class Kind { Constant, Table, Exponential };
@@ -39,9 +67,15 @@ struct DensityProfile {
 
  private:
   // Calls f(t_a, t_b, rho_a, rho_b) for consecutive pieces of [0, dt] on which
-  // rho is linear in t (table) or smooth (others: one piece); stops when f returns true.
-  template <class F>
-  void for_each_piece(double h0, double mu, double dt, F&& f) const;
+  // rho is linear in t (table) or smooth (others: one piece); stops when f
+  // returns true. For a table the whole pieces between the first and the last
+  // knot crossed go to run(a, b) instead (pieces j in [a, b), knot index
+  // order, in t order if mu > 0 and reversed if mu < 0): the partial pieces at
+  // either end go to f.
+  template <class F, class R>
+  void for_each_piece(double h0, double mu, double dt, F&& f, R&& run) const;
+  const TableIndex& index() const { return index_.get(knot_h, knot_rho); }
+  TableIndexCache index_;
 };
 
 }  // namespace bs

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <algorithm>
 #include <cmath>
@@ -35,25 +36,55 @@ const std::vector<float>& Image::channel(const std::string& name) const {
   return data[static_cast<size_t>(i)];
 }
 
+namespace {
+// OpenImageIO writes into memory (an IOProxy), so that every byte then goes
+// through fileio's checked writes: OpenEXR's own stream reports no error for
+// an image small enough to sit in its buffer until the file is closed.
+std::vector<unsigned char> encode(const std::string& format, const std::string& path, const OIIO::ImageSpec& spec,
+                                  OIIO::TypeDesc type, const void* pixels) {
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput proxy(bytes);
+  auto out = OIIO::ImageOutput::create(format);
+  if (!out || !out->supports("ioproxy") || !out->set_ioproxy(&proxy) || !out->open("memory." + format, spec))
+    throw std::runtime_error(fmt::format("cannot write '{}': {}", path, out ? out->geterror() : OIIO::geterror()));
+  if (!out->write_image(type, pixels) || !out->close())
+    throw std::runtime_error(fmt::format("cannot write '{}': {}", path, out->geterror()));
+  return bytes;
+}
+
+}  // namespace
+
+std::string_view byte_view(const std::vector<unsigned char>& b) {
+  return {reinterpret_cast<const char*>(b.data()), b.size()};
+}
+
+std::vector<unsigned char> encode_exr(const Image& img, const std::string& path) {
+  const int nc = static_cast<int>(img.channels.size());
+  if (img.width <= 0 || img.height <= 0 || nc <= 0)
+    throw std::runtime_error(fmt::format("cannot write '{}': empty image ({} x {}, {} channels)", path, img.width,
+                                         img.height, nc));
+  OIIO::ImageSpec spec(img.width, img.height, nc, OIIO::TypeDesc::FLOAT);
+  spec.channelnames = img.channels;
+  spec.attribute("compression", "zip");
+  for (const auto& [k, v] : img.meta) spec.attribute("beamshaft:" + k, v);
+  std::vector<float> interleaved(static_cast<size_t>(img.width) * img.height * nc);
+  for (int c = 0; c < nc; ++c)
+    for (size_t i = 0; i < static_cast<size_t>(img.width) * img.height; ++i)
+      interleaved[i * nc + c] = img.data[c][i];
+  return encode("exr", path, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
+}
+
 void write_exr(const std::string& path, const Image& img) {
-  atomic_write(path, [&](const std::string& tmp) {
-    const int nc = static_cast<int>(img.channels.size());
-    OIIO::ImageSpec spec(img.width, img.height, nc, OIIO::TypeDesc::FLOAT);
-    spec.channelnames = img.channels;
-    spec.attribute("compression", "zip");
-    for (const auto& [k, v] : img.meta) spec.attribute("beamshaft:" + k, v);
-    std::vector<float> interleaved(static_cast<size_t>(img.width) * img.height * nc);
-    for (int c = 0; c < nc; ++c)
-      for (size_t i = 0; i < static_cast<size_t>(img.width) * img.height; ++i)
-        interleaved[i * nc + c] = img.data[c][i];
-    auto out = OIIO::ImageOutput::create("exr");
-    if (!out || !out->open(tmp, spec)) throw std::runtime_error(fmt::format("cannot write '{}': {}", path, OIIO::geterror()));
-    if (!out->write_image(OIIO::TypeDesc::FLOAT, interleaved.data()) || !out->close())
-      throw std::runtime_error(fmt::format("cannot write '{}': {}", path, out->geterror()));
-  });
+  atomic_write_bytes(path, byte_view(encode_exr(img, path)));
 }
 
 Image read_exr(const std::string& path) {
+  // Before OpenImageIO opens it: a FIFO blocks and /dev/zero is read forever.
+  try {
+    check_regular_input(path);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("cannot read EXR '{}': {}", path, e.what()));
+  }
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw InputError(fmt::format("cannot read EXR '{}': {}", path, OIIO::geterror()));
   const OIIO::ImageSpec& spec = in->spec();
@@ -98,7 +129,7 @@ Image read_exr(const std::string& path) {
   return img;
 }
 
-void write_png_preview(const std::string& path, const Image& img, const std::string& channel) {
+std::vector<unsigned char> encode_png_preview(const Image& img, const std::string& channel, const std::string& path) {
   const auto& v = img.channel(channel);
   std::vector<float> sorted;
   for (float x : v)
@@ -116,13 +147,12 @@ void write_png_preview(const std::string& path, const Image& img, const std::str
     const double srgb = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
     px[i] = static_cast<unsigned char>(std::lround(255.0 * srgb));
   }
-  atomic_write(path, [&](const std::string& tmp) {
-    OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::UINT8);
-    auto out = OIIO::ImageOutput::create("png");
-    if (!out || !out->open(tmp, spec)) throw std::runtime_error(fmt::format("cannot write '{}'", path));
-    out->write_image(OIIO::TypeDesc::UINT8, px.data());
-    out->close();
-  });
+  const OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::UINT8);
+  return encode("png", path, spec, OIIO::TypeDesc::UINT8, px.data());
+}
+
+void write_png_preview(const std::string& path, const Image& img, const std::string& channel) {
+  atomic_write_bytes(path, byte_view(encode_png_preview(img, channel, path)));
 }
 
 }  // namespace bs

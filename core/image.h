@@ -1,11 +1,14 @@
 #pragma once
 // Multi-channel float images and (z, r) grids, written as OpenEXR with
 // metadata through OpenImageIO. Channel data are row-major, row 0 at the top
-// (for Psi grids: row = z bin, column = r bin). Files are written to a
-// temporary name and renamed, so a final name never holds a partial file.
+// (for Psi grids: row = z bin, column = r bin). Files are encoded in memory
+// and written through core/fileio.h (checked writes to a temporary, renamed
+// when verified), so a final name never holds a partial file, and a full disk
+// is an error that leaves the old file.
 #include <deque>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace bs {
@@ -27,18 +30,25 @@ struct Image {
   const std::vector<float>& channel(const std::string& name) const;  // throws if absent
 };
 
-// Writes EXR (float32, ZIP compression). Throws std::runtime_error on failure.
+// Writes EXR (float32, ZIP compression). Throws std::runtime_error on failure
+// (InputError for a destination that is not a regular file).
 void write_exr(const std::string& path, const Image& img);
+// The bytes write_exr writes (path only names the file in messages), for
+// outputs written together through fileio.h's OutputSet.
+std::vector<unsigned char> encode_exr(const Image& img, const std::string& path);
+std::string_view byte_view(const std::vector<unsigned char>& bytes);
 // Largest EXR read_exr accepts. They cover every image and Psi grid a scene
 // may ask for (core/scene.h) with every channel the tools write.
 inline constexpr long long kMaxExrSide = 20000;
 inline constexpr long long kMaxExrChannels = 4096;
 inline constexpr long long kMaxExrScanlineValues = 1LL << 20;  // width x channels
 // Reads every channel and the beamshaft metadata; throws InputError naming the
-// file on a missing, corrupt or oversized file.
+// file on a missing, corrupt or oversized file, or one that is not a regular
+// file (a FIFO, /dev/zero: refused before OpenImageIO opens it).
 Image read_exr(const std::string& path);
 // 8-bit sRGB preview of one channel, exposure chosen so that the 99th
 // percentile maps to 0.9 (grey); never used for numbers.
 void write_png_preview(const std::string& path, const Image& img, const std::string& channel);
+std::vector<unsigned char> encode_png_preview(const Image& img, const std::string& channel, const std::string& path);
 
 }  // namespace bs

@@ -182,7 +182,8 @@ ShapeSpec parse_shape(const Fields& f, const std::string& base_dir) {
     const fs::path p(f.string("file"));
     s.file = p.is_absolute() ? p.string() : (fs::path(base_dir) / p).string();
     std::error_code ec;
-    if (!fs::is_regular_file(s.file, ec)) f.fail("file", fmt::format("OBJ file '{}' does not exist", s.file));
+    if (!fs::exists(s.file, ec)) f.fail("file", fmt::format("OBJ file '{}' does not exist", s.file));
+    if (!fs::is_regular_file(s.file, ec)) f.fail("file", fmt::format("OBJ file '{}' is not a regular file", s.file));
     s.translate = f.vec3("translate", {0, 0, 0});
     s.scale = f.number("scale", 1.0);
     require_range(f, "scale", s.scale, 0, 1e9, true);
@@ -364,6 +365,7 @@ Scene parse_scene(json j, const std::string& source, const std::string& base_dir
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  check_regular_input(path);  // a FIFO or /dev/zero would block or never end
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > (64u << 20)) throw InputError(fmt::format("{}: scene file is larger than 64 MiB", path));

@@ -6,6 +6,7 @@
 
 #include "error.h"
 #include "fileio.h"
+#include "output_check.h"
 
 namespace bs {
 
@@ -51,6 +52,9 @@ int run_tool(const std::string& tool, const std::function<int()>& body) {
   } catch (const InputError& e) {
     fmt::print(stderr, "{}: error: {}\n", tool, e.what());
     return kExitBadInput;
+  } catch (const NonFiniteOutput& e) {
+    fmt::print(stderr, "{}: error: {}\n", tool, InputError::one_line(e.what()));
+    return kExitNonFinite;
   } catch (const CLI::ParseError&) {
     throw;
   } catch (const std::bad_alloc&) {

@@ -1,7 +1,8 @@
 #pragma once
 // What every command-line tool shares: the scene, overrides, seed, threads,
 // output path, and one error policy (one line on stderr, exit 2 for bad
-// input, 1 for anything else, 130 after an interrupt that still wrote output).
+// input, 3 for non-finite output (core/output_check.h), 1 for anything else,
+// 130 after an interrupt that still wrote output).
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <functional>

@@ -7,6 +7,9 @@
 // After SIGINT/SIGTERM it writes what is done (the whole batches), with the true
 // photon count, and exits 130; --resume FILE.exr continues such a file (or a
 // finished one, to more photons) to exactly what one uninterrupted run gives.
+// The three outputs are written and verified before any replaces an old file
+// (a full disk changes none of them); a non-finite value in the image writes
+// FILE.nonfinite.exr instead and exits 3 (core/output_check.h).
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +19,7 @@
 #include "core/error.h"
 #include "core/fileio.h"
 #include "core/interrupt.h"
+#include "core/output_check.h"
 #include "core/parallel.h"
 #include "photon_count.h"
 #include "photon_output.h"
@@ -69,7 +73,7 @@ int main(int argc, char** argv) {
       if (it != img.meta.end()) wall_before = std::atof(it->second.c_str());
     }
     const std::string json_path = bs::pc::sibling_path(o.out, ".json"), csv_path = bs::pc::sibling_path(o.out, ".csv");
-    bs::check_writable(o.out);
+    for (const std::string& f : {o.out, json_path, csv_path}) bs::check_writable(f);
     bs::install_interrupt_handler();
     const bs::ThreadLimit limit(o.threads);
     const bs::pc::PhotonCountResult r = bs::pc::count_photons(scene, s, resume.empty() ? nullptr : &previous);
@@ -83,7 +87,7 @@ int main(int argc, char** argv) {
     img.meta["preprocess_s"] = "0";
     img.meta["samples"] = std::to_string(r.photons);
     img.meta["interrupted"] = r.interrupted ? "true" : "false";
-    bs::write_exr(o.out, img);
+    bs::require_finite_output(img, o.out);
 
     nlohmann::json j = {{"tool", "photon_count"},
                         {"code_version", bs::kCodeVersion},
@@ -108,8 +112,11 @@ int main(int argc, char** argv) {
                         {"moments", bs::pc::moments_json(r)},
                         {"totals", bs::pc::totals_json(r)}};
     if (!s.cosine_at.empty()) j["mean_cosine"] = bs::pc::mean_cosine_json(r, s.cosine_at);
-    bs::atomic_write_text(json_path, j.dump(2) + "\n");
-    bs::atomic_write_text(csv_path, bs::pc::moments_csv(r));
+    bs::OutputSet outputs;
+    outputs.add(o.out, bs::byte_view(bs::encode_exr(img, o.out)));
+    outputs.add(json_path, j.dump(2) + "\n");
+    outputs.add(csv_path, bs::pc::moments_csv(r));
+    outputs.commit();
     if (!o.quiet)
       fmt::print(stderr, "photon_count: {} photons ({} in this run) in {:.2f} s ({:.3g} photons/s); energy balance residual {:.3g}\n",
                  r.photons, r.photons - previous.next_photon, r.seconds,

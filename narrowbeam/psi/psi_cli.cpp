@@ -1,6 +1,9 @@
 // `narrowbeam psi SCENE.json --model proposed|direct|single --out FILE.exr`:
 // writes FILE.exr (channel "psi", photon_count's layout), FILE.json (grid,
-// beam parameters, effective scene) and FILE.csv (moments at the planes z_i).
+// beam parameters, effective scene) and FILE.csv (moments at the planes z_i),
+// all three written and verified before any replaces an old file (a full disk
+// changes none of them). A non-finite value in the grid writes
+// FILE.nonfinite.exr instead and exits 3 (core/output_check.h).
 #include "psi/psi_cli.h"
 
 #include <fmt/format.h>
@@ -10,7 +13,9 @@
 
 #include "core/cli.h"
 #include "core/fileio.h"
+#include "core/image.h"
 #include "core/interrupt.h"
+#include "core/output_check.h"
 #include "core/parallel.h"
 #include "psi/psi_model.h"
 
@@ -64,7 +69,7 @@ Subcommand add_psi_command(CLI::App& app) {
     }
     const auto method = make_psi_method(opts->model);
     const std::string json_path = sibling(o.out, ".json"), csv_path = sibling(o.out, ".csv");
-    check_writable(o.out);
+    for (const std::string& f : {o.out, json_path, csv_path}) check_writable(f);
     install_interrupt_handler();
     const ThreadLimit limit(o.threads);
     RunSettings rs;
@@ -73,7 +78,7 @@ Subcommand add_psi_command(CLI::App& app) {
     rs.quiet = o.quiet;
     RunResult r = method->run(scene, rs);
     for (const auto& [k, v] : common_metadata(scene, o, "narrowbeam psi")) r.out.meta[k] = v;
-    write_exr(o.out, r.out);
+    require_finite_output(r.out, o.out);
     const nlohmann::json moments = nlohmann::json::parse(r.out.meta.at("moments"));
     nlohmann::json j = {{"tool", "narrowbeam psi"},
                         {"method", method->name()},
@@ -93,8 +98,11 @@ Subcommand add_psi_command(CLI::App& app) {
                         {"interrupted", r.interrupted},
                         {"grid", nlohmann::json::parse(r.out.meta.at("grid"))},
                         {"beam_params", moments}};
-    atomic_write_text(json_path, j.dump(2) + "\n");
-    atomic_write_text(csv_path, moments_csv(moments));
+    OutputSet outputs;
+    outputs.add(o.out, byte_view(encode_exr(r.out, o.out)));
+    outputs.add(json_path, j.dump(2) + "\n");
+    outputs.add(csv_path, moments_csv(moments));
+    outputs.commit();
     if (!o.quiet)
       fmt::print(stderr, "narrowbeam psi --model {}: pre-process {:.3f} s, run {:.3f} s -> {}\n", method->name(),
                  r.preprocess_seconds, r.run_seconds, o.out);

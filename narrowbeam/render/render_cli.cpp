@@ -1,6 +1,9 @@
 // `narrowbeam render SCENE.json --method single|direct|proposed --out FILE.exr`
 // Writes the EXR (channels of renderer.h, metadata of core/estimator.h plus
-// the renderer's options) atomically, and a PNG preview of "medium" beside it.
+// the renderer's options) and a PNG preview of "medium" beside it, the two
+// written and verified before either replaces an old file. A non-finite value
+// in the image writes FILE.nonfinite.exr instead and exits 3
+// (core/output_check.h).
 #include <fmt/format.h>
 
 #include <memory>
@@ -8,7 +11,9 @@
 #include "core/cli.h"
 #include "core/error.h"
 #include "core/fileio.h"
+#include "core/image.h"
 #include "core/interrupt.h"
+#include "core/output_check.h"
 #include "core/parallel.h"
 #include "render/render_cli.h"
 #include "render/renderer.h"
@@ -47,7 +52,9 @@ Subcommand add_render_command(CLI::App& app) {
     }
     std::unique_ptr<Method> method = make_render_method(args->method);
     scene.require_camera();
+    const std::string png = args->png == "none" ? "" : (args->png.empty() ? png_path(o.out) : args->png);
     check_writable(o.out);
+    if (!png.empty()) check_writable(png);
     ThreadLimit limit(o.threads);
     install_interrupt_handler();
     RunSettings rs;
@@ -62,8 +69,11 @@ Subcommand add_render_command(CLI::App& app) {
     r.out.meta["wall_time_s"] = fmt::format("{}", r.run_seconds);
     r.out.meta["preprocess_s"] = fmt::format("{}", r.preprocess_seconds);
     r.out.meta["interrupted"] = r.interrupted ? "true" : "false";
-    write_exr(o.out, r.out);
-    if (args->png != "none") write_png_preview(args->png.empty() ? png_path(o.out) : args->png, r.out, "medium");
+    require_finite_output(r.out, o.out);
+    OutputSet outputs;
+    outputs.add(o.out, byte_view(encode_exr(r.out, o.out)));
+    if (!png.empty()) outputs.add(png, byte_view(encode_png_preview(r.out, "medium", png)));
+    outputs.commit();
     if (!o.quiet)
       fmt::print(stderr, "narrowbeam render: {} -> {} (pre-process {:.3f} s, render {:.3f} s)\n", method->name(), o.out,
                  r.preprocess_seconds, r.run_seconds);

@@ -2,9 +2,11 @@
 give a non-zero exit, one clear line on stderr naming the problem, within a
 second, and leave an existing output file untouched."""
 import json
+import math
 import os
 import pathlib
 import resource
+import stat
 import subprocess
 
 import pytest
@@ -59,6 +61,15 @@ CASES = {
     "corrupt obj": lambda t: (
         (t / "bad.obj").write_text("v 0 0 0\nf 1 2 3\n"),
         scene_with(t, lambda s: set_path(s, "geometry", [{"type": "obj", "file": "bad.obj"}])))[1],
+    # Issue 16: a face over 1024 vertices (triangulation is quadratic in it).
+    "obj face of 1025 vertices": lambda t: (
+        (t / "poly.obj").write_text(
+            "".join(f"v {math.cos(i / 163.0)} {math.sin(i / 163.0)} 0\n" for i in range(1025))
+            + "f " + " ".join(str(i + 1) for i in range(1025)) + "\n"),
+        scene_with(t, lambda s: set_path(s, "geometry", [{"type": "obj", "file": "poly.obj"}])))[1],
+    # Issue 16: inputs that are not regular files (a FIFO would block, /dev/zero never end).
+    "scene is a fifo": lambda t: (os.mkfifo(t / "pipe.json"), t / "pipe.json")[1],
+    "scene is /dev/zero": lambda t: pathlib.Path("/dev/zero"),
 }
 
 
@@ -153,3 +164,103 @@ def test_corrupt_resume_refused(tmp_path, label):
     p, elapsed = run(argv + ["--resume", str(bad), out_flag, str(out)])
     check_refusal(p, elapsed, f"{label} / corrupt resume")
     assert out.read_bytes() == b"precious"
+
+
+# --- issue 16 items 7 and 14 ---------------------------------------------------
+
+def special_file(tmp_path, kind, name="special.exr"):
+    """A non-regular file under tmp_path (never the machine's own /dev/null)."""
+    p = tmp_path / name
+    if kind == "fifo":
+        os.mkfifo(p)
+    elif kind == "directory":
+        p.mkdir()
+    elif kind == "symlink":
+        (tmp_path / "target.exr").write_bytes(b"precious")
+        p.symlink_to(tmp_path / "target.exr")
+    elif kind == "device":
+        try:
+            os.mknod(p, stat.S_IFCHR | 0o600, os.makedev(1, 3))  # a null device of our own
+        except PermissionError:
+            pytest.skip("mknod needs root")
+    return p
+
+
+def file_type(p):
+    return stat.S_IFMT(os.lstat(p).st_mode)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "directory", "symlink", "device"])
+@pytest.mark.parametrize("label", [l for l, v in INVOCATIONS.items() if v[2]])
+def test_non_regular_output_refused(tmp_path, label, kind):
+    """--out naming a FIFO, folder, link or device node: one line, exit 2, the node untouched."""
+    if not available(label):
+        pytest.skip(f"{label} not built")
+    prefix, extra, out_flag = INVOCATIONS[label]
+    target = special_file(tmp_path, kind)
+    before = file_type(target)
+    argv = [str(TOOLS[prefix[0]])] + prefix[1:] + [str(REPO / "scenes" / "paper_like.json")] + extra
+    p, elapsed = run(argv + [out_flag, str(target)])
+    check_refusal(p, elapsed, f"{label} / --out {kind}")
+    assert p.returncode == 2, p.stderr
+    assert file_type(target) == before, f"{label}: --out {kind} was replaced"
+    if kind == "symlink":
+        assert (tmp_path / "target.exr").read_bytes() == b"precious"
+
+
+@pytest.mark.parametrize("label", ["narrowbeam psi", "photon_count"])
+def test_non_regular_sibling_output_refused(tmp_path, label):
+    """FILE.json beside --out FILE.exr is a FIFO: refused before the run, not replaced after it."""
+    if not available(label):
+        pytest.skip(f"{label} not built")
+    prefix, extra, out_flag = INVOCATIONS[label]
+    os.mkfifo(tmp_path / "out.json")
+    argv = [str(TOOLS[prefix[0]])] + prefix[1:] + [str(REPO / "scenes" / "paper_like.json")] + extra
+    p, elapsed = run(argv + [out_flag, str(tmp_path / "out.exr")])
+    check_refusal(p, elapsed, f"{label} / FIFO beside the output")
+    assert p.returncode == 2
+    assert stat.S_ISFIFO(os.lstat(tmp_path / "out.json").st_mode)
+    assert not (tmp_path / "out.exr").exists()
+
+
+@pytest.mark.parametrize("kind", ["/dev/zero", "fifo", "directory"])
+@pytest.mark.parametrize("label", ["pathtracer", "photon_count"])
+def test_non_regular_resume_refused(tmp_path, label, kind):
+    """--resume /dev/zero used to read forever (ignoring SIGTERM), a FIFO to block."""
+    if not available(label):
+        pytest.skip(f"{label} not built")
+    prefix, extra, out_flag = INVOCATIONS[label]
+    src = pathlib.Path("/dev/zero") if kind == "/dev/zero" else special_file(tmp_path, kind, "partial.exr")
+    out = tmp_path / "out.exr"
+    out.write_bytes(b"precious")
+    argv = [str(TOOLS[prefix[0]])] + prefix[1:] + [str(REPO / "scenes" / "paper_like.json")] + extra
+    p, elapsed = run(argv + ["--resume", str(src), out_flag, str(out)])
+    check_refusal(p, elapsed, f"{label} / --resume {kind}")
+    assert p.returncode == 2
+    assert "regular file" in p.stderr
+    assert out.read_bytes() == b"precious"
+
+
+def test_nonfinite_output_is_an_error(tmp_path):
+    """Exponential density of scale height 1e-300: `narrowbeam render --method proposed`
+    wrote an all-NaN image and exited 0. Now: exit 3, one line naming the count and
+    the channel, the old output untouched, the image kept as OUT.nonfinite.exr."""
+    if not available("narrowbeam render"):
+        pytest.skip("narrowbeam not built")
+
+    def mutate(s):
+        s["medium"]["density"] = {"type": "exponential", "rho0": 1.0, "scale_height": 1e-300, "axis": [0, 1, 0]}
+        s["camera"]["width"], s["camera"]["height"] = 24, 16
+
+    scene = scene_with(tmp_path, mutate)
+    out = tmp_path / "render.exr"
+    out.write_bytes(b"precious")
+    p = subprocess.run([str(TOOLS["narrowbeam"]), "render", str(scene), "--method", "proposed", "--out", str(out),
+                        "--quiet"], capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    lines = [l for l in p.stderr.splitlines() if l.strip()]
+    assert p.returncode == 3, p.stderr
+    assert len(lines) == 1, lines
+    assert "non-finite" in lines[0] and "'medium'" in lines[0], lines[0]
+    assert out.read_bytes() == b"precious"
+    assert (tmp_path / "render.nonfinite.exr").is_file()
+    assert not (tmp_path / "render.png").exists()

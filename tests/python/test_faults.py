@@ -1,9 +1,18 @@
 """Faults (issue 8): kill -9 a real long `pathtracer` run and a real `compare
 run` at a random (seeded) moment. The outputs the process had finished must be
 intact and valid, no truncated file may remain under a final name (only the
-atomic writer's "<name>.tmp-<pid>" temporaries may be partial), and a rerun
-completes; for compare, cache entries finished before the kill are reused, not
-recomputed (same inode and mtime: core/fileio's atomic rename would replace both)."""
+atomic writer's "<name>.tmp-<pid>-<random>" temporaries may be partial), and a
+rerun completes; for compare, cache entries finished before the kill are
+reused, not recomputed (same inode and mtime: core/fileio's atomic rename would
+replace both).
+
+Issue 16: a full disk (a small tmpfs, mounted here when the test may; skipped
+otherwise) makes every tool exit non-zero with its old outputs intact and no
+temporary left, also when the image fits OpenEXR's write buffer (that once
+gave exit 0 and a 0-byte file) and when only the first of several outputs fits
+(psi and photon_count replaced their first outputs before failing on a later
+one: all of a run's outputs are now written and verified before any is
+renamed)."""
 import json
 import os
 import pathlib
@@ -11,6 +20,7 @@ import random
 import signal
 import subprocess
 import time
+import uuid
 
 import pytest
 
@@ -120,3 +130,72 @@ def test_kill9_compare_run_keeps_finished_cache_entries(tmp_path):
     for f in final_files(tmp_path):
         if f.suffix == ".exr":
             exr_meta(f)
+
+
+# --- full disk (issue 16 item 6) --------------------------------------------------
+
+PAGE = 4096
+
+# tool label -> argv after the binary (before the scene), options, the outputs' suffixes in write order
+FULL_DISK_TOOLS = {
+    "narrowbeam psi": (["narrowbeam", "psi"], ["--model", "proposed"], [".exr", ".json", ".csv"]),
+    "photon_count": (["photon_count"], ["--photons", "2000", "--threads", "1"], [".exr", ".json", ".csv"]),
+    "pathtracer": (["pathtracer"], ["--spp", "1", "--threads", "1", "--checkpoint", "0"], [".exr", ".png"]),
+    "narrowbeam render": (["narrowbeam", "render"], ["--method", "single"], [".exr", ".png"]),
+}
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 1 MiB tmpfs on tmp_path/disk (root only); unmounted afterwards."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m,mode=0755", "tmpfs", str(disk)],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"cannot mount a small tmpfs for a full disk (needs root): {r.stderr.strip()}")
+    try:
+        yield disk
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], capture_output=True)
+
+
+def fill(disk, room):
+    """Fills the disk, then frees `room` bytes (whole pages)."""
+    filler = disk / f"filler-{uuid.uuid4().hex}"
+    with open(filler, "wb", buffering=0) as f:
+        try:
+            while True:
+                f.write(b"x" * PAGE)
+        except OSError:
+            pass
+    size = filler.stat().st_size
+    os.truncate(filler, max(0, size - room))
+
+
+@pytest.mark.parametrize("room", ["none", "first output"])
+@pytest.mark.parametrize("label", list(FULL_DISK_TOOLS))
+def test_full_disk_keeps_old_outputs(tmp_path, small_disk, label, room):
+    prefix, opts, suffixes = FULL_DISK_TOOLS[label]
+    exe = need(prefix[0])
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps(SCENE))
+    argv = [exe] + prefix[1:] + [str(scene)] + opts + ["--quiet"]
+    # The new outputs' sizes, from a run on the ordinary disk.
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    r = subprocess.run(argv + ["--out", str(ref / "out.exr")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    first = (ref / ("out" + suffixes[0])).stat().st_size
+    # Old outputs on the small disk, then no room, or room for the first new output only.
+    old = {sfx: f"precious {sfx} from an earlier run".encode() for sfx in suffixes}
+    for sfx, data in old.items():
+        (small_disk / ("out" + sfx)).write_bytes(data)
+    fill(small_disk, 0 if room == "none" else -(-first // PAGE) * PAGE)
+    p = subprocess.run(argv + ["--out", str(small_disk / "out.exr")], capture_output=True, text=True, timeout=300)
+    assert p.returncode != 0, f"{label}: exit 0 on a full disk"
+    for sfx, data in old.items():
+        assert (small_disk / ("out" + sfx)).read_bytes() == data, f"{label}: out{sfx} was replaced on a full disk"
+    leftovers = [f.name for f in small_disk.iterdir() if ".tmp-" in f.name]
+    assert not leftovers, f"temporaries left on the full disk: {leftovers}"
+    assert "No space left" in p.stderr, p.stderr  # the reason, in the one line

@@ -1,0 +1,117 @@
+// Guiding and the shared join subpaths change densities only: the guided
+// walks (light: lguide, camera: cguide; guided_direction.h) and the joins'
+// shared pool (join_pool.h) must give the image of pt-2's estimator (one
+// join subpath per camera path, no guiding) pixel by pixel within the two
+// standard errors (z-test per pixel, Sidak-corrected over the pixels, fixed
+// seeds). The scene is the one of test_agreement.cpp's whole-path MIS test
+// (source and camera outside a slab, so that every technique has finite
+// variance), with Russian roulette from the first event. Also: guided runs
+// are bit-identical for 1 and 2 threads and through --resume, and a resume
+// with other guide options is refused.
+#include <catch2/catch.hpp>
+
+#include "core/error.h"
+#include "pt_test_util.h"
+#include "support/stats.h"
+
+using namespace bs;
+using namespace bs::pt;
+using nlohmann::json;
+
+namespace {
+
+using G = PathTracerOptions::Guiding;
+
+Scene slab_scene() {
+  return ptt::scene_from(
+      {{"medium", {{"sigma_t", 1.0}, {"albedo", 0.9}, {"slab", {{"z0", -1}, {"z1", 1}}}}},
+       {"phase", {{"type", "gaussian"}, {"B", 0.1}}},
+       {"beams", json::array({{{"position", {-4, 0, -1.5}}, {"direction", {1, 0, 0.5}}, {"B_l", 0.02}}})},
+       {"camera", {{"position", {0, 0, 4}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 70}, {"width", 8}, {"height", 6}}}});
+}
+
+PathTracerOptions options(const std::string& strategies, bool pool, G light, G camera) {
+  PathTracerOptions o;
+  set_strategies(o, strategies);
+  o.rr_depth = 1;
+  o.join_pool = pool;
+  o.guide_light = light;
+  o.guide_camera = camera;
+  o.guide_paths = 300;  // 14400 training paths: a few dozen cells
+  return o;
+}
+
+void agree(const Image& a, const Image& b, const std::string& ch, const std::string& what) {
+  const auto z = bs::test::z_test(ptt::chan(a, ch), ptt::se_of(a, ch), ptt::chan(b, ch), ptt::se_of(b, ch), 1e-3, 1e-20);
+  INFO(what << " [" << ch << "]: " << z.message);
+  CHECK(z.pass);
+  CHECK(z.tested > 40);
+}
+
+// The guides were trained into more than one cell and used.
+void check_guided(const Image& img, bool light, bool camera) {
+  INFO(img.meta.at("pt.guided") << "; " << img.meta.at("pt.guide_cells"));
+  CHECK(img.meta.at("pt.guided") ==
+        std::string("light ") + (light ? "yes" : "no") + ", camera " + (camera ? "yes" : "no"));
+  int lc = 0, lt = 0, cc = 0, ct = 0;
+  std::sscanf(img.meta.at("pt.guide_cells").c_str(), "light %d of %d, camera %d of %d", &lc, &lt, &cc, &ct);
+  if (light) CHECK(lc > 4);
+  if (camera) CHECK(cc > 4);
+}
+
+}  // namespace
+
+TEST_CASE("guided and pooled images agree with pt-2's estimator", "[pathtracer][guiding][agreement]") {
+  const Scene sc = slab_scene();
+  const Image ref = ptt::render(sc, options("dist+eq+lt+join", false, G::Off, G::Off), 3072, 31).out;
+  struct Case {
+    std::string name, strategies;
+    bool pool;
+    G light, camera;
+  };
+  for (const Case& c : {Case{"pool", "dist+eq+lt+join", true, G::Off, G::Off},
+                        Case{"pool + light guide", "dist+eq+lt+join", true, G::On, G::Off},
+                        Case{"light guide, own subpaths", "dist+eq+lt+join", false, G::On, G::Off},
+                        Case{"pool + camera guide", "dist+eq+lt+join", true, G::Off, G::On},
+                        Case{"pool + both guides", "dist+eq+lt+join", true, G::On, G::On},
+                        Case{"light tracing + light guide", "dist+eq+lt", true, G::On, G::Off}}) {
+    const Image img = ptt::render(sc, options(c.strategies, c.pool, c.light, c.camera), 1024, 32).out;
+    check_guided(img, c.light == G::On, c.camera == G::On);
+    for (const std::string ch : {"multiple", "total"}) agree(ref, img, ch, c.name);
+  }
+}
+
+TEST_CASE("guided camera paths alone agree with unguided ones", "[pathtracer][guiding][agreement]") {
+  // Camera paths without light subpaths: the guided throughput (phase / mixture
+  // density) and the last-vertex strategies' balance on guided segments, alone.
+  const Scene sc = slab_scene();
+  const Image plain = ptt::render(sc, options("dist+eq", false, G::Off, G::Off), 4096, 41).out;
+  const Image guided = ptt::render(sc, options("dist+eq", false, G::Off, G::On), 4096, 42).out;
+  check_guided(guided, false, true);
+  for (const std::string ch : {"single", "multiple"}) agree(plain, guided, ch, "dist+eq vs dist+eq+cguide");
+}
+
+TEST_CASE("guided runs: bit-identical for 1 and 2 threads and through resume", "[pathtracer][guiding][determinism]") {
+  const Scene sc = slab_scene();
+  const PathTracerOptions o = options("full", true, G::On, G::On);
+  const RunResult a = ptt::render(sc, o, 24, 5, 1), b = ptt::render(sc, o, 24, 5, 2);
+  REQUIRE(a.out.channels == b.out.channels);
+  for (const auto& c : a.out.channels) CHECK(a.out.channel(c) == b.out.channel(c));
+  CHECK(a.out.meta.at("pt.image_sum.total") == b.out.meta.at("pt.image_sum.total"));
+  const RunResult part = ptt::render(sc, o, 10, 5);
+  const std::string path = std::string(BS_BINARY_DIR) + "/pt_guided_resume_test.exr";
+  write_exr(path, part.out);
+  const Image back = read_exr(path);
+  std::remove(path.c_str());
+  const RunResult resumed = ptt::render(sc, o, 24, 5, 2, &back);
+  for (const auto& c : a.out.channels) CHECK(a.out.channel(c) == resumed.out.channel(c));
+  CHECK(a.out.meta.at("pt.image_sum.total") == resumed.out.meta.at("pt.image_sum.total"));
+  // The guides are retrained from the seed on resume; other guide options
+  // would give another estimator, so they are refused.
+  PathTracerOptions other = o;
+  other.guide_fraction = 0.3;
+  CHECK_THROWS_AS(ptt::render(sc, other, 24, 5, 2, &back), InputError);
+  other = o;
+  other.join_pool = false;
+  CHECK_THROWS_AS(ptt::render(sc, other, 24, 5, 2, &back), InputError);
+}

@@ -143,11 +143,14 @@ uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* ca
   if (im.channel_index(ch + ".var") < 0) return r.budget;
   const Region region = make_region(pilot.kind, im.width, im.height, m);
   const double nf0 = compute_metrics(im.channel(ch), nullptr, im.channel(ch), &im.channel(ch + ".var"), region, m).noise_floor;
-  uint64_t b = r.budget;
-  const double t2 = r.target_noise * r.target_noise;
-  while (std::isfinite(nf0) && nf0 * nf0 * static_cast<double>(r.budget) / static_cast<double>(b) > t2 && b < r.max_budget)
-    b = std::min(b * 4, r.max_budget);
-  return b;
+  // Noise falls as 1/sqrt(budget): the budget that reaches the target, 10%
+  // over for the pilot's own noise, in whole multiples of the pilot's.
+  if (!std::isfinite(nf0)) return r.max_budget;
+  const double want = 1.1 * static_cast<double>(r.budget) * (nf0 * nf0) / (r.target_noise * r.target_noise);
+  if (want <= static_cast<double>(r.budget)) return r.budget;
+  if (want >= static_cast<double>(r.max_budget)) return r.max_budget;
+  const uint64_t k = static_cast<uint64_t>(std::ceil(want / static_cast<double>(r.budget)));
+  return std::min(k * r.budget, r.max_budget);
 }
 
 }  // namespace

@@ -168,8 +168,8 @@ TEST_CASE("cache: a target-noise reference runs a pilot, then the budget that re
   json j = test::test_sweep();
   j["axes"] = json::parse(R"([{"field": "medium.albedo", "values": [0.9]}])");
   j["methods"] = json::array({"good"});
-  // The fake's noise floor at budget b is about 1/sqrt(b): the pilot at 16 gives 0.25; 1024 gives 1/32 > 0.025,
-  // so images need 4096 (1/64); Psi is capped at 2000.
+  // The fake's noise floor at budget b is about 1/sqrt(b): the pilot at 16 gives 0.25, so images need
+  // 16 (0.25 / 0.025)^2 = 1600, planned 10% over in multiples of 16; Psi at most its cap of 2000.
   j["reference"]["image"] = {{"budget", 16}, {"target_noise", 0.025}, {"max_budget", 100000}};
   j["reference"]["psi"] = {{"budget", 16}, {"target_noise", 0.025}, {"max_budget", 2000}};
   const Sweep s = parse_sweep(j, "t.json", ".", f->reg);
@@ -179,8 +179,15 @@ TEST_CASE("cache: a target-noise reference runs a pilot, then the budget that re
   const SweepRun r = run_sweep(s, f->reg, Cache(dir), o);
   CHECK(r.plan.pending_references == 0);
   REQUIRE(r.plan.rows.size() == 2);
-  CHECK(r.plan.rows[0].reference == "pathtracer spp=4096 seed=1");
-  CHECK(r.plan.rows[1].reference == "photon_count photons=2000 seed=1");
+  uint64_t spp = 0;
+  REQUIRE(std::sscanf(r.plan.rows[0].reference.c_str(), "pathtracer spp=%lu seed=1", &spp) == 1);
+  CHECK(spp % 16 == 0);
+  CHECK(spp >= 1600);
+  CHECK(spp <= 1900);
+  uint64_t photons = 0;
+  REQUIRE(std::sscanf(r.plan.rows[1].reference.c_str(), "photon_count photons=%lu seed=1", &photons) == 1);
+  CHECK(photons % 16 == 0);
+  CHECK(photons <= 2000);
   CHECK(r.exec.ran == 6);  // 2 pilots, 2 references, 2 method runs
   CHECK(f->m.at("image/pathtracer")->runs == 2);
   auto g = test::make_fakes();

@@ -8,6 +8,7 @@ measurement against this reference has to see through.
 """
 from __future__ import annotations
 
+import textwrap
 import matplotlib
 
 matplotlib.use("Agg")  # reports never open a window; must precede pyplot
@@ -87,7 +88,8 @@ def build_time_figure(kind: str, rows: list[Row], labels: dict[str, str]):
         ax.set_yscale("log")
         ax.set_xlabel("run time, pre-process excluded [s]", fontsize=8)
         ax.set_ylabel(Y_LABEL, fontsize=8)
-        ax.set_title(labels.get(cid, cid), fontsize=8)
+        # Wrapped: a one-at-a-time sweep's base names every swept field.
+        ax.set_title(textwrap.fill(labels.get(cid, cid), 60), fontsize=8)
         ax.grid(True, which="both", alpha=0.25)
         ax.tick_params(which="both", labelsize=7)
         log_ticks(ax, "x")
@@ -163,7 +165,7 @@ def build_param_figure(kind: str, key: str, rows: list[Row], skip_with=()):
             ax.set_xticks(range(len(values)), values, fontsize=7)
         ax.set_xlabel(key, fontsize=8)
         ax.set_ylabel(Y_LABEL, fontsize=8)
-        ax.set_title(g, fontsize=8)
+        ax.set_title(textwrap.fill(g, 60), fontsize=8)
         ax.grid(True, which="both", alpha=0.25)
         ax.tick_params(which="both", labelsize=7)
         if ax.get_yscale() == "log":

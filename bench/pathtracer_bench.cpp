@@ -89,6 +89,7 @@ struct SideBySide {
 struct Config {
   std::string name;
   bool pool = true;
+  double thinning = pt::PathTracerOptions{}.join_thinning;
   pt::PathTracerOptions::Guiding light = pt::PathTracerOptions::Guiding::Auto, camera = pt::PathTracerOptions::Guiding::Off;
 };
 
@@ -96,6 +97,7 @@ SideBySide run_config(const Scene& sc, const Config& c, double seconds) {
   pt::PathTracerOptions o;
   pt::set_strategies(o, "auto");
   o.join_pool = c.pool;
+  o.join_thinning = c.thinning;
   o.guide_light = c.light;
   o.guide_camera = c.camera;
   RunSettings rs;
@@ -119,12 +121,14 @@ SideBySide run_config(const Scene& sc, const Config& c, double seconds) {
 
 void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation) {
   using G = pt::PathTracerOptions::Guiding;
-  std::vector<Config> configs = {{"pt-2 auto", false, G::Off, G::Off}, {"auto", true, G::Auto, G::Off}};
+  const double thin = pt::PathTracerOptions{}.join_thinning;
+  std::vector<Config> configs = {{"pt-2 auto", false, 0.0, G::Off, G::Off}, {"auto", true, thin, G::Auto, G::Off}};
   if (ablation) {
-    configs.push_back({"pool only", true, G::Off, G::Off});
-    configs.push_back({"lguide only", false, G::On, G::Off});
-    configs.push_back({"pool+cguide", true, G::Off, G::On});
-    configs.push_back({"pool+lguide+cguide", true, G::On, G::On});
+    configs.push_back({"pool", true, 0.0, G::Off, G::Off});
+    configs.push_back({"pool+thin", true, thin, G::Off, G::Off});
+    configs.push_back({"pool+thin+lguide", true, thin, G::On, G::Off});
+    configs.push_back({"pool+thin+cguide", true, thin, G::Off, G::On});
+    configs.push_back({"lguide alone", false, 0.0, G::On, G::Off});
   }
   fmt::print("| scene | estimator | passes | wall s (training) | floor | sum +- se | floor vs pt-2 | sum vs pt-2 (se) |\n"
              "|---|---|---|---|---|---|---|---|\n");

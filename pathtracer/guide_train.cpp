@@ -90,8 +90,13 @@ bool light_guiding_on(const PathTracerOptions& opt, const TracingContext& ctx) {
   using G = PathTracerOptions::Guiding;
   if (opt.guide_light == G::Off || !guidable(opt, ctx)) return false;
   if (opt.guide_light == G::On) return true;
-  // Auto: the light subpaths serve light tracing and the joins (lt, join).
-  return opt.light_tracing || opt.joins;
+  // Auto: where it was measured to pay (bench_pathtracer --guiding --ablation):
+  // long forward-scattering walks, which need many scattering events to turn
+  // toward the camera (the paper-like side view: albedo 0.95, mean cosine 0.9,
+  // 4-5% less noise per pass). At albedo 0.8 or mean cosine 0.67 it saved
+  // nothing per pass and the training cost time. The light subpaths serve
+  // light tracing and the joins.
+  return (opt.light_tracing || opt.joins) && ctx.medium().albedo() >= 0.9 && ctx.phase().mean_cosine() >= 0.85;
 }
 
 bool camera_guiding_on(const PathTracerOptions& opt, const TracingContext& ctx) {

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "pathtracer/beam_line.h"
+#include "pathtracer/join_thinning.h"
 #include "pathtracer/light_subpath.h"
 #include "pathtracer/path_vertex.h"
 #include "pathtracer/tracing_context.h"
@@ -60,8 +61,9 @@ class Integrator {
   // `pixel`. pool: the pass's light subpaths for the joins (join_pool.h);
   // without one each camera path traces its own, one per beam, from s.
   Channels trace(const Ray& primary, Sampler& s, const struct JoinPool* pool = nullptr, uint64_t pixel = 0) const;
-  // Traces the pass's pool: per_beam subpaths per beam (join_pool.cpp).
-  void trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, struct JoinPool& pool) const;
+  // Traces the pass's pool: per_beam subpaths per beam (join_pool.cpp); for
+  // light tracing too (full_length: as long as light tracing's, not only the joins').
+  void trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, bool full_length, struct JoinPool& pool) const;
 
   // path_mis.h pc_C: the density of the camera path's last-vertex strategies
   // for y, beam l's scattering point, reached from medium vertex o: volume
@@ -71,6 +73,7 @@ class Integrator {
   // Whether technique X (joins, bidir_connect.cpp) is on.
   bool joins() const { return joins_; }
   const CameraGuide& camera_guide() const { return guide_; }
+  const JoinThinning& thinning() const { return thin_; }
   const LightGuide* light_guide() const { return light_guide_.field ? &light_guide_ : nullptr; }
   // A medium vertex at x with light leaving along wo, as the camera walk would
   // hold it (its direction density guided where the camera walk's is).
@@ -87,8 +90,9 @@ class Integrator {
   // Balance-heuristic contribution of medium point y lit by beam l (B_l > 0),
   // reached from o. Exactly one of `line` (y drawn on the beam) and `seg` (y
   // drawn on o's outgoing segment, whose samplers these are) is non-null.
+  // rr: the stream of join_thinning.h's roulette on connections.
   double connect_medium(const PathVertex& o, const CameraPath& cp, const BeamLine& l, const Vec3& y,
-                        const struct LinePoint* line, const SegmentSamplers* seg) const;
+                        const struct LinePoint* line, const SegmentSamplers* seg, Sampler& rr) const;
   // dist + eq + bp densities of y at distance t along ray r of o, segment [t0, t1] (t^2 dV).
   double segment_density(const PathVertex& o, const BeamLine& l, const Ray& r, double t0, double t1, double t,
                          double dist_pdf, const SegmentSamplers* seg) const;
@@ -104,10 +108,11 @@ class Integrator {
   double camera_share(const PathVertex& o, const CameraPath& cp, double f_o, double phase_y, double T_oy, double t,
                       double pl_k, double pc_C) const;
   // Technique X (bidir_connect.cpp): camera vertex o = x_i joined to the
-  // vertices of one light subpath per beam, sub[b].
-  void join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub, Channels& out) const;
+  // vertices of per_beam light subpaths per beam, sub[b * per_beam + m], each
+  // weighed 1 / per_beam; s: the stream of join_thinning.h's roulette.
+  void join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub, int per_beam, Sampler& s, Channels& out) const;
   // One light subpath for the joins of beam b, from s (join_pool.cpp).
-  void trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub) const;
+  void trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub, int max_j) const;
 
   const TracingContext& ctx_;
   const std::vector<BeamLine>& lines_;
@@ -115,6 +120,7 @@ class Integrator {
   double n_splat_, n_light_;
   bool joins_ = false;
   CameraGuide guide_;
+  JoinThinning thin_;
   LightGuide light_guide_;
 };
 

@@ -35,6 +35,9 @@ struct PathTracerOptions {
   // Technique X's light subpaths: shared by the pass's camera paths
   // (join_pool.h), or one per camera path from its own stream (false: as pt-2).
   bool join_pool = true;
+  int join_pool_size = 8192;   // subpaths per beam and pass in the pool (at most light_paths per pixel)
+  int join_subpaths = 2;       // with the pool: subpaths per beam each camera vertex is joined to (1 .. 16)
+  double join_thinning = 0.01; // eps of join_thinning.h's roulette on joins that face away (0 = off)
   double checkpoint_seconds = 0;                  // progressive output period, 0 = none
   std::function<void(const Image&)> checkpoint;  // called with the partial result
   std::string strategy_name() const;              // e.g. "dist+eq+bp+line"

@@ -36,6 +36,10 @@ class PathTracerMethod final : public Method {
     if (!(opt_.guide_fraction > 0 && opt_.guide_fraction < 1))
       throw InputError(fmt::format("guide_fraction = {}: must be in (0, 1)", opt_.guide_fraction));
     if (opt_.guide_paths < 1) throw InputError(fmt::format("guide_paths = {}: must be >= 1", opt_.guide_paths));
+    if (opt_.join_subpaths < 1 || opt_.join_subpaths > 16)
+      throw InputError(fmt::format("join_subpaths = {}: must be in 1 .. 16", opt_.join_subpaths));
+    if (!(opt_.join_thinning >= 0 && opt_.join_thinning < 1))
+      throw InputError(fmt::format("join_thinning = {}: must be in [0, 1)", opt_.join_thinning));
   }
   std::string name() const override { return "pathtracer"; }
   bool produces_psi() const override { return false; }
@@ -53,7 +57,9 @@ class PathTracerMethod final : public Method {
             {"pt.guiding", fmt::format("light {}, camera {} (fraction {:g}, {} training paths per pixel)",
                                        guiding_name(opt_.guide_light), guiding_name(opt_.guide_camera),
                                        opt_.guide_fraction, opt_.guide_paths)},
-            {"pt.join_pool", opt_.join_pool ? "shared" : "per path"}};
+            {"pt.join_pool", opt_.join_pool ? fmt::format("shared, {} per camera vertex and beam", opt_.join_subpaths)
+                                            : std::string("per path")},
+            {"pt.join_thinning", fmt::format("{:g}", opt_.join_thinning)}};
   }
   PathTracerOptions opt_;
 };
@@ -95,7 +101,14 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   for (const BeamLight& b : scene.beams) lines.emplace_back(ctx, b);
   const size_t npix = film.pixels();
   const uint64_t n_splat = static_cast<uint64_t>(opt_.line_splats) * npix;
-  const uint64_t n_light = opt_.light_tracing ? static_cast<uint64_t>(opt_.light_paths) * npix : 0;
+  // The pass's join pool (join_pool.h): one subpath per pixel and beam at
+  // most, within a memory bound for many beams; with it, light tracing
+  // connects the pool's subpaths to the camera instead of tracing its own.
+  const bool use_pool = opt_.join_pool && opt_.joins && ctx.medium_present && opt_.max_depth >= 2;
+  const size_t pool_per_beam = std::max<size_t>(
+      1, std::min({npix * static_cast<size_t>(opt_.light_paths), static_cast<size_t>(opt_.join_pool_size),
+                   kPoolSubpaths / std::max<size_t>(1, lines.size())}));
+  const uint64_t n_light = !opt_.light_tracing ? 0 : use_pool ? pool_per_beam : static_cast<uint64_t>(opt_.light_paths) * npix;
   const double preprocess = now_seconds() - t_start;
   // The guide's training is part of the estimator's work: it counts against
   // the time limit (run_seconds), and --resume repeats it (guide_train.h).
@@ -118,7 +131,9 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   const double train_seconds = now_seconds() - t_run;
   const Integrator integrator(ctx, lines, cam, n_splat, n_light, guide, light_guide);
   // Light-side work of a pass: single-scattering splats and light subpaths, per beam.
-  std::vector<std::function<void(uint64_t, Sampler&, std::vector<Splat>&)>> sources;
+  // (r: the pass in the round, for the pool.)
+  std::vector<JoinPool> pools;
+  std::vector<std::function<void(uint64_t, uint64_t, Sampler&, std::vector<Splat>&)>> sources;
   std::vector<uint64_t> source_chunks;
   std::vector<Splatter> splatters;
   std::vector<LightTracer> tracers;
@@ -127,16 +142,20 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   for (const BeamLine& l : lines) {
     const Splatter& sp = splatters.emplace_back(ctx, cam, l, n_splat);
     if (sp.chunks() > 0) {
-      sources.push_back([&sp](uint64_t c, Sampler& s, std::vector<Splat>& out) { sp.run_chunk(c, s, out); });
+      sources.push_back([&sp](uint64_t, uint64_t c, Sampler& s, std::vector<Splat>& out) { sp.run_chunk(c, s, out); });
       source_chunks.push_back(sp.chunks());
     }
   }
-  for (const BeamLine& l : lines) {
-    const LightTracer& lt = tracers.emplace_back(ctx, cam, l, integrator, n_light);
-    if (lt.chunks() > 0) {
-      sources.push_back([&lt](uint64_t c, Sampler& s, std::vector<Splat>& out) { lt.run_chunk(c, s, out); });
-      source_chunks.push_back(lt.chunks());
-    }
+  for (size_t b = 0; b < lines.size(); ++b) {
+    const LightTracer& lt = tracers.emplace_back(ctx, cam, lines[b], integrator, n_light, b);
+    if (lt.chunks() == 0) continue;
+    if (use_pool)
+      sources.push_back([&lt, &pools](uint64_t r, uint64_t c, Sampler& s, std::vector<Splat>& out) {
+        lt.run_pool(pools[r], c, s, out);
+      });
+    else
+      sources.push_back([&lt](uint64_t, uint64_t c, Sampler& s, std::vector<Splat>& out) { lt.run_chunk(c, s, out); });
+    source_chunks.push_back(lt.chunks());
   }
 
   uint64_t target = settings.samples;
@@ -170,11 +189,6 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
 
   std::vector<double> vals;
   std::vector<std::vector<Splat>> splat_lists;
-  std::vector<JoinPool> pools;
-  const bool use_pool = integrator.joins() && opt_.join_pool;
-  // One join subpath per pixel and beam, as many as camera paths, within a
-  // memory bound for many beams.
-  const size_t pool_per_beam = std::max<size_t>(1, std::min(npix, kPoolSubpaths / std::max<size_t>(1, lines.size())));
   while (film.passes() < target) {
     const uint64_t p0 = film.passes();
     // A round of R passes: enough paths to keep every core busy, few enough
@@ -184,7 +198,9 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
     vals.assign(R * npix * Channels::kCount, 0.0);
     if (use_pool) {  // the passes' shared light subpaths for the joins (join_pool.h)
       pools.resize(std::max<size_t>(pools.size(), R));
-      parallel_for(R, [&](size_t r) { integrator.trace_join_pool(settings.seed, p0 + r, pool_per_beam, pools[r]); });
+      parallel_for(R, [&](size_t r) {
+        integrator.trace_join_pool(settings.seed, p0 + r, pool_per_beam, opt_.light_tracing, pools[r]);
+      });
     }
     std::atomic<bool> aborted{false};
     const size_t block = 64;
@@ -213,7 +229,7 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
       parallel_for(jobs.size(), [&](size_t j) {
         const Job& job = jobs[j];
         Sampler s(settings.seed, kSplatStream + (job.src << 40) + job.chunk, p0 + job.r);
-        sources[job.src](job.chunk, s, splat_lists[j]);
+        sources[job.src](job.r, job.chunk, s, splat_lists[j]);
       });
       for (size_t j = 0; j < jobs.size(); ++j)
         for (const Splat& sp : splat_lists[j]) {

@@ -112,4 +112,19 @@ GuideField train_guide(const TracingContext& ctx, const std::vector<BeamLine>& l
   return GuideField::fit(collect_guide_samples(ctx, lines, seed, paths_per_beam), fit);
 }
 
+void train_guides(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t seed,
+                  size_t pixels, Guides& out) {
+  const PathTracerOptions& opt = ctx.options;
+  const uint64_t n = static_cast<uint64_t>(opt.guide_paths) * pixels;
+  const double kappa_p = vmf_kappa_for_mean_cosine(ctx.phase().mean_cosine());
+  if (camera_guiding_on(opt, ctx)) {
+    out.camera_field = train_guide(ctx, lines, seed, n, GuideFitOptions{});
+    out.camera = {&out.camera_field, opt.guide_fraction, kappa_p};
+  }
+  if (light_guiding_on(opt, ctx)) {
+    out.light_field = GuideField::fit(collect_importance_samples(ctx, cam, seed, n), GuideFitOptions{});
+    out.light = {&out.light_field, opt.guide_fraction, kappa_p};
+  }
+}
+
 }  // namespace bs::pt

@@ -1,16 +1,23 @@
 #pragma once
-// Technique X's light subpaths of one pass (path_mis.h, bidir_connect.cpp),
+// The light subpaths of one pass for the joins (technique X of path_mis.h,
+// bidir_connect.cpp) and for light tracing (technique L, light_tracer.h),
 // traced before the pass's camera paths and shared by all of them: camera
-// vertex x_i of the path in pixel p is joined to subpath index(b, p, i) of
-// beam b, a fixed hash. Why shared: a light subpath that happens to head
-// toward the camera is the rare, bright event of a side view of a forward
-// scatterer; joined to every vertex of one camera path it lands in one pixel
-// as a firefly, joined to one vertex each of many camera paths it is spread
-// over many pixels. Every join stays an independent light sample for its
-// camera path (the pass's subpaths are i.i.d. and independent of the camera
-// paths), so each estimate and path_mis.h's densities are as with one
-// subpath per camera path; only the noise of neighbouring pixels correlates,
-// as light tracing's already does.
+// vertex x_i of the path in pixel p is joined to subpaths index(b, p, 16 i + m),
+// m < options.h join_subpaths, of beam b (a fixed hash), each weighed 1/m;
+// light tracing connects every subpath of the pool to the camera.
+//
+// Why shared: a light subpath that happens to head toward the camera is the
+// rare, bright event of a side view of a forward scatterer; joined to every
+// vertex of one camera path (pt-2) it lands in one pixel as a firefly, joined
+// to one vertex each of many camera paths it is spread over many pixels.
+// Every join stays an independent light sample for its camera path (the
+// pass's subpaths are i.i.d. and independent of the camera paths), so each
+// estimate and path_mis.h's densities are as with one subpath per camera
+// path (n_L = the pool's size for light tracing); only the noise of pixels
+// of the same pass correlates, as light tracing's always has (film.h keeps
+// the image sum's own error for that). Light tracing reusing the subpaths
+// saves their tracing; its estimates and the joins' are each unbiased, and
+// the MIS weights still sum to one per path.
 #include <cstdint>
 #include <vector>
 

@@ -113,23 +113,10 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   // The guide's training is part of the estimator's work: it counts against
   // the time limit (run_seconds), and --resume repeats it (guide_train.h).
   const double t_run = now_seconds();
-  const bool guide_camera = camera_guiding_on(opt_, ctx), guide_light = light_guiding_on(opt_, ctx);
-  GuideField field, light_field;
-  CameraGuide guide;
-  LightGuide light_guide;
-  const double kappa_p = vmf_kappa_for_mean_cosine(ctx.phase().mean_cosine());
-  if (guide_camera) {
-    field = train_guide(ctx, lines, settings.seed, static_cast<uint64_t>(opt_.guide_paths) * npix, GuideFitOptions{});
-    guide = {&field, opt_.guide_fraction, kappa_p};
-  }
-  if (guide_light) {
-    light_field = GuideField::fit(
-        collect_importance_samples(ctx, cam, settings.seed, static_cast<uint64_t>(opt_.guide_paths) * npix),
-        GuideFitOptions{});
-    light_guide = {&light_field, opt_.guide_fraction, kappa_p};
-  }
+  Guides guides;
+  train_guides(ctx, lines, cam, settings.seed, npix, guides);
   const double train_seconds = now_seconds() - t_run;
-  const Integrator integrator(ctx, lines, cam, n_splat, n_light, guide, light_guide);
+  const Integrator integrator(ctx, lines, cam, n_splat, n_light, guides.camera, guides.light);
   // Light-side work of a pass: single-scattering splats and light subpaths, per beam.
   // (r: the pass in the round, for the pool.)
   std::vector<JoinPool> pools;
@@ -178,10 +165,11 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
     img.meta["wall_time_s"] = fmt::format("{:.6f}", wall_before + preprocess + run_seconds);
     img.meta["preprocess_s"] = fmt::format("{:.6f}", preprocess);
     img.meta["samples_unit"] = "paths per pixel (passes)";
-    img.meta["pt.guided"] = fmt::format("light {}, camera {}", guide_light ? "yes" : "no", guide_camera ? "yes" : "no");
+    img.meta["pt.guided"] = fmt::format("light {}, camera {}", guides.light.field ? "yes" : "no",
+                                        guides.camera.field ? "yes" : "no");
     img.meta["pt.guide_cells"] = fmt::format("light {} of {}, camera {} of {} (cells with a guide of all)",
-                                             light_field.guided_leaves(), light_field.leaves(), field.guided_leaves(),
-                                             field.leaves());
+                                             guides.light_field.guided_leaves(), guides.light_field.leaves(),
+                                             guides.camera_field.guided_leaves(), guides.camera_field.leaves());
     img.meta["pt.guide_train_s"] = fmt::format("{:.6f}", train_seconds);
     for (const auto& [k, v] : om) img.meta[k] = v;
     return img;

@@ -14,10 +14,15 @@
 // to the camera (light_tracer.h) or joined to the camera path's vertices
 // (bidir_connect.cpp), by the whole-path balance heuristic of path_mis.h.
 //
-// With guiding on (options.h), the camera walk's directions at medium
-// vertices come from guided_direction.h's mixture, and every camera-walk
-// density of path_mis.h is that mixture's (the light side asks
-// camera_guide() and medium_vertex() for it).
+// Guiding (options.h): with the camera walk guided (cguide), its directions
+// at medium vertices come from guided_direction.h's mixture, and every
+// camera-walk density of path_mis.h is that mixture's (the light side asks
+// camera_guide() and medium_vertex() for it). With the light walk guided
+// (lguide, light_walk.h) only the light subpaths' throughput sees the
+// mixture; path_mis.h keeps the phase function's densities for them.
+// Light subpaths come from the pass's shared pool (join_pool.h) or, as in
+// pt-2, from each camera path's own stream; connections that face away from
+// each other go through join_thinning.h's roulette.
 //
 // Radiance is per the beam powers as given (W / (m^2 sr)).
 #include <vector>
@@ -54,7 +59,7 @@ class Integrator {
   // splats_per_pass: light-traced samples per pass and beam (splat.h), and
   // light_paths_per_pass: light subpaths per pass and beam (light_tracer.h,
   // 0 = none), for the balance heuristics of camera paths.
-  // guide: the camera walk's guide (field nullptr: phase sampling only).
+  // guide / light_guide: the walks' guides (field nullptr: phase sampling only).
   Integrator(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t splats_per_pass,
              uint64_t light_paths_per_pass, const CameraGuide& guide = {}, const LightGuide& light_guide = {});
   // One camera path for the primary ray (origin at the camera) of pixel

@@ -38,7 +38,8 @@ struct PathTracerOptions {
   // camera path from its stream for the joins and light_paths per pixel of
   // their own for light tracing.
   bool join_pool = true;
-  int join_pool_size = 8192;    // pool subpaths per beam and pass (at most light_paths per pixel)
+  int join_pool_size = 4096;    // pool subpaths per beam and pass (at most light_paths per pixel; fewer
+                                // where 2^20 vertices would not hold them at their longest)
   int join_subpaths = 2;        // pool subpaths per beam each camera vertex is joined to, 1 .. 16
   // Russian roulette on connections (joins, medium next-event estimation,
   // light tracing) whose scattering angles are far from the phase peak:

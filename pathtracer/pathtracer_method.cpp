@@ -24,7 +24,9 @@ namespace {
 
 constexpr uint64_t kSplatStream = 1ull << 62;  // stream keys of light tracing, apart from pixel indices
 constexpr uint64_t kDefaultPasses = 64;
-constexpr size_t kPoolSubpaths = 24576;  // join subpaths held at once (about 3 KB each)
+// Light-subpath vertices the join pools of a round may hold at most (about
+// 160 bytes each), counting every subpath at its longest.
+constexpr size_t kPoolVertices = size_t{1} << 20;
 
 class PathTracerMethod final : public Method {
  public:
@@ -105,9 +107,11 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   // most, within a memory bound for many beams; with it, light tracing
   // connects the pool's subpaths to the camera instead of tracing its own.
   const bool use_pool = opt_.join_pool && opt_.joins && ctx.medium_present && opt_.max_depth >= 2;
+  const size_t pool_len = static_cast<size_t>(opt_.light_tracing ? std::min(opt_.max_depth, kMaxMisVertices)
+                                                                  : std::min(kMaxJoinVertices, opt_.max_depth - 1));
+  const size_t pool_cap = kPoolVertices / (std::max<size_t>(1, lines.size()) * std::max<size_t>(1, pool_len));
   const size_t pool_per_beam = std::max<size_t>(
-      1, std::min({npix * static_cast<size_t>(opt_.light_paths), static_cast<size_t>(opt_.join_pool_size),
-                   kPoolSubpaths / std::max<size_t>(1, lines.size())}));
+      1, std::min({npix * static_cast<size_t>(opt_.light_paths), static_cast<size_t>(opt_.join_pool_size), pool_cap}));
   const uint64_t n_light = !opt_.light_tracing ? 0 : use_pool ? pool_per_beam : static_cast<uint64_t>(opt_.light_paths) * npix;
   const double preprocess = now_seconds() - t_start;
   // The guide's training is part of the estimator's work: it counts against
@@ -182,7 +186,7 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
     // A round of R passes: enough paths to keep every core busy, few enough
     // to react to interrupts and time limits within a fraction of a second.
     uint64_t R = std::min<uint64_t>(target - p0, std::max<uint64_t>(1, (1u << 15) / npix));
-    if (use_pool) R = std::min<uint64_t>(R, std::max<uint64_t>(1, kPoolSubpaths / (pool_per_beam * lines.size())));
+    if (use_pool) R = std::min<uint64_t>(R, std::max<uint64_t>(1, pool_cap / pool_per_beam));
     vals.assign(R * npix * Channels::kCount, 0.0);
     if (use_pool) {  // the passes' shared light subpaths for the joins (join_pool.h)
       pools.resize(std::max<size_t>(pools.size(), R));

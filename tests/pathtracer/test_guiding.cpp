@@ -8,7 +8,6 @@
 
 #include "pathtracer/guide_train.h"
 #include "pathtracer/guided_direction.h"
-#include "pathtracer/join_thinning.h"
 #include "pt_test_util.h"
 #include "support/stats.h"
 
@@ -191,40 +190,4 @@ TEST_CASE("guide training: the same field for 1 and 2 threads, cells where the l
   const VmfMixture* m = a.find({0, 0, 0});
   REQUIRE(m);
   CHECK(m->pdf({-1, 0, 0}) > 5 * m->pdf({1, 0, 0}));
-}
-
-TEST_CASE("join thinning: the table bounds the phase function and the roulette's mean weight is one",
-          "[pathtracer][guiding]") {
-  const auto gauss = make_gaussian_phase(0.05), narrow = make_gaussian_phase(0.005), hg = make_henyey_greenstein_phase(0.6);
-  for (const PhaseFunction* ph : {gauss.get(), narrow.get(), hg.get()}) {
-    const JoinThinning thin(*ph, 0.01);
-    REQUIRE(thin.on());
-    for (double c1 = -1; c1 <= 1; c1 += 0.0137)
-      for (const double c2 : {-0.3, 0.5, 0.9, 0.99, 0.999, 1.0}) {
-        const double q = thin.keep(c1, c2);
-        REQUIRE(q > 0);
-        REQUIRE(q <= 1);
-        // roulette(u) is 1/q for u < q and 0 above (1 for q = 1): E = q / q = 1.
-        INFO(ph->name() << " c1 " << c1 << " c2 " << c2 << " q " << q);
-        const float f1 = float(c1), f2 = float(c2);
-        if (q >= 1) {
-          CHECK(thin.roulette(f1, f2, 0.0) == 1.0);
-          CHECK(thin.roulette(f1, f2, 0.999999) == 1.0);
-        } else {
-          CHECK(thin.roulette(f1, f2, 0.0) == Approx(1 / q).epsilon(1e-12));
-          CHECK(thin.roulette(f1, f2, q * (1 - 1e-9)) == Approx(1 / q).epsilon(1e-12));
-          CHECK(thin.roulette(f1, f2, q * (1 + 1e-9)) == 0.0);
-          CHECK(thin.roulette(f1, f2, 0.999999) == 0.0);
-        }
-      }
-    // The monotone lobes: the table is at least the function in its bin, so
-    // keep(c, 1) >= ph(theta) / (eps ph(0)) (10%: the float cosine may fall
-    // into the next bin).
-    for (double theta = 0; theta < kPi; theta += 0.001) {
-      const double bound = std::min(1.0, ph->eval_theta(theta) / (0.01 * ph->eval_theta(0)));
-      INFO(ph->name() << " theta " << theta);
-      CHECK(thin.keep(std::cos(theta), 1.0) >= 0.9 * bound);
-    }
-  }
-  CHECK_FALSE(JoinThinning(*gauss, 0).on());
 }

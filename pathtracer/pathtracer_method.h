@@ -17,7 +17,10 @@
 namespace bs::pt {
 
 // Version of the estimator's numbers (part of compare's cache keys).
-inline constexpr const char* kPathTracerVersion = "pt-3";  // pt-3: shared join subpaths, light guiding
+// pt-3: the joins' and light tracing's subpaths shared per pass (join_pool.h),
+// roulette on connections that face away (join_thinning.h), light guiding
+// where it pays (guide_train.h).
+inline constexpr const char* kPathTracerVersion = "pt-3";
 
 std::unique_ptr<Method> make_pathtracer_method(const PathTracerOptions& options = {});
 

@@ -140,13 +140,13 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
     const double sum_vr2 = vr2 * (1 - kr);                             // sum var_ref_i^2
     // Not clipped at 0: a clipped estimate leans high where the error is
     // small, and the interval would over-cover (tests/compare/metrics_interval_test.cpp).
-    const double b2v = s_dv + kr * vr2 + kx * vx2;                     // sum bias_i^2 v_i
+    const double bias2v = s_dv + kr * vr2 + kx * vx2;                  // sum bias_i^2 v_i
     const double t2v = s_tv + kr * vr2;                                // sum truth_i^2 var_ref_i
     const double btv = s_btv - kr * vr2;                               // sum bias_i truth_i var_ref_i
     const double nr = kr * vr2, nx = kx * vx2;                         // Var of the sums of var estimates
     // Each variance at least its pure-noise part's half, should the bias
     // terms' own noise pull it below that.
-    const double v_s = std::max(4 * b2v + 2 * sum_v2 + nr + nx, sum_v2);
+    const double v_s = std::max(4 * bias2v + 2 * sum_v2 + nr + nx, sum_v2);
     const double v_t = std::max(4 * t2v + 2 * sum_vr2 + nr, sum_vr2);
     const double c = 2 * sum_vr2 - 4 * btv + nr;
     const auto [lo, hi] = fieller_interval(S, T, v_s, c, v_t);

@@ -17,10 +17,7 @@
 namespace bs::pt {
 
 // Version of the estimator's numbers (part of compare's cache keys).
-// pt-3: the joins' and light tracing's subpaths shared per pass (join_pool.h),
-// roulette on connections that face away (join_thinning.h), light guiding
-// where it pays (guide_train.h).
-inline constexpr const char* kPathTracerVersion = "pt-3";
+inline constexpr const char* kPathTracerVersion = "pt-3";  // pt-3: shared join subpaths, light guiding
 
 std::unique_ptr<Method> make_pathtracer_method(const PathTracerOptions& options = {});
 

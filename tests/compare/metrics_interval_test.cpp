@@ -6,25 +6,17 @@
 #include <cmath>
 #include <random>
 
+#include "batch_mean.h"
 #include "compare/metrics.h"
 
 using namespace bs::cmp;
 
 namespace {
 
-// Mean of `batches` Gaussian draws and the unbiased variance of that mean,
-// as the Monte Carlo methods report them (variance_dof = batches - 1).
+// A fresh distribution per element, so that no cached draw carries over.
 void batch_mean(std::mt19937_64& rng, double mean, double sigma, int batches, float& out, float& var) {
   std::normal_distribution<double> g(0.0, 1.0);
-  double s = 0, s2 = 0;
-  for (int k = 0; k < batches; ++k) {
-    const double v = mean + sigma * g(rng);
-    s += v;
-    s2 += v * v;
-  }
-  const double mu = s / batches;
-  out = static_cast<float>(mu);
-  var = static_cast<float>(std::max(0.0, (s2 - batches * mu * mu) / (batches - 1) / batches));
+  test::sample_batch_mean(rng, g, mean, sigma, batches, out, var);
 }
 
 struct Scenario {

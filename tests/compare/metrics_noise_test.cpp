@@ -5,27 +5,13 @@
 #include <cmath>
 #include <random>
 
+#include "batch_mean.h"
 #include "compare/metrics.h"
 #include "support/stats.h"
 
 using namespace bs::cmp;
 
-namespace {
-// The mean of `batches` Gaussian samples and the unbiased variance of that
-// mean from the same samples, as a Monte Carlo method reports them.
-void sample_batch_mean(std::mt19937_64& rng, std::normal_distribution<double>& gauss, double mean, double sigma,
-                       int batches, float& out, float& var_of_mean) {
-  double s = 0, s2 = 0;
-  for (int k = 0; k < batches; ++k) {
-    const double v = mean + sigma * gauss(rng);
-    s += v;
-    s2 += v * v;
-  }
-  const double mu = s / batches;
-  out = static_cast<float>(mu);
-  var_of_mean = static_cast<float>((s2 - batches * mu * mu) / (batches - 1) / batches);
-}
-}  // namespace
+using test::sample_batch_mean;
 
 TEST_CASE("metrics: rel_bias by hand", "[compare][metrics]") {
   MetricsSpec m;

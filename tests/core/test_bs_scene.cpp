@@ -14,6 +14,9 @@
 #include "core/scene.h"
 #include "tmpdir.h"
 
+using bs::test::listing;
+using bs::test::slurp;
+
 namespace {
 
 const std::string kTool = std::string(BS_BINARY_DIR) + "/core/bs_scene";
@@ -27,13 +30,6 @@ std::string quote(const std::string& s) {
   }
   q.push_back('\'');
   return q;
-}
-
-std::string slurp(const std::string& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 struct Run {

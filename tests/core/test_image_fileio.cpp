@@ -14,20 +14,8 @@
 using namespace bs;
 namespace fs = std::filesystem;
 
-namespace {
-std::vector<std::string> listing(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-std::string slurp(const std::string& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-}  // namespace
+using bs::test::listing;
+using bs::test::slurp;
 
 TEST_CASE("EXR round trip keeps channels, orientation, values and metadata", "[image]") {
   test::TempDir dir("exr");

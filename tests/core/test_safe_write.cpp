@@ -33,21 +33,10 @@
 using namespace bs;
 namespace fs = std::filesystem;
 
+using bs::test::listing;
+using bs::test::slurp;
+
 namespace {
-
-std::vector<std::string> listing(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
-std::string slurp(const std::string& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 Image small_image(float v) {
   Image img(8, 6);

@@ -75,7 +75,7 @@ void time_repeats(const Method& method, const Scene& scene, const RunSettings& s
 
 }  // namespace
 
-void verify_job_key(const Job& job, const MethodRegistry& reg) {
+Scene verify_job_key(const Job& job, const MethodRegistry& reg) {
   // A plan is a file from elsewhere: its key must be the one its content
   // gives, or an edited job would store under (or take the result of)
   // another job's key and poison the cache for every later run.
@@ -84,18 +84,18 @@ void verify_job_key(const Job& job, const MethodRegistry& reg) {
   if (expected_key(job, reg, scene) != job.key)
     throw InputError(fmt::format("job {}: the key does not match the job's content (an edited plan, or one made "
                                  "by another version): make the plan again", job.key));
+  return scene;
 }
 
 JobOutcome run_job(const Job& job, const MethodRegistry& reg, const Cache& cache, int threads, bool quiet) {
   JobOutcome o;
   const double t0 = now_seconds();
   try {
-    verify_job_key(job, reg);
+    const Scene scene = verify_job_key(job, reg);
     const Cache::Lock lock(cache, job.key);
     if (cache.has(job)) {
       o.status = JobStatus::Cached;
     } else {
-      const Scene scene = parse_scene(job.scene, "job " + job.key, job.base_dir);
       const auto method = reg.instance(job.kind, job.method);
       if (method->version() != job.method_version)
         throw InputError(fmt::format("the plan was made with {} version {}, this build has {}: make the plan again",

@@ -34,9 +34,9 @@ struct JobOutcome {
 // Runs one job into the cache unless a valid result is there (checked under
 // the key's lock, so concurrent sweeps compute it once). Never throws for a
 // method's failure: that is returned as Failed with its message.
-// Throws InputError unless the job's key is of its format and is the key its
-// content gives (plan.h expected_key).
-void verify_job_key(const Job& job, const MethodRegistry& reg);
+// The job's parsed scene; throws InputError unless the job's key is of its
+// format and is the key its content gives (plan.h expected_key).
+Scene verify_job_key(const Job& job, const MethodRegistry& reg);
 
 JobOutcome run_job(const Job& job, const MethodRegistry& reg, const Cache& cache, int threads, bool quiet);
 

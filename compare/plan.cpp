@@ -30,9 +30,6 @@ const Job& Plan::job(const std::string& key) const {
   return jobs[it->second];
 }
 
-namespace {
-
-// Reads a dotted field path ("narrowbeam.steps", "beams.0.B_l") from JSON.
 const json* lookup(const json& j, const std::string& path) {
   const json* node = &j;
   size_t a = 0;
@@ -53,8 +50,6 @@ const json* lookup(const json& j, const std::string& path) {
   }
   return node;
 }
-
-}  // namespace
 
 std::string cache_key(const Job& job, const MethodEntry& e, const Scene& scene) {
   json s = job.scene;

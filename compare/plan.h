@@ -83,6 +83,10 @@ nlohmann::json plan_to_json(const Plan& p);
 Plan plan_from_json(const nlohmann::json& j, const std::string& source);  // throws InputError
 nlohmann::json job_to_json(const Job& j);
 
+// Reads a dotted field path ("narrowbeam.steps", "beams.0.B_l") from JSON;
+// null where the path names nothing.
+const nlohmann::json* lookup(const nlohmann::json& j, const std::string& path);
+
 // The key a job's content gives (what make_plan computed): run-job checks a
 // plan's key against it, so an edited plan cannot store a result under
 // another job's key.

@@ -258,20 +258,7 @@ namespace {
 // A field's value in a parsed scene: the effective scene's own, else the
 // derived block's (sigma_s of a scene written with sigma_t and albedo).
 json field_value(const Scene& sc, const std::string& field) {
-  const json* node = &sc.effective;
-  size_t a = 0;
-  for (;;) {
-    const size_t b = field.find('.', a);
-    const std::string part = field.substr(a, b == std::string::npos ? std::string::npos : b - a);
-    if (node->is_object() && node->contains(part)) node = &(*node)[part];
-    else if (node->is_array() && !part.empty() && part.find_first_not_of("0123456789") == std::string::npos &&
-             std::stoul(part) < node->size())
-      node = &(*node)[std::stoul(part)];
-    else { node = nullptr; break; }
-    if (b == std::string::npos) break;
-    a = b + 1;
-  }
-  if (node) return *node;
+  if (const json* node = lookup(sc.effective, field)) return *node;
   const json d = sc.derived();
   const std::string last = field.substr(field.rfind('.') + 1);
   return field.rfind("medium.", 0) == 0 && d.contains(last) ? d.at(last) : json(nullptr);

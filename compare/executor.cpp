@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <limits>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -29,11 +28,13 @@ void check_output(const Job& job, const Image& out) {
     throw std::runtime_error(fmt::format("Monte Carlo method output has no channel '{}.var'", ch));
 }
 
-// A job whose first run took less than this is "fast": its first run was a
+// A job whose first run took less than kFastJob is "fast": that run was a
 // warm-up (page faults, thread pools, caches) and its time is the minimum of
-// repeats until kTimedTotal seconds and kMinRepeats repeats (at most
-// kMaxRepeats). Slower jobs are timed by their one run: a warm-up is lost in
-// their noise, and repeating them would multiply a sweep's cost.
+// at least kMinRepeats repeats, until they time kTimedTotal or cost kMaxWall
+// of wall time (an outside program pays its start-up per repeat though it
+// reports only its render); at most kMaxRepeats and kHardWall. Slower jobs
+// are timed by their one run: a warm-up is lost in their noise, and
+// repeating them would multiply a sweep's cost.
 constexpr double kFastJob = 0.2, kTimedTotal = 0.2, kMaxWall = 1.0, kHardWall = 10.0;
 constexpr int kMinRepeats = 5, kMaxRepeats = 1000;
 
@@ -44,10 +45,7 @@ void time_repeats(const Method& method, const Scene& scene, const RunSettings& s
   if (r.run_seconds + r.preprocess_seconds < kFastJob) {
     RunSettings q = st;
     q.quiet = true;
-    double best = std::numeric_limits<double>::infinity(), total = 0, best_run = 0, best_pre = 0, spent = 0;
-    // Enough when kMinRepeats are done and they timed kTimedTotal, or cost
-    // kMaxWall of wall time (a program's start-up is paid per repeat though
-    // it reports only its render).
+    double total = 0, best_run = 0, best_pre = 0, spent = 0;
     while (n < kMaxRepeats && spent < kHardWall && !(n >= kMinRepeats && (total >= kTimedTotal || spent >= kMaxWall)) &&
            !interrupted()) {
       const double t0 = now_seconds();
@@ -58,8 +56,7 @@ void time_repeats(const Method& method, const Scene& scene, const RunSettings& s
       const double run = k.run_seconds > 0 ? k.run_seconds : std::max(0.0, wall - k.preprocess_seconds);
       total += run + k.preprocess_seconds;
       ++n;
-      if (run + k.preprocess_seconds < best) {
-        best = run + k.preprocess_seconds;
+      if (n == 1 || run + k.preprocess_seconds < best_run + best_pre) {
         best_run = run;
         best_pre = k.preprocess_seconds;
       }

@@ -21,7 +21,10 @@ inline constexpr int kOrders = 5;  // 0 = direct, 1, 2, 3, 4 = four or more
 // Indices into BatchTally::totals.
 enum Total : int {
   kLaunched, kAbsorbed, kEscapedZ0, kEscapedZ1, kEscapedElsewhere,
-  kRouletteKilled, kRouletteGained, kKilledMaxOrder, kCollisions, kNumTotals
+  kRouletteKilled, kRouletteGained, kKilledMaxOrder, kCollisions,
+  kWalkCapped,         // weight of the walks ended at the collision cap (W), in the energy balance
+  kWalkCappedPhotons,  // 1 per capped walk (a count, not an energy)
+  kNumTotals
 };
 
 struct BatchTally {

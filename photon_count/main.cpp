@@ -45,7 +45,10 @@ int main(int argc, char** argv) {
   bool no_far = false;
   app.add_flag("--no-far-roulette", no_far, "No distance roulette far outside the grid (walks must end otherwise)");
   app.add_option("--far-length", s.far_length, "Length scale of the distance roulette (<= 0: margin / 4)");
-  app.add_option("--time", s.time_limit, "Stop after this many seconds (checked between batch waves)");
+  app.add_option("--time", s.time_limit, "Stop after this many seconds (checked between batch waves and inside walks)");
+  app.add_option("--max-collisions", s.max_collisions,
+                 "End a walk at this many collisions (counted: totals walk_capped, meta walk_cap)")
+      ->capture_default_str();
   std::string resume;
   app.add_option("--resume", resume,
                  "Continue a partial (or finished) output of the same scene, seed and options to --photons in all");
@@ -106,12 +109,15 @@ int main(int argc, char** argv) {
                         {"far_length", s.far_length},
                         {"batch_photons", r.state.batch_photons},
                         {"interrupted", r.interrupted},
+                        {"time_limit_reached", r.time_limit_reached},
+                        {"walk_cap", bs::pc::walk_cap_json(r)},
                         {"wall_time_s", wall},
                         {"resumed_from", resume.empty() ? nlohmann::json(nullptr) : nlohmann::json(previous.next_photon)},
                         {"grid", bs::pc::grid_json(r.grid)},
                         {"moments", bs::pc::moments_json(r)},
                         {"totals", bs::pc::totals_json(r)}};
     if (!s.cosine_at.empty()) j["mean_cosine"] = bs::pc::mean_cosine_json(r, s.cosine_at);
+    if (const std::string w = bs::pc::walk_cap_warning(r); !w.empty()) fmt::print(stderr, "{}\n", w);
     bs::OutputSet outputs;
     outputs.add(o.out, bs::byte_view(bs::encode_exr(img, o.out)));
     outputs.add(json_path, j.dump(2) + "\n");

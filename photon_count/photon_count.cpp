@@ -20,7 +20,8 @@ namespace bs::pc {
 const std::vector<std::string>& PhotonCountResult::total_names() {
   static const std::vector<std::string> names = {
       "launched",        "absorbed",        "escaped_z0",       "escaped_z1", "escaped_elsewhere",
-      "roulette_killed", "roulette_gained", "killed_max_order", "collisions"};
+      "roulette_killed", "roulette_gained", "killed_max_order", "collisions",      "walk_capped",
+      "walk_capped_photons"};
   return names;
 }
 
@@ -39,7 +40,7 @@ double PhotonCountResult::total_se(const std::string& name) const { return total
 double PhotonCountResult::energy_balance() const {
   const auto& t = totals_mean;
   return t[kLaunched] - (t[kAbsorbed] + t[kEscapedZ0] + t[kEscapedZ1] + t[kEscapedElsewhere] + t[kRouletteKilled] -
-                         t[kRouletteGained] + t[kKilledMaxOrder]);
+                         t[kRouletteGained] + t[kKilledMaxOrder] + t[kWalkCapped]);
 }
 
 uint64_t batch_size(const PhotonCountSettings& s) {
@@ -60,6 +61,7 @@ void validate(const Scene& scene, const PhotonCountSettings& s) {
   if (!(s.world_radius >= 0 && std::isfinite(s.world_radius)))
     throw InputError(fmt::format("world radius: {} must be finite and >= 0", s.world_radius));
   if (!(s.time_limit >= 0)) throw InputError("time limit: must be >= 0");
+  if (s.max_collisions < 1) throw InputError("max-collisions: must be at least 1");
   for (double c : s.cosine_at)
     if (!(c >= 0 && std::isfinite(c))) throw InputError(fmt::format("cosine-at: path length {} must be finite and >= 0", c));
   if (!std::is_sorted(s.cosine_at.begin(), s.cosine_at.end())) throw InputError("cosine-at: path lengths must be sorted");
@@ -96,7 +98,7 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   const double t_start = now_seconds();
   std::optional<ThreadLimit> limit;
   if (s.threads > 0) limit.emplace(s.threads);
-  const PhotonTracer tracer(scene, s);
+  const PhotonTracer tracer(scene, s, s.time_limit > 0 ? t_start + s.time_limit : 0.0);
   const CylGrid& g = tracer.grid();
   const size_t bins = static_cast<size_t>(g.nz) * g.nr, planes = static_cast<size_t>(g.nz) + 1;
   uint64_t per_batch = batch_size(s);
@@ -129,6 +131,7 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   BatchMoments* reducers[] = {&fluence, &psi, &planes_scat, &planes_in, &m0_order, &m2_order, &totals, &cosine};
   PhotonCountResult res;
   res.grid = scene.psi;
+  res.max_collisions = s.max_collisions;
   if (resume) {
     size_t need = 2 * kNumTotals;
     for (const BatchMoments* m : reducers) need += m->state_size();
@@ -157,7 +160,7 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
       uint64_t reported = 0;
       for (uint64_t i = first; i < last; ++i) {
         if (((i - first) & 255) == 0 && interrupted()) break;
-        tracer.trace(i, t);
+        if (!tracer.trace(i, t)) break;  // abandoned inside the walk: the batch stays incomplete
         ++t.photons;
         if (t.photons - reported >= 1024) { progress.add(t.photons - reported); reported = t.photons; }
       }
@@ -166,9 +169,10 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
     for (size_t k = 0; k < nw && !stop; ++k) {
       const BatchTally& t = buffers[k];
       const auto [first, last] = batch_range(k);
-      // Only whole batches, in order: an interrupted one ends the run.
+      // Only whole batches, in order: one cut short (signal, or the deadline inside a walk) ends the run.
       if (t.photons != last - first) {
-        res.interrupted = true;
+        if (interrupted()) res.interrupted = true;
+        else res.time_limit_reached = true;
         stop = true;
         break;
       }
@@ -204,7 +208,7 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
         stop = true;
     }
     if (!stop && interrupted()) res.interrupted = stop = true;
-    if (s.time_limit > 0 && now_seconds() - t_start >= s.time_limit) stop = true;
+    if (!stop && s.time_limit > 0 && now_seconds() - t_start >= s.time_limit) res.time_limit_reached = stop = true;
   }
   progress.finish();
   res.batches = psi.batches();

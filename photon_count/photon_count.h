@@ -29,10 +29,15 @@
 //  * totals: launched, absorbed, escaped through each slab face (z0: low
 //    layer coordinate, z1: high), escaped elsewhere (the medium thins out to
 //    nothing, or the light left the world sphere), roulette kills and the weight roulette gave to survivors,
-//    killed at the maximum order. Per photon,
+//    killed at the maximum order, ended at the walk cap. Per photon,
 //        launched = absorbed + escaped_z0 + escaped_z1 + escaped_elsewhere
-//                   + roulette_killed - roulette_gained + killed_max_order
+//                   + roulette_killed - roulette_gained + killed_max_order + walk_capped
 //    holds to rounding (energy_balance() returns the residual).
+//  * walk cap: a walk that reaches max_collisions collisions is ended there
+//    and its weight tallied as walk_capped (and the walk in walk_capped_photons):
+//    a bias, never hidden (the tool warns when it is not zero). It bounds the
+//    work of one photon in stiff media (sigma_t = 1e9, albedo 1: ~1e18
+//    collisions to diffuse out of a metre-sized grid).
 // Standard errors come from independent batches of photons (fixed photon
 // ranges, reduced in order), so every number is a pure function of
 // (scene, settings, seed) and does not depend on the thread count.
@@ -81,7 +86,12 @@ struct PhotonCountSettings {
   double world_radius = 0;
   uint64_t max_order = 0;          // > 0: end photons after this many scatterings (counted, biased)
   std::vector<double> cosine_at;   // path lengths s (length) for the mean-cosine diagnostic
-  double time_limit = 0;           // seconds; 0 = none; checked between waves of batches
+  // Walk cap: a photon is ended at its max_collisions-th collision (>= 1).
+  // 1e6 collisions cost ~0.2 s of one core (170 ns each at sigma_t = 1e9);
+  // a walk of albedo 1 through 300 mean free paths takes ~1e5.
+  uint64_t max_collisions = 1000000;
+  double time_limit = 0;           // seconds; 0 = none; checked between waves of batches and
+                                   // every 4096 collisions inside a walk (the cut batches are dropped)
   bool quiet = true;               // no progress bar
 };
 
@@ -107,6 +117,8 @@ struct PhotonCountResult {
   uint64_t photons = 0;  // photons in the estimate (after an interrupt: its whole batches; with resume: all runs)
   uint64_t batches = 0;
   bool interrupted = false;
+  uint64_t max_collisions = 0;      // the walk cap of the run (settings.max_collisions)
+  bool time_limit_reached = false;  // stopped by time_limit (the photons are the whole batches done by then)
   double seconds = 0;
   // Fluence grids, row-major nz x nr (index i * nr + j), W/m^2 for the beam's power.
   Tally psi;                 // scattered light, all orders >= 1
@@ -124,7 +136,8 @@ struct PhotonCountResult {
   // Totals per photon (W for the beam's power) with standard errors, in the
   // order of total_names(): launched, absorbed, escaped_z0, escaped_z1,
   // escaped_elsewhere, roulette_killed, roulette_gained, killed_max_order,
-  // collisions (mean number of collisions per photon, not an energy).
+  // collisions (mean number of collisions per photon, not an energy),
+  // walk_capped (W), walk_capped_photons (fraction of the photons capped).
   std::vector<double> totals_mean, totals_se;  // in the order of total_names()
   static const std::vector<std::string>& total_names();
   double total(const std::string& name) const;
@@ -144,7 +157,8 @@ uint64_t batch_size(const PhotonCountSettings& s);
 // Throws InputError (before any work) for a scene or settings it cannot handle.
 void validate(const Scene& scene, const PhotonCountSettings& s);
 
-// Runs the photons; polls bs::interrupted() and returns what was done: the
+// Runs the photons; polls bs::interrupted() (also inside walks, every 4096
+// collisions) and returns what was done: the
 // whole batches before the first one the interrupt cut short (the photons of
 // later or unfinished batches are dropped, so that the result is a state that
 // --resume can continue exactly). With `resume`, starts from that state (photon

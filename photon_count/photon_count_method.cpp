@@ -1,6 +1,7 @@
 #include "photon_count_method.h"
 
 #include <beamshaft/version.h>
+#include <fmt/format.h>
 
 #include "core/error.h"
 #include "photon_count.h"
@@ -26,6 +27,7 @@ class PhotonCountMethod final : public bs::Method {
     s.quiet = rs.quiet;
     s.time_limit = rs.time_limit;
     const PhotonCountResult r = count_photons(scene, s);
+    if (const std::string w = walk_cap_warning(r); !w.empty()) fmt::print(stderr, "{}\n", w);
     RunResult out;
     out.out = to_image(r);
     // insert_or_assign with std::string values: GCC 12 warns falsely (-Wrestrict,

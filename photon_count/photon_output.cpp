@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "batch_tally.h"
 
 namespace bs::pc {
@@ -46,11 +48,33 @@ json totals_json(const PhotonCountResult& r) {
   for (size_t q = 0; q < names.size(); ++q) t[names[q]] = {{"mean", r.totals_mean[q]}, {"se", r.totals_se[q]}};
   t["energy_balance_residual"] = r.energy_balance();
   t["definition"] = "per photon, W for the beam's power: launched = absorbed + escaped_z0 + escaped_z1 + "
-                    "escaped_elsewhere + roulette_killed - roulette_gained + killed_max_order; collisions is "
-                    "the mean number of collisions per photon";
+                    "escaped_elsewhere + roulette_killed - roulette_gained + killed_max_order + walk_capped; "
+                    "collisions is the mean number of collisions per photon, walk_capped_photons the fraction "
+                    "of photons ended at the walk cap";
   t["photons"] = r.photons;
   t["batches"] = r.batches;
   return t;
+}
+
+json walk_cap_json(const PhotonCountResult& r) {
+  const double frac = r.photons ? r.total("walk_capped_photons") : 0.0;
+  const double launched = r.photons ? r.total("launched") : 0.0, energy = r.photons ? r.total("walk_capped") : 0.0;
+  return {{"max_collisions", r.max_collisions},
+          {"capped_photons", static_cast<uint64_t>(std::llround(frac * static_cast<double>(r.photons)))},
+          {"capped_energy", energy},
+          {"capped_energy_fraction", launched > 0 ? energy / launched : 0.0},
+          {"definition", "walks ended at their max_collisions-th collision (a bias, not in any fluence "
+                         "tally); capped_energy per photon, W for the beam's power"}};
+}
+
+std::string walk_cap_warning(const PhotonCountResult& r) {
+  const json j = walk_cap_json(r);
+  const uint64_t n = j.at("capped_photons").get<uint64_t>();
+  if (n == 0) return "";
+  return fmt::format("photon_count: warning: {} of {} photons reached the walk cap of {} collisions and were "
+                     "ended there ({:.3g} of the launched energy is missing from the tallies; --max-collisions "
+                     "raises the cap)",
+                     n, r.photons, r.max_collisions, j.at("capped_energy_fraction").get<double>());
 }
 
 json mean_cosine_json(const PhotonCountResult& r, const std::vector<double>& cosine_at) {
@@ -94,6 +118,7 @@ Image to_image(const PhotonCountResult& r) {
   img.meta["grid"] = grid_json(r.grid).dump();
   img.meta["moments"] = moments_json(r).dump();
   img.meta["totals"] = totals_json(r).dump();
+  img.meta["walk_cap"] = walk_cap_json(r).dump();
   // Degrees of freedom of the .var channels (from the batch scatter).
   img.meta["variance_dof"] = std::to_string(r.batches > 0 ? r.batches - 1 : 0);
   return img;

@@ -6,7 +6,7 @@
 //    bin-volume averages in W/m^2 for the beam's power (photon_count.h);
 //  * JSON documents of the grid conventions, the plane-crossing moments and
 //    the totals, stored as strings under Image::meta "grid", "moments",
-//    "totals" and written beside the EXR as FILE.json;
+//    "totals" (and "walk_cap") and written beside the EXR as FILE.json;
 //  * a CSV of the moments, one line per plane z_i.
 #include <nlohmann/json.hpp>
 #include <string>
@@ -21,6 +21,11 @@ nlohmann::json moments_json(const PhotonCountResult& r);
 nlohmann::json totals_json(const PhotonCountResult& r);
 nlohmann::json mean_cosine_json(const PhotonCountResult& r, const std::vector<double>& cosine_at);
 std::string moments_csv(const PhotonCountResult& r);
+// The walk cap (photon_count.h): max_collisions, capped photons (count), their
+// energy per photon and as a fraction of the launched energy. Meta "walk_cap".
+nlohmann::json walk_cap_json(const PhotonCountResult& r);
+// One line for stderr when any walk was capped, else "".
+std::string walk_cap_warning(const PhotonCountResult& r);
 
 // The Psi image with the fluence channels and meta "grid", "moments", "totals"
 // (the caller adds the run's common metadata).

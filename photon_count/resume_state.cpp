@@ -44,6 +44,7 @@ std::string settings_key(const PhotonCountSettings& s) {
                             {"far_length", s.far_length},
                             {"world_radius", s.world_radius},
                             {"max_order", s.max_order},
+                            {"max_collisions", s.max_collisions},
                             {"cosine_at", s.cosine_at}};
   return j.dump();
 }

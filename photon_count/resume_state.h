@@ -22,7 +22,8 @@ namespace bs::pc {
 // Bump whenever a change alters the numbers photon_count produces (random
 // stream, scoring, reduction order): old files are then refused by --resume,
 // and compare's cache keys change (photon_count_method.cpp).
-inline constexpr const char* kPhotonCountVersion = "2";
+// 3: totals walk_capped, walk_capped_photons (the state holds two more values).
+inline constexpr const char* kPhotonCountVersion = "3";
 
 // The options that change the numbers, as one canonical string.
 std::string settings_key(const PhotonCountSettings& s);

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/interrupt.h"
+#include "core/progress.h"
+
 namespace bs::pc {
 
-PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s)
+PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s, double deadline)
     : scene_(scene),
       beam_(scene.beams.at(static_cast<size_t>(scene.psi.beam))),
       density_(scene.medium.density),
@@ -21,6 +24,8 @@ PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s)
       far_roulette_(s.far_roulette),
       world_r2_(s.world_radius * s.world_radius),
       max_order_(s.max_order),
+      max_collisions_(s.max_collisions),
+      deadline_(deadline),
       cosine_at_(s.cosine_at) {
   axis_local_ = beam_.frame().to_local(density_.axis);
   h_offset_ = dot(beam_.position(), density_.axis);
@@ -92,7 +97,11 @@ double PhotonTracer::flight(double h0, double mu, double col) const {
   return dp.invert_column(h0, mu, col);
 }
 
-void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
+namespace {
+constexpr uint64_t kPollEvery = 4096;  // collisions between polls of the interrupt flag and the clock (~50 us)
+}  // namespace
+
+bool PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
   Sampler s(seed_, index, 0);
   Vec3 p(0, 0, 0), d(0, 0, 1);
   double w = beam_.power();
@@ -113,6 +122,7 @@ void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
   double path = 0;  // path length travelled so far, length
   size_t next_cos = 0;
   const size_t n_cos = cosine_at_.size();
+  uint64_t next_check = std::min(kPollEvery, max_collisions_);  // collision count of the next poll or the cap
   for (;;) {
     const int k = static_cast<int>(std::min<uint64_t>(order, kOrders - 1));
     const double mu = dot(d, axis_local_);
@@ -136,27 +146,36 @@ void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
       }
       ++next_cos;
     }
-    if (left_world) { totals[kEscapedElsewhere] += w; return; }
+    if (left_world) { totals[kEscapedElsewhere] += w; return true; }
     if (!std::isfinite(t)) {
       // Leaves for good: a slab is convex and the flight is straight.
       if (mu > 0 && std::isfinite(density_.h_max)) totals[kEscapedZ1] += w;
       else if (mu < 0 && std::isfinite(density_.h_min)) totals[kEscapedZ0] += w;
       else totals[kEscapedElsewhere] += w;
-      return;
+      return true;
     }
     path += t;
     p += d * t;
     totals[kCollisions] += 1;
     if (analog_) {
-      if (s.next() >= albedo_) { totals[kAbsorbed] += w; return; }
+      if (s.next() >= albedo_) { totals[kAbsorbed] += w; return true; }
     } else {
       totals[kAbsorbed] += w * (1 - albedo_);
       w *= albedo_;
-      if (!(w > 0)) return;  // albedo 0: all of it was absorbed above
+      if (!(w > 0)) return true;  // albedo 0: all of it was absorbed above
     }
-    if (max_order_ > 0 && order >= max_order_) { totals[kKilledMaxOrder] += w; return; }
+    if (max_order_ > 0 && order >= max_order_) { totals[kKilledMaxOrder] += w; return true; }
+    if (order + 1 >= next_check) {  // order + 1 = collisions so far
+      if (order + 1 >= max_collisions_) {
+        totals[kWalkCapped] += w;
+        totals[kWalkCappedPhotons] += 1;
+        return true;
+      }
+      if (interrupted() || (deadline_ > 0 && now_seconds() >= deadline_)) return false;
+      next_check = std::min(next_check + kPollEvery, max_collisions_);
+    }
     if (w < rr_weight_) {
-      if (s.next() >= rr_survival_) { totals[kRouletteKilled] += w; return; }
+      if (s.next() >= rr_survival_) { totals[kRouletteKilled] += w; return true; }
       const double w_new = w / rr_survival_;
       totals[kRouletteGained] += w_new - w;
       w = w_new;
@@ -169,7 +188,7 @@ void PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
       if (out2 > margin2_) {
         const double target = beam_.power() * std::exp((std::sqrt(out2) - margin_) * inv_far_length_);
         if (w < target) {
-          if (s.next() * target >= w) { totals[kRouletteKilled] += w; return; }
+          if (s.next() * target >= w) { totals[kRouletteKilled] += w; return true; }
           totals[kRouletteGained] += target - w;
           w = target;
         }

@@ -11,6 +11,9 @@
 // weight roulette, distance roulette, then the new direction from the phase
 // function. With max_order = K the tallies of orders <= K stay exact; only the
 // light that would have scattered more than K times is ended (and counted).
+// The walk cap (max_collisions) comes with the order cap and is tallied as
+// walk_capped; every 4096 collisions the walk also polls the interrupt flag
+// and the deadline, so one endless walk cannot hold a run past either.
 #include <cstdint>
 #include <memory>
 
@@ -23,8 +26,10 @@ namespace bs::pc {
 
 class PhotonTracer {
  public:
-  PhotonTracer(const Scene& scene, const PhotonCountSettings& s);
-  void trace(uint64_t index, BatchTally& tally) const;
+  // deadline: now_seconds() value at which walks give up (0 = none).
+  PhotonTracer(const Scene& scene, const PhotonCountSettings& s, double deadline = 0);
+  // False if the walk was abandoned (interrupt or deadline): its batch is then incomplete.
+  bool trace(uint64_t index, BatchTally& tally) const;
   const CylGrid& grid() const { return grid_; }
 
  private:
@@ -48,6 +53,8 @@ class PhotonTracer {
   double margin_, margin2_, inv_far_length_;  // distance roulette: margin (length), its square, 1/far_length
   double world_r2_;                   // squared world radius (0 = none), length^2
   uint64_t max_order_;
+  uint64_t max_collisions_;
+  double deadline_;
   std::vector<double> cosine_at_;
   // Henyey-Greenstein and isotropic are sampled in cos(theta) directly (the
   // formulas of core/phase_hg.cpp and phase_isotropic.cpp), which avoids an

@@ -7,6 +7,12 @@
 namespace bs::nb {
 
 namespace {
+// T f for a camera transmittance T and an in-scattering term f that carries
+// rho: rho T -> 0 as rho -> inf (T falls like exp(-c rho)), so where the
+// density overflows (an exponential of scale height 1e-300: rho = inf, T = 0)
+// the term is its limit 0, never inf * 0 = NaN. Finite f > 0 gives T * f exactly.
+inline double attenuated(double T, double f) { return T > 0 && f > 0 && f < kInf ? T * f : 0.0; }
+
 BeamParams make_params(const Scene& scene, int beam, const RenderOptions& opt, const BeamExtent& ext) {
   return compute_beam_params(axis_medium(scene, beam), opt.axis_samples, ext.axis, opt.m2, opt.psi_th);
 }
@@ -34,6 +40,7 @@ ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int bea
   homogeneous_ = m.homogeneous();
   rho0_ = m.density.rho0;
   sigma_t_rho_ = m.sigma_t * rho0_;
+  sigma_t_ = m.sigma_t;
   sigma_s_power_ = m.sigma_s * beam_.power();
   const int n = opt.steps;
   rule_ms_ = gauss_rule(n);
@@ -70,12 +77,12 @@ bool ProposedBeam::cone_interval(const Vec3& o, const Vec3& d, double t0, double
 }
 
 double ProposedBeam::ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray, double t, bool with_T,
-                              double* r_perp) const {
+                              double* r_perp, bool times_rho) const {
   const double z = q.z;
   const double r2 = q.x * q.x + q.y * q.y;
   if (r_perp) *r_perp = std::sqrt(r2);
   if (!(z > 0) || z > ext_.axis || n_nodes_ < 2) return 0.0;
-  const double rho = homogeneous_ ? rho0_ : scene_.medium.rho(ray.at(t));
+  const double rho = !times_rho ? 1.0 : homogeneous_ ? rho0_ : scene_.medium.rho(ray.at(t));
   if (!(rho > 0)) return 0.0;
   const double u = z * inv_dz_;
   const int k = std::min(static_cast<int>(u), n_nodes_ - 2);
@@ -115,7 +122,7 @@ double ProposedBeam::ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray
   const double c = sigma_s_power_ * rho * alpha * inv_r * g_scaled;
   if (!with_T) return c * ms_.eval_scaled(theta, l, log_g);
   if (homogeneous_) return c * ms_.eval_scaled(theta, l, log_g - sigma_t_rho_ * t);
-  return c * ms_.eval_scaled(theta, l, log_g) * cam_transmittance(ray, t);
+  return attenuated(cam_transmittance(ray, t), c * ms_.eval_scaled(theta, l, log_g));
 }
 
 double ProposedBeam::ms_phase_at(const Vec3& q, const Vec3& d_local, double zeta_z) const {
@@ -149,16 +156,38 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
   res.marched = t1 - t0;
   const int n = opt_.steps;
   // Single scattering times T(e, x) at t.
+  // Outside the beam cone: q.z <= cos_cone |q| (squared when cos_cone > 0: no sqrt).
+  const auto single_cone_out = [&](const Vec3& q) {
+    return cos_cone_ > 0 ? q.z <= 0 || q.z * q.z <= cos_cone_ * cos_cone_ * dot(q, q) : q.z <= cos_cone_ * length(q);
+  };
   const auto single = [&](double t) {
     const Vec3 q = o + d * t;
-    // Outside the beam cone: q.z <= cos_cone |q| (squared when cos_cone > 0: no sqrt).
-    if (cos_cone_ > 0 ? q.z <= 0 || q.z * q.z <= cos_cone_ * cos_cone_ * dot(q, q) : q.z <= cos_cone_ * length(q))
-      return 0.0;
+    if (single_cone_out(q)) return 0.0;
     if (homogeneous_) return single_.homogeneous_integrand(q, d, t);
-    return cam_transmittance(ray, t) * single_.in_scatter(ray.at(t), ray.d);
+    const double T = cam_transmittance(ray, t);
+    return T > 0 ? attenuated(T, single_.in_scatter(ray.at(t), ray.d)) : 0.0;
   };
   double c0 = 0, c1 = 0;
   const bool cone = cone_interval(o, d, t0, t1, &c0, &c1);
+  if (opt_.march == MarchScheme::Uniform && !homogeneous_ && sigma_t_ > 0) {
+    // Layered media: int_step sigma_s rho T f dt = (sigma_s / sigma_t) (T(a) - T(b)) f(mid),
+    // exact for f constant over the step, so a layer thinner than a step (a
+    // scale height of 1e-300: rho = 0 or inf) gives its limit, albedo f at
+    // the layer, instead of rho T = inf * 0 at the nodes.
+    const double w = (t1 - t0) / n;
+    double Ta = cam_transmittance(ray, t0);
+    for (int i = 0; i < n && Ta > 0; ++i) {
+      const double t = t0 + (i + 0.5) * w;
+      const double Tb = cam_transmittance(ray, t0 + (i + 1) * w);
+      const double mass = (Ta - Tb) / sigma_t_;  // int_step rho T dt, length
+      Ta = Tb;
+      if (!(mass > 0)) continue;
+      if (cone && t >= c0 && t <= c1 && !single_cone_out(o + d * t))
+        res.single += attenuated(mass, single_.in_scatter_per_rho(ray.at(t), ray.d));
+      res.multiple += attenuated(mass, ms_local(o + d * t, d, ray, t, false, nullptr, false));
+    }
+    return res;
+  }
   if (opt_.march == MarchScheme::Uniform) {
     // Equal steps; in a homogeneous medium T(e, x) advances by one factor per step.
     const double w = (t1 - t0) / n;
@@ -168,7 +197,7 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
       const double t = t0 + (i + 0.5) * w;
       const double wt = w * (homogeneous_ ? T : cam_transmittance(ray, t));
       if (cone && t >= c0 && t <= c1) res.single += w * single(t);
-      res.multiple += wt * ms_local(o + d * t, d, ray, t, false);
+      if (wt > 0) res.multiple += attenuated(wt, ms_local(o + d * t, d, ray, t, false));
       T *= step_T;
     }
     return res;

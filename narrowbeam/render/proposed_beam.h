@@ -50,8 +50,10 @@ class ProposedBeam {
   // The Psi term's integrand from beam-frame position q and direction d_local,
   // times the camera transmittance T(e, x) when with_T; r_perp (when given)
   // receives the distance sqrt(q.x^2 + q.y^2) to the axis.
+  // times_rho = false: without the density factor rho(x) (for the uniform
+  // march of layered media, which integrates rho T over each step exactly).
   double ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray, double t, bool with_T,
-                  double* r_perp = nullptr) const;
+                  double* r_perp = nullptr, bool times_rho = true) const;
   double cam_transmittance(const Ray& ray, double t) const;
   // Part [c0, c1] of [t0, t1] inside the beam cone; false if none.
   bool cone_interval(const Vec3& o, const Vec3& d, double t0, double t1, double* c0, double* c1) const;
@@ -68,7 +70,7 @@ class ProposedBeam {
   double inv_dz_ = 0;
   int n_nodes_ = 0;
   bool homogeneous_ = false;
-  double rho0_ = 1, sigma_t_rho_ = 0;
+  double rho0_ = 1, sigma_t_rho_ = 0, sigma_t_ = 0;  // sigma_t_ in 1/length
   double sigma_s_power_ = 0;  // sigma_s * beam power, W/length
   const GaussTail& tail_;
   GaussRule rule_ms_, rule_single_;  // adaptive march: Psi term, single term

@@ -55,10 +55,10 @@ double SingleScatter::integrand(const Ray& ray, double t) const {
   return L > 0 ? L * scene_.medium.transmittance(ray, 0.0, t) : 0.0;
 }
 
-double SingleScatter::in_scatter(const Vec3& x, const Vec3& view_d) const {
+double SingleScatter::in_scatter_impl(const Vec3& x, const Vec3& view_d, bool times_rho) const {
   if (beam_.is_delta()) return 0.0;  // a pencil beam is a line of measure zero for a point-sampled ray
   const Medium& m = scene_.medium;
-  const double rho = m.rho(x);
+  const double rho = times_rho ? m.rho(x) : 1.0;
   if (!(rho > 0) || !(m.sigma_s > 0)) return 0.0;
   Vec3 wi = x - beam_.position();
   const double dist2 = dot(wi, wi);

@@ -26,7 +26,10 @@ class SingleScatter {
   double integrand(const Ray& ray, double t) const;
   // The same without the camera transmittance T(e, x): light scattered at x
   // into -view_d, W/(m^2 sr) per length.
-  double in_scatter(const Vec3& x, const Vec3& view_d) const;
+  double in_scatter(const Vec3& x, const Vec3& view_d) const { return in_scatter_impl(x, view_d, true); }
+  // in_scatter / rho(x) (no density factor; defined where rho = 0 or inf):
+  // for quadratures that integrate rho T over a step exactly.
+  double in_scatter_per_rho(const Vec3& x, const Vec3& view_d) const { return in_scatter_impl(x, view_d, false); }
   // Fast path of T(e, x) * in_scatter for a homogeneous medium (one exp for
   // both transmittances, the beam lobe and a Gaussian phase function): q = x - x_l
   // in the beam frame, d_local the view direction there, t the camera distance of x.
@@ -38,6 +41,7 @@ class SingleScatter {
   double integrate(const Ray& ray, double t0, double t1, double rel_tol = 1e-7) const;
 
  private:
+  double in_scatter_impl(const Vec3& x, const Vec3& view_d, bool times_rho) const;
   const Scene& scene_;
   const Geometry& geometry_;
   const BeamLight& beam_;

@@ -91,10 +91,11 @@ def main(argv: list[str] | None = None) -> int:
         rep = dask_executor.run(info, scheduler, cache, compare, out, a.threads_per_job, a.retries,
                                 a.wait_workers, a.quiet, security, a.allow_commands)
         keys = {j["key"] for j in info.jobs}
-        # References with a target noise wait for their pilot runs: plan the sweep again (at most 3 waves,
-        # as compare run does) once the pilots are in the cache.
-        while info.plan.get("pending_references", 0) and info.validated and not rep.failures and rep.waves < 3:
-            print(f"cluster: {info.plan['pending_references']} references had their pilot runs; planning again",
+        # References with a target noise wait for their pilot runs, and chunked ones whose merged noise is
+        # still above the target for more chunks: plan the sweep again (at most 9 waves, as compare run
+        # does) once those are in the cache.
+        while info.plan.get("pending_references", 0) and info.validated and not rep.failures and rep.waves < 9:
+            print(f"cluster: {info.plan['pending_references']} references had their pilot runs or chunks; planning again",
                   file=sys.stderr)
             info = plans.prepare(a.plan, a.cache, compare, a.plan_out)
             keys |= {j["key"] for j in info.jobs}
@@ -103,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         if info.plan.get("pending_references", 0):
             hint = "" if info.validated else ": give the sweep file, not a plan, to plan again"
             print(f"cluster: warning: {info.plan['pending_references']} references still wait for their pilot "
-                  f"runs; their rows are left out{hint}", file=sys.stderr)
+                  f"runs or chunks; their rows are left out{hint}", file=sys.stderr)
     except ClusterError as e:
         print(f"cluster: error: {e}", file=sys.stderr)
         return 2

@@ -116,6 +116,18 @@ def check_plan(plan: dict, path: str) -> dict:
         check("row config_id", r.get("config_id"), CONFIG_ID)
         check("row job_key", r.get("job_key"), KEY)
         check("row ref_key", r.get("ref_key", ""), KEY, empty_ok=True)
+        chunks = r.get("ref_keys", [])
+        if not isinstance(chunks, list):
+            fail("row ref_keys", chunks)
+        for k in chunks:
+            check("row ref_keys entry", k, KEY)
+    for r in items("references"):
+        check("reference config_id", r.get("config_id"), CONFIG_ID)
+        keys = r.get("keys", [])
+        if not isinstance(keys, list) or not keys:
+            fail("reference keys", keys)
+        for k in keys:
+            check("reference key", k, KEY)
     return plan
 
 

@@ -1,16 +1,19 @@
 # compare: parameter sweeps of every method against the ground truths.
 #   sweep.*     sweep file -> configurations (docs/sweep-format.md)
 #   plan.*      configurations -> independent jobs with cache keys, and result rows
+#   reference_chunks.*  a reference as K chunk jobs and their merge
 #   cache.*     one result file per job key, written atomically, validated on load
 #   executor.*  runs missing jobs (in-process pool, or one job for run-job)
 #   metrics.*   relative RMS, max, p95, noise floor (docs/compare-output.md)
 #   collect.*   cache -> output folder with results.csv/json and the EXRs compared
+#   output_folder.*  one writer per output folder (lock), no stale temporaries
+#   make_reference.*  compare reference: one scene's reference in chunks
 #   regress.*   the accuracy regression suite against tests/baselines/
 #   score.*     an outside renderer's EXR against a reference (compare score)
 #   methods.cpp the only file that knows the concrete methods
 #   external_method.*  a method outside beamshaft, run as a program per job
-add_library(bs_compare hash.cpp sweep.cpp plan.cpp cache.cpp executor.cpp metrics.cpp collect.cpp regress.cpp
-  score.cpp external_method.cpp methods.cpp)
+add_library(bs_compare hash.cpp sweep.cpp plan.cpp reference_chunks.cpp cache.cpp executor.cpp metrics.cpp collect.cpp
+  output_folder.cpp make_reference.cpp regress.cpp score.cpp external_method.cpp methods.cpp)
 target_link_libraries(bs_compare PUBLIC bs_core)
 target_compile_definitions(bs_compare PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # Link whichever method libraries exist, so compare builds while they are unfinished

@@ -7,11 +7,13 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 
 #include "core/error.h"
 #include "core/fileio.h"
 #include "metrics.h"
 #include "methods.h"
+#include "reference_chunks.h"
 
 namespace bs::cmp {
 
@@ -47,6 +49,32 @@ void place(const std::string& src, const std::string& dst) {
 }
 
 }  // namespace
+
+std::optional<CachedResult> load_reference(const Plan& plan, const Cache& cache, const std::vector<std::string>& keys,
+                                           std::string* missing) {
+  std::vector<CachedResult> parts;
+  for (const auto& k : keys) {
+    auto r = cache.load(plan.job(k));
+    if (!r) {
+      if (missing) *missing = k;
+      return std::nullopt;
+    }
+    parts.push_back(std::move(*r));
+  }
+  if (parts.size() == 1) return std::move(parts.front());
+  CachedResult m;
+  std::vector<ChunkInput> in;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const CachedResult& c = parts[i];
+    in.push_back({&c.out, c.samples_done ? c.samples_done : plan.job(keys[i]).budget, keys[i]});
+    m.run_seconds += c.run_seconds;
+    m.preprocess_seconds += c.preprocess_seconds;
+    m.samples_done += in.back().samples;
+  }
+  m.out = merge_chunks(in);
+  m.timing = fmt::format("sum of {} chunk runs", parts.size());
+  return m;
+}
 
 json result_row(const Plan& plan, const Row& row, const CachedResult& x, const CachedResult& ref) {
   const std::string ch = value_channel(row.kind);
@@ -140,15 +168,51 @@ CollectReport collect(const Plan& plan, const Cache& cache, const std::string& o
     if (it == loaded.end()) it = loaded.emplace(key, cache.load(plan.job(key))).first;
     return it->second;
   };
+  // The folder shows one sweep: configuration folders of another (an earlier
+  // sweep into the same --out) are removed, never mixed into this one's.
+  std::error_code ec;
+  std::set<std::string> ids;
+  for (const auto& c : plan.configs) ids.insert(c.id);
+  for (const auto& e : fs::directory_iterator(fs::path(out_dir) / "configs", ec)) {
+    const std::string name = e.path().filename().string();
+    if (is_config_id(name) && !ids.count(name) && fs::is_directory(fs::symlink_status(e.path(), ec)))
+      rep.removed_configs += fs::remove_all(e.path(), ec) > 0;
+  }
   for (const auto& c : plan.configs) {
     fs::create_directories(fs::path(out_dir) / "configs" / c.id);
     atomic_write_text((fs::path(out_dir) / "configs" / c.id / "scene.json").string(), c.scene.dump(2) + "\n");
   }
+  // References by their chunk list (a merge is made once per configuration
+  // and kind), written to the output folder: a hard link to a one-run
+  // reference's cache file, a new file for a merge.
+  std::map<std::vector<std::string>, std::optional<CachedResult>> refs;
+  std::map<std::vector<std::string>, std::string> ref_missing;
+  auto get_ref = [&](const std::vector<std::string>& keys) -> const std::optional<CachedResult>& {
+    auto it = refs.find(keys);
+    if (it == refs.end()) it = refs.emplace(keys, load_reference(plan, cache, keys, &ref_missing[keys])).first;
+    return it->second;
+  };
+  auto write_ref = [&](const std::vector<std::string>& keys, const std::string& config_id, const std::string& kind) {
+    const std::string dst = (fs::path(out_dir) / "configs" / config_id / (kind + "_reference.exr")).string();
+    if (keys.size() == 1) place(cache.path(keys.front()), dst);
+    else write_exr(dst, get_ref(keys)->out);
+  };
+  for (const auto& pr : plan.references) {
+    if (!get_ref(pr.keys)) {
+      if (!partial && plan.rows.empty())
+        throw InputError(fmt::format("reference '{}' for {} is not in the cache {}: run the sweep first", pr.label,
+                                     pr.config_id, cache.dir()));
+      continue;
+    }
+    write_ref(pr.keys, pr.config_id, pr.kind);
+    ++rep.references;
+  }
   for (const Row& row : plan.rows) {
     const auto& x = get(row.job_key);
-    const auto& ref = get(row.ref_key);
+    const std::vector<std::string> ref_keys = row.reference_keys();
+    const auto& ref = get_ref(ref_keys);
     if (!x || !ref) {
-      const Job& missing = plan.job(!ref ? row.ref_key : row.job_key);
+      const Job& missing = plan.job(!ref ? ref_missing[ref_keys] : row.job_key);
       if (!partial)
         throw InputError(fmt::format("result of '{}' for {} is not in the cache {}: run the sweep first",
                                      missing.label(), row.config_id, cache.dir()));
@@ -157,7 +221,7 @@ CollectReport collect(const Plan& plan, const Cache& cache, const std::string& o
     }
     json r = result_row(plan, row, *x, *ref);
     place(cache.path(row.job_key), (fs::path(out_dir) / r.at("output").get<std::string>()).string());
-    place(cache.path(row.ref_key), (fs::path(out_dir) / r.at("reference_output").get<std::string>()).string());
+    if (plan.references.empty()) write_ref(ref_keys, row.config_id, row.kind);  // an older plan
     table["rows"].push_back(std::move(r));
     ++rep.rows;
     loaded.erase(row.job_key);  // keep memory bounded: references are shared, method outputs are not

@@ -221,6 +221,11 @@ ExecReport run_jobs(const std::vector<Job>& jobs, const MethodRegistry& reg, con
   return rep;
 }
 
+// Each wave after the first grows a chunked reference by at least one chunk
+// (and by its predicted need): a handful reach any target the prediction
+// misses by fireflies; what still waits after these is said, not hidden.
+constexpr int kMaxWaves = 8;
+
 SweepRun run_sweep(const Sweep& s, const MethodRegistry& reg, const Cache& cache, const ExecOptions& opt) {
   SweepRun out;
   const std::vector<Config> configs = expand(s);
@@ -234,11 +239,16 @@ SweepRun run_sweep(const Sweep& s, const MethodRegistry& reg, const Cache& cache
     out.exec.total = r.total;
     out.exec.not_run = r.not_run;
     out.exec.cached = r.total - r.not_run - r.failed - r.ran;
-    if (r.interrupted || r.failed || out.plan.pending_references == 0 || wave >= 2) break;
+    // Waves: pilots, then the references' final budgets; a chunked reference
+    // whose floor is still above its target grows by at least one chunk a wave.
+    if (r.interrupted || r.failed || out.plan.pending_references == 0 || wave >= kMaxWaves) break;
     if (!opt.quiet)
       fmt::print(stderr, "compare: {} pilot runs measured the references' noise; planning their final budgets\n",
                  out.plan.pending_references);
   }
+  if (out.plan.pending_references && !out.exec.interrupted && !out.exec.failed)
+    fmt::print(stderr, "compare: warning: {} references still short of their target noise after {} waves; their rows "
+                       "are left out: run the same command again to grow them\n", out.plan.pending_references, kMaxWaves + 1);
   out.exec.cached = out.exec.total - out.exec.not_run - out.exec.failed - std::min(out.exec.ran, out.exec.total);
   return out;
 }

@@ -5,6 +5,8 @@
 //   compare collect PLAN.json|SWEEP.json             results table from the cache alone
 //   compare regress [--update]        the accuracy regression suite against tests/baselines/
 //   compare score REF.exr MINE.exr    an outside renderer's output against a reference
+//   compare reference SCENE.json --chunk-budget B --target-noise X --out REF.exr
+//                                     a reference EXR alone, in chunks (make_reference.h)
 // Formats: docs/sweep-format.md, docs/compare-output.md.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -25,6 +27,8 @@
 #include "core/interrupt.h"
 #include "core/parallel.h"
 #include "executor.h"
+#include "make_reference.h"
+#include "output_folder.h"
 #include "methods.h"
 #include "regress.h"
 #include "score.h"
@@ -204,6 +208,20 @@ int main(int argc, char** argv) {
   sc->add_option("--json", json_out, "Also write the score as JSON to this file");
   sc->add_option("--map", map_out, "Also write error maps (error, rel_error, z, scored) as EXR");
   sc->add_option("--max-rel-rms", max_rel_rms, "Exit 1 if rel_rms exceeds this (or is not finite): a gate for your own CI")->check(CLI::NonNegativeNumber);
+  CLI::App* rf = app.add_subcommand("reference", "Make one scene's reference EXR in chunks (cached; extend it later with a lower target)");
+  ReferenceOptions ro;
+  rf->add_option("scene", ro.scene, "Scene file (JSON)")->required();
+  rf->add_option("--out", ro.out, "The merged reference EXR")->required();
+  rf->add_option("--kind", ro.kind, "image | psi")->check(CLI::IsMember({"image", "psi"}))->capture_default_str();
+  rf->add_option("--method", ro.method, "Reference method (default: pathtracer for image, photon_count for psi)");
+  rf->add_option("--chunk-budget", ro.chunk_budget, "spp or photons of each chunk")->required()->check(CLI::Range(uint64_t{1}, uint64_t{1000000000000000}));
+  rf->add_option("--seed", ro.seed, "Seed of chunk 0 (the others derive from it)")->check(CLI::Range(uint64_t{0}, uint64_t{1} << 62))->capture_default_str();
+  auto* tn = rf->add_option("--target-noise", ro.target_noise, "Add chunks until the per-pixel noise floor reaches this")->check(CLI::Range(0.0, 1.0));
+  rf->add_option("--max-chunks", ro.max_chunks, "At most this many chunks (with --target-noise)")->check(CLI::Range(uint64_t{1}, uint64_t{100000}))->capture_default_str();
+  rf->add_option("--chunks", ro.chunks, "This many chunks (without --target-noise)")->check(CLI::Range(uint64_t{1}, uint64_t{100000}))->excludes(tn);
+  rf->add_option("--set", ro.set, "Scene override field=value (repeatable)");
+  rf->add_option("--psi-axis-bins", ro.metrics.psi_axis_bins, "Psi: r bins left out of the noise floor at the axis")->check(CLI::Range(0, 1000000))->capture_default_str();
+  add_exec(rf);
   if (const int rc = bs::parse_cli(app, argc, argv, "compare"); rc >= 0) return rc;
 
   return bs::run_tool("compare", [&]() -> int {
@@ -217,7 +235,10 @@ int main(int argc, char** argv) {
       make_plan(s, expand(s), *ls.reg);  // every configuration valid before any work
       require_allowed(outside_commands(s.as_run), allow_commands, quiet, sweep_path);
       if (out.empty()) out = "out/" + s.name;
-      fs::create_directories(out);
+      const OutputFolder folder(out);  // held to the end: one writer per output folder
+      if (folder.stale_temporaries_removed() && !quiet)
+        fmt::print(stderr, "compare: removed {} temporary files an interrupted run left in {}\n",
+                   folder.stale_temporaries_removed(), out);
       bs::check_writable((fs::path(out) / "results.json").string());
       const Cache c(cache);
       const SweepRun sr = run_sweep(s, *ls.reg, c, ex);
@@ -226,6 +247,8 @@ int main(int argc, char** argv) {
       const bool complete = !r.interrupted && r.failed == 0;
       const CollectReport cr = collect(p, c, out, provenance(command, started, cache, sweep_path, threads), !complete);
       fmt::print("compare: {} rows in {} and {}\n", cr.rows, cr.results_csv, cr.results_json);
+      if (cr.removed_configs)
+        fmt::print("compare: removed {} configuration folders of another sweep from {}\n", cr.removed_configs, out);
       if (r.interrupted) {
         fmt::print(stderr, "compare: interrupted with {} of {} jobs done ({} rows left out); run the same command "
                            "again to continue\n", r.cached + r.ran, r.total, cr.missing);
@@ -304,8 +327,11 @@ int main(int argc, char** argv) {
       const Cache c(cache);
       const Plan p = load_plan_or_sweep(plan_path, c);
       if (out.empty()) out = "out/" + p.sweep.at("name").get<std::string>();
+      const OutputFolder folder(out);
       const CollectReport cr = collect(p, c, out, provenance(command, started, cache, plan_path, threads), partial);
       fmt::print("compare: {} rows ({} missing) in {} and {}\n", cr.rows, cr.missing, cr.results_csv, cr.results_json);
+      if (cr.removed_configs)
+        fmt::print("compare: removed {} configuration folders of another sweep from {}\n", cr.removed_configs, out);
       return 0;
     }
     if (app.got_subcommand(sc)) {
@@ -327,6 +353,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (app.got_subcommand(rf)) return make_reference(ro, Cache(cache), ex, command);
     ropt.exec = ex;
     return run_regress(ropt, default_registry(), command);
   });

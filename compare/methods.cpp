@@ -62,12 +62,13 @@ namespace {
 
 void add_default_methods(MethodRegistry& r) {
 #ifdef BS_CMP_PATHTRACER
+  // Budget limits: pathtracer --spp and photon_count --photons refuse more.
   r.add({"image", "pathtracer", "spp", "", 64, {"psi", "narrowbeam"},
-         [] { return std::shared_ptr<const Method>(bs::pt::make_pathtracer_method()); }});
+         [] { return std::shared_ptr<const Method>(bs::pt::make_pathtracer_method()); }, 10000000});
 #endif
 #ifdef BS_CMP_PHOTON_COUNT
   r.add({"psi", "photon_count", "photons", "", 1000000, {"camera", "narrowbeam"},
-         [] { return std::shared_ptr<const Method>(bs::pc::make_photon_count_method()); }});
+         [] { return std::shared_ptr<const Method>(bs::pc::make_photon_count_method()); }, 100000000000});
 #endif
 #ifdef BS_CMP_NARROWBEAM
   for (const char* m : {"single", "direct", "proposed"}) {

@@ -31,6 +31,9 @@ struct MethodEntry {
   // so that e.g. a camera change does not recompute a Psi reference.
   std::vector<std::string> ignored_scene_blocks;
   std::function<std::shared_ptr<const Method>()> make;
+  // The largest budget the method's own tool accepts (its CLI's limit, where
+  // larger is a typo); 0 = no limit beyond the scene's checks of budget_field.
+  uint64_t max_budget = 0;
 };
 
 class MethodRegistry {

@@ -6,12 +6,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 
 #include "core/error.h"
 #include "core/fileio.h"
 #include "cache.h"
 #include "hash.h"
 #include "metrics.h"
+#include "reference_chunks.h"
 
 namespace bs::cmp {
 
@@ -20,6 +23,7 @@ using nlohmann::json;
 std::string Job::label() const {
   std::string s = fmt::format("{} {} {}", role, kind, method);
   if (budget) s += fmt::format(" {}={}", budget_unit, budget);
+  if (chunk >= 0) s += fmt::format(" chunk {}", chunk);
   if (!deterministic) s += fmt::format(" seed={}", seed);
   return s;
 }
@@ -75,6 +79,13 @@ bool is_key(const std::string& k) {
   return k.size() == 32 && k.find_first_not_of("0123456789abcdef") == std::string::npos;
 }
 
+bool is_config_id(const std::string& id) {
+  const size_t dash = id.find('-');
+  return id.size() > 1 && id[0] == 'c' && dash != std::string::npos && dash > 1 &&
+         id.find_first_not_of("0123456789", 1) == dash && id.size() == dash + 9 &&
+         id.find_first_not_of("0123456789abcdef", dash + 1) == std::string::npos;
+}
+
 bool is_safe_name(const std::string& n) {
   if (n.empty() || n.size() > 64 || n == "." || n == "..") return false;
   for (unsigned char c : n)
@@ -127,6 +138,15 @@ Job make_job(const std::string& role, const std::string& kind, const std::string
 
 namespace {
 
+// Noise floor of a reference's value channel over the metric region, from
+// its mean and variance planes; +inf where it has no variance.
+double noise_floor_of(const std::string& kind, int w, int h, const std::vector<float>& mean,
+                      const std::vector<float>* var, const MetricsSpec& m) {
+  if (!var) return std::numeric_limits<double>::infinity();
+  const Region region = make_region(kind, w, h, m);
+  return compute_metrics(mean, nullptr, mean, var, region, m).noise_floor;
+}
+
 // Reference budget reaching the target noise, from the pilot's noise floor;
 // 0 while the pilot is not in the cache.
 uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* cache, const MetricsSpec& m) {
@@ -136,8 +156,7 @@ uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* ca
   const std::string ch = value_channel(pilot.kind);
   const Image& im = res->out;
   if (im.channel_index(ch + ".var") < 0) return r.budget;
-  const Region region = make_region(pilot.kind, im.width, im.height, m);
-  const double nf0 = compute_metrics(im.channel(ch), nullptr, im.channel(ch), &im.channel(ch + ".var"), region, m).noise_floor;
+  const double nf0 = noise_floor_of(pilot.kind, im.width, im.height, im.channel(ch), &im.channel(ch + ".var"), m);
   // Noise falls as 1/sqrt(budget): the budget that reaches the target, 10%
   // over for the pilot's own noise, in whole multiples of the pilot's.
   if (!std::isfinite(nf0)) return r.max_budget;
@@ -148,7 +167,100 @@ uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* ca
   return std::min(k * r.budget, r.max_budget);
 }
 
+// Chunks a target-noise reference needs, from the chunks 0..n-1 already in
+// the cache (merged as reference_chunks.h merges them, value channel only):
+// n when their floor meets the target or n is the cap, else the prediction
+// ceil(1.1 n nf^2 / target^2), at least n + 1. 0 while chunk 0 is missing.
+// present: n.
+uint64_t target_chunks(uint64_t& present, const ReferenceSpec& r, const std::function<Job(uint64_t)>& chunk, const Cache* cache,
+                       const MetricsSpec& m) {
+  if (!cache) return 0;
+  std::vector<double> s1, s2;  // sum n_k mean_k, sum n_k^2 var_k
+  double n_total = 0;
+  int w = 0, h = 0;
+  uint64_t n = 0;
+  bool has_var = true;
+  for (; n < r.max_chunks; ++n) {
+    const Job j = chunk(n);
+    const auto res = cache->load(j);
+    if (!res) break;
+    const std::string ch = value_channel(j.kind);
+    const Image& im = res->out;
+    const double nk = static_cast<double>(res->samples_done ? res->samples_done : j.budget);
+    const auto& mean = im.channel(ch);
+    if (n == 0) w = im.width, h = im.height, s1.assign(mean.size(), 0.0), s2.assign(mean.size(), 0.0);
+    if (mean.size() != s1.size()) break;  // a chunk of another raster: recomputed as missing would be
+    has_var = has_var && im.channel_index(ch + ".var") >= 0;
+    for (size_t p = 0; p < mean.size(); ++p) {
+      s1[p] += nk * static_cast<double>(mean[p]);
+      if (has_var) s2[p] += nk * nk * static_cast<double>(im.channel(ch + ".var")[p]);
+    }
+    n_total += nk;
+  }
+  present = n;
+  if (n == 0) return 0;
+  std::vector<float> mean(s1.size()), var(s1.size());
+  for (size_t p = 0; p < s1.size(); ++p) {
+    mean[p] = static_cast<float>(s1[p] / n_total);
+    var[p] = static_cast<float>(s2[p] / (n_total * n_total));
+  }
+  const double nf = noise_floor_of(chunk(0).kind, w, h, mean, has_var ? &var : nullptr, m);
+  if (nf <= r.target_noise || n >= r.max_chunks) return n;
+  const double want = std::isfinite(nf) ? std::ceil(1.1 * static_cast<double>(n) * nf * nf / (r.target_noise * r.target_noise))
+                                        : static_cast<double>(r.max_chunks);
+  return std::min<uint64_t>(r.max_chunks, std::max<uint64_t>(n + 1, static_cast<uint64_t>(std::min(want, 1e15))));
+}
+
+struct ReferencePlan {
+  std::vector<Job> jobs;  // the jobs to run (all chunks, or the pilot while pending)
+  bool pending = false;   // the rows wait: the pilot or more chunks must run first
+  std::string label;
+};
+
+ReferencePlan plan_reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg, const Sweep& s,
+                             const MethodRegistry& reg, const Cache* cache) {
+  ReferencePlan out;
+  if (!r.chunked()) {
+    Job rj = make_job("reference", kind, r.method, r.budget, r.seed, cfg, s, reg);
+    if (r.target_noise > 0) {
+      const uint64_t b = target_budget(r, rj, cache, s.metrics);
+      if (b == 0) out.pending = true;  // rj is the pilot
+      else if (b != r.budget) rj = make_job("reference", kind, r.method, b, r.seed, cfg, s, reg);
+    }
+    out.label = fmt::format("{} {}={} seed={}", r.method, rj.budget_unit, rj.budget, r.seed);
+    out.jobs.push_back(std::move(rj));
+    return out;
+  }
+  const auto chunk = [&](uint64_t k) {
+    Job j = make_job("reference", kind, r.method, r.budget, chunk_seed(r.seed, k), cfg, s, reg);
+    j.chunk = static_cast<int64_t>(k);
+    return j;
+  };
+  uint64_t k_chunks = r.chunks;
+  if (r.target_noise > 0) {
+    uint64_t present = 0;
+    const uint64_t k = target_chunks(present, r, chunk, cache, s.metrics);
+    if (k == 0) {
+      out.pending = true;  // chunk 0 is the pilot
+      k_chunks = 1;
+    } else {
+      k_chunks = k;
+      // More chunks than the cache has: run them, then plan again (the
+      // merged floor is measured again, so the count may still grow).
+      out.pending = k > present;
+    }
+  }
+  for (uint64_t k = 0; k < k_chunks; ++k) out.jobs.push_back(chunk(k));
+  out.label = fmt::format("{} {} chunk{} of {}={} seed={}{}", r.method, k_chunks, k_chunks == 1 ? "" : "s",
+                          out.jobs[0].budget_unit, r.budget, r.seed, k_chunks > 1 ? "+" : "");
+  return out;
+}
+
 }  // namespace
+
+std::vector<std::string> Row::reference_keys() const {
+  return ref_keys.empty() ? std::vector<std::string>{ref_key} : ref_keys;
+}
 
 Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg, const Cache* cache) {
   Plan p;
@@ -173,30 +285,24 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
       if (ref == s.reference.end()) continue;  // no method of this kind
       if (kind == "image" && !cfg.scene.camera)
         throw InputError(fmt::format("{}: {}: kind 'image' needs a camera in the scene", s.file, cfg.id));
-      const ReferenceSpec& r = ref->second;
-      Job rj = make_job("reference", kind, r.method, r.budget, r.seed, cfg, s, reg);
-      bool pending = false;
-      if (r.target_noise > 0) {
-        const uint64_t b = target_budget(r, rj, cache, s.metrics);
-        if (b == 0) {
-          add_job(rj);  // the pilot
-          pending = true;
-          ++p.pending_references;
-        } else if (b != r.budget) {
-          rj = make_job("reference", kind, r.method, b, r.seed, cfg, s, reg);
-        }
+      ReferencePlan rp = plan_reference(ref->second, kind, cfg, s, reg, cache);
+      std::vector<std::string> ref_keys;
+      for (Job& j : rp.jobs) ref_keys.push_back(add_job(std::move(j)));
+      if (rp.pending) {
+        ++p.pending_references;
+      } else {
+        p.references.push_back({cfg.id, kind, rp.label, ref_keys});
       }
-      const std::string ref_label = fmt::format("{} {}={} seed={}", r.method, rj.budget_unit, rj.budget, r.seed);
-      const std::string ref_key = pending ? std::string() : add_job(std::move(rj));
       for (const auto& m : s.methods) {
         const auto b = m.budgets.find(kind);
         if (b == m.budgets.end()) continue;
         for (uint64_t budget : b->second) {
           Job mj = make_job("method", kind, m.name, budget, s.seed, cfg, s, reg);
           Row row{cfg.id, cfg.params, kind, m.name, mj.budget_unit, mj.budget, mj.deterministic ? 0 : mj.seed,
-                  "", ref_key, ref_label};
+                  "", rp.pending ? std::string() : ref_keys.front(), rp.pending ? std::vector<std::string>() : ref_keys,
+                  rp.label};
           row.job_key = add_job(std::move(mj));
-          if (!pending) p.rows.push_back(std::move(row));
+          if (!rp.pending) p.rows.push_back(std::move(row));
         }
       }
     }
@@ -205,10 +311,12 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
 }
 
 json job_to_json(const Job& j) {
-  return {{"key", j.key},         {"role", j.role},       {"kind", j.kind},         {"method", j.method},
+  json out = {{"key", j.key},         {"role", j.role},       {"kind", j.kind},         {"method", j.method},
           {"method_version", j.method_version},           {"budget_unit", j.budget_unit},
           {"budget", j.budget},   {"samples", j.samples}, {"seed", j.seed},         {"deterministic", j.deterministic},
           {"scene", j.scene},     {"base_dir", j.base_dir}, {"configs", j.configs}};
+  if (j.chunk >= 0) out["chunk"] = j.chunk;
+  return out;
 }
 
 Job job_from_json(const json& v) {
@@ -226,6 +334,7 @@ Job job_from_json(const json& v) {
   j.scene = v.at("scene");
   j.base_dir = v.at("base_dir").get<std::string>();
   j.configs = v.at("configs").get<std::vector<std::string>>();
+  j.chunk = v.value("chunk", int64_t{-1});
   return j;
 }
 
@@ -241,7 +350,11 @@ json plan_to_json(const Plan& p) {
   for (const auto& r : p.rows)
     j["rows"].push_back({{"config_id", r.config_id}, {"params", r.params}, {"kind", r.kind}, {"method", r.method},
                          {"budget_unit", r.budget_unit}, {"budget", r.budget}, {"seed", r.seed},
-                         {"job_key", r.job_key}, {"ref_key", r.ref_key}, {"reference", r.reference}});
+                         {"job_key", r.job_key}, {"ref_key", r.ref_key}, {"ref_keys", r.reference_keys()},
+                         {"reference", r.reference}});
+  j["references"] = json::array();
+  for (const auto& r : p.references)
+    j["references"].push_back({{"config_id", r.config_id}, {"kind", r.kind}, {"label", r.label}, {"keys", r.keys}});
   return j;
 }
 
@@ -255,12 +368,6 @@ void check_plan_names(const Plan& p, const std::string& source) {
     throw InputError(fmt::format("{}: {} '{}' is not of its format{}", source, what, v,
                                  what.find("key") != std::string::npos ? " (32 hex digits)" : " (letters, digits, _-.+)"));
   };
-  static const auto is_config_id = [](const std::string& id) {
-    const size_t dash = id.find('-');
-    return id.size() > 1 && id[0] == 'c' && dash != std::string::npos && dash > 1 &&
-           id.find_first_not_of("0123456789", 1) == dash && id.size() == dash + 9 &&
-           id.find_first_not_of("0123456789abcdef", dash + 1) == std::string::npos;
-  };
   for (const auto& c : p.configs)
     if (!is_config_id(c.id)) bad("config id", c.id);
   for (const auto& jb : p.jobs) {
@@ -270,10 +377,20 @@ void check_plan_names(const Plan& p, const std::string& source) {
     for (const auto& c : jb.configs)
       if (!is_config_id(c)) bad("config id", c);
   }
+  for (const auto& r : p.references) {
+    if (!is_config_id(r.config_id)) bad("config id", r.config_id);
+    if (r.kind != "image" && r.kind != "psi") bad("kind", r.kind);
+    if (r.keys.empty()) bad("reference keys", "");
+    for (const auto& k : r.keys)
+      if (!is_key(k) || !p.job_index.count(k)) bad("reference key", k);
+  }
   for (const auto& r : p.rows) {
     if (!is_config_id(r.config_id)) bad("config id", r.config_id);
     if (!is_key(r.job_key)) bad("row job_key", r.job_key);
     if (!r.ref_key.empty() && !is_key(r.ref_key)) bad("row ref_key", r.ref_key);
+    for (const auto& k : r.ref_keys)
+      if (!is_key(k) || !p.job_index.count(k)) bad("row ref_keys entry", k);
+    if (!r.ref_keys.empty() && r.ref_keys.front() != r.ref_key) bad("row ref_keys (not led by ref_key)", r.ref_key);
     if (!is_safe_name(r.method)) bad("method name", r.method);
     if (r.kind != "image" && r.kind != "psi") bad("kind", r.kind);
   }
@@ -307,7 +424,10 @@ Plan plan_from_json(const json& j, const std::string& source) {
                         r.at("method").get<std::string>(), r.at("budget_unit").get<std::string>(),
                         r.at("budget").get<uint64_t>(), r.at("seed").get<uint64_t>(),
                         r.at("job_key").get<std::string>(), r.at("ref_key").get<std::string>(),
-                        r.at("reference").get<std::string>()});
+                        r.value("ref_keys", std::vector<std::string>()), r.at("reference").get<std::string>()});
+    for (const auto& r : j.value("references", json::array()))
+      p.references.push_back({r.at("config_id").get<std::string>(), r.at("kind").get<std::string>(),
+                              r.at("label").get<std::string>(), r.at("keys").get<std::vector<std::string>>()});
     check_plan_names(p, source);
     return p;
   } catch (const json::exception& e) {

@@ -41,6 +41,7 @@ struct Job {
   nlohmann::json scene;     // effective scene of the run (budget field applied)
   std::string base_dir;     // relative paths in the scene resolve against it
   std::vector<std::string> configs;  // configuration ids that use this job
+  int64_t chunk = -1;       // a reference's chunk index (reference_chunks.h), for labels; not in the key
   std::string label() const;          // "reference psi photon_count photons=200000 seed=1"
 };
 
@@ -50,7 +51,11 @@ struct Row {
   std::string kind, method, budget_unit;
   uint64_t budget = 0, seed = 0;
   std::string job_key, ref_key;
-  std::string reference;    // "pathtracer spp=4096 seed=1"
+  // Every chunk of the reference (reference_chunks.h), ref_key first; one
+  // entry for a reference of one run.
+  std::vector<std::string> ref_keys;
+  std::string reference;    // "pathtracer spp=4096 seed=1", "pathtracer 8 chunks of spp=64 seed=1+"
+  std::vector<std::string> reference_keys() const;  // ref_keys, or {ref_key} (an older plan)
 };
 
 struct PlannedConfig {
@@ -62,6 +67,14 @@ struct PlannedConfig {
 
 class Cache;
 
+// One configuration's reference of one kind, as the rows use it: the cache
+// keys of its chunks. Listed even for a sweep without methods (references
+// only), so collect can write every reference.
+struct PlannedReference {
+  std::string config_id, kind, label;
+  std::vector<std::string> keys;
+};
+
 struct Plan {
   nlohmann::json sweep;     // the sweep as run
   // References with a target noise whose pilot run is not in the cache yet:
@@ -72,6 +85,7 @@ struct Plan {
   std::vector<PlannedConfig> configs;
   std::vector<Job> jobs;    // unique keys, in sweep order (references first within a configuration)
   std::vector<Row> rows;
+  std::vector<PlannedReference> references;  // settled references (pending ones are not listed)
   std::map<std::string, size_t> job_index;  // key -> position in jobs
   const Job& job(const std::string& key) const;  // throws std::out_of_range
 };
@@ -92,6 +106,7 @@ const nlohmann::json* lookup(const nlohmann::json& j, const std::string& path);
 // another job's key.
 std::string expected_key(const Job& job, const MethodRegistry& reg, const Scene& scene);
 bool is_key(const std::string& k);          // 32 lowercase hex digits
+bool is_config_id(const std::string& id);   // "c<index>-<8 hex digits>"
 // Sweep, method and output names: [A-Za-z0-9_.+-], 1-64 characters, not "." or
 // ".." (they name folders and files and appear in job scripts).
 bool is_safe_name(const std::string& n);

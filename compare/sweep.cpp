@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 #include "core/error.h"
 #include "core/fileio.h"
@@ -11,6 +12,7 @@
 #include "external_method.h"
 #include "hash.h"
 #include "plan.h"
+#include "reference_chunks.h"
 
 namespace bs::cmp {
 
@@ -18,6 +20,15 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
+
+// Budgets past what the method's own tool accepts are refused here, not
+// hours later inside a job.
+void check_budget_limit(const Fields& f, const std::string& field, const MethodEntry& e,
+                        const std::vector<uint64_t>& budgets) {
+  for (uint64_t b : budgets)
+    if (e.max_budget && b > e.max_budget)
+      f.fail(field, fmt::format("{} {} is more than {} accepts ({} at most)", b, e.budget_unit, e.name, e.max_budget));
+}
 
 const std::vector<std::string> kKinds = {"image", "psi"};
 
@@ -100,6 +111,7 @@ MethodSpec parse_method(const json& v, const std::string& source, const std::str
       }
     }
     if (b.empty()) b.push_back(0);  // 0: the scene's value (budget_field) or the method's default
+    if (m.outside.is_null()) check_budget_limit(f, "budgets", reg.get(k, m.name), b);
     m.budgets[k] = b;
   }
   f.finish();
@@ -130,6 +142,10 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   } else if (sc.is_object()) {
     s.scene_source = file + ":scene";
     s.base_scene = sc;
+    // The scene files' limit (core/scene.cpp load_scene): every job's cache
+    // entry carries its scene.
+    if (sc.dump().size() > kMaxInlineSceneBytes)
+      top.fail("scene", fmt::format("an inline scene of more than {} MiB (the scene files' limit)", kMaxInlineSceneBytes >> 20));
   } else {
     top.fail("scene", "expected a scene file name or an inline scene object");
   }
@@ -154,7 +170,9 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   }
   s.seed = static_cast<uint64_t>(top.integer("seed", 0, 1LL << 62, 2));
   const json& methods = top.array("methods");
-  if (methods.empty()) top.fail("methods", "needs at least one method");
+  // No methods: a sweep of references only (made ahead, e.g. on a cluster;
+  // `compare reference` is one).
+  const bool no_methods = methods.empty();
   for (size_t i = 0; i < methods.size(); ++i) {
     MethodSpec m = parse_method(methods[i], file, fmt::format("methods.{}", i), s.kinds, reg, sweep_dir);
     for (const auto& k : m.kinds)
@@ -183,25 +201,38 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
       r.fail("method", e.what());
     }
     rs.budget = static_cast<uint64_t>(r.integer("budget", 1, 1000000000000000LL));
+    check_budget_limit(r, "budget", reg.get(kind, rs.method), {rs.budget});
     rs.seed = static_cast<uint64_t>(r.integer("seed", 0, 1LL << 62, 1));
     rs.target_noise = r.number("target_noise", 0.0);
     require_range(r, "target_noise", rs.target_noise, 0, 1, false, true);
     rs.max_budget = static_cast<uint64_t>(r.integer("max_budget", 1, 1000000000000000LL, 0));
-    if (rs.target_noise > 0 && rs.max_budget == 0) r.fail("max_budget", "required with target_noise (the most the reference may cost)");
     if (rs.target_noise == 0 && rs.max_budget != 0) r.fail("max_budget", "only meaningful with target_noise");
     if (rs.max_budget && rs.max_budget < rs.budget) r.fail("max_budget", "must be at least budget (the pilot's)");
+    check_budget_limit(r, "max_budget", reg.get(kind, rs.method), {rs.max_budget});
+    rs.chunks = static_cast<uint64_t>(r.integer("chunks", 1, kMaxChunks, 1));
+    rs.max_chunks = static_cast<uint64_t>(r.integer("max_chunks", 1, kMaxChunks, 0));
+    if (rs.max_chunks && rs.target_noise == 0) r.fail("max_chunks", "only meaningful with target_noise (else give chunks)");
+    if (rs.max_chunks && rs.max_budget) r.fail("max_chunks", "give max_budget (one run) or max_chunks (runs of budget each), not both");
+    if (rs.target_noise > 0 && rs.chunks > 1) r.fail("chunks", "with target_noise the chunk count follows from it: give max_chunks");
+    if (rs.target_noise > 0 && rs.max_budget == 0 && rs.max_chunks == 0)
+      r.fail("max_budget", "required with target_noise (the most the reference may cost), or max_chunks");
     r.finish();
-    if (used) s.reference[kind] = rs;
+    if (used || no_methods) s.reference[kind] = rs;
   }
   refs.finish();
+  if (no_methods && s.reference.empty())
+    top.fail("methods", "needs at least one method, or a reference block to make references only");
   // A Monte Carlo method run with its reference's seed replays the reference's
   // first samples: its error against the reference would be too small.
   for (size_t i = 0; i < s.methods.size(); ++i)
     for (const auto& k : s.methods[i].kinds) {
       const auto it = s.reference.find(k);
-      if (it != s.reference.end() && it->second.method == s.methods[i].name && it->second.seed == s.seed)
-        top.fail("seed", fmt::format("equals the {} reference's seed; method '{}' would not be independent of its "
-                                     "reference", k, s.methods[i].name));
+      if (it == s.reference.end() || it->second.method != s.methods[i].name) continue;
+      const ReferenceSpec& r = it->second;
+      for (uint64_t c = 0; c < std::max(r.chunks, r.max_chunks); ++c)
+        if (chunk_seed(r.seed, c) == s.seed)
+          top.fail("seed", fmt::format("equals the seed of the {} reference{}; method '{}' would not be independent "
+                                       "of its reference", k, c ? fmt::format("'s chunk {}", c) : "", s.methods[i].name));
     }
   if (top.has("metrics")) {
     const Fields m = top.object("metrics");
@@ -227,8 +258,32 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   a["kinds"] = s.kinds;
   a["seed"] = s.seed;
   a["methods"] = json::array();
+  // A budget 0 ("the scene's value, or the method's default") is written as
+  // the value it stands for, unless an axis varies its field (then the rows
+  // say it per configuration).
+  std::optional<Scene> base;
+  auto resolved = [&](const std::string& kind, const MethodSpec& m) {
+    std::vector<uint64_t> out = m.budgets.at(kind);
+    const MethodEntry* e = m.outside.is_null() ? reg.find(kind, m.name) : nullptr;
+    if (!e) return out;
+    for (auto& b : out) {
+      if (b != 0) continue;
+      if (e->budget_field.empty()) {
+        b = e->default_budget;
+        continue;
+      }
+      for (const auto& ax : s.axes)
+        if (std::find(ax.fields.begin(), ax.fields.end(), e->budget_field) != ax.fields.end()) return out;
+      if (!base) base = parse_scene(s.base_scene, s.scene_source, s.base_dir, s.set);
+      const json* v = lookup(base->effective, e->budget_field);
+      if (v && v->is_number_integer() && v->get<int64_t>() > 0) b = v->get<uint64_t>();
+    }
+    return out;
+  };
   for (const auto& m : s.methods) {
-    json e = {{"name", m.name}, {"kinds", m.kinds}, {"budgets", m.budgets}};
+    json budgets = json::object();
+    for (const auto& [k, b] : m.budgets) budgets[k] = resolved(k, m);
+    json e = {{"name", m.name}, {"kinds", m.kinds}, {"budgets", budgets}};
     if (!m.outside.is_null()) e.update(m.outside);
     a["methods"].push_back(e);
   }
@@ -237,8 +292,9 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
     a["reference"][k] = {{"method", r.method}, {"budget", r.budget}, {"seed", r.seed}};
     if (r.target_noise > 0) {
       a["reference"][k]["target_noise"] = r.target_noise;
-      a["reference"][k]["max_budget"] = r.max_budget;
+      a["reference"][k][r.max_chunks ? "max_chunks" : "max_budget"] = r.max_chunks ? r.max_chunks : r.max_budget;
     }
+    if (r.chunks > 1) a["reference"][k]["chunks"] = r.chunks;
   }
   a["metrics"] = {{"psi_axis_bins", s.metrics.psi_axis_bins}, {"floor_fraction", s.metrics.floor_fraction},
                   {"above_noise_factor", s.metrics.above_noise_factor}, {"resolve_width", s.metrics.resolve_width},

@@ -27,16 +27,27 @@ struct MethodSpec {
   nlohmann::json outside;  // an outside method's settings (external_method.h), working_dir absolute; else null
 };
 
+inline constexpr long long kMaxChunks = 100000;  // chunks of one reference
+inline constexpr size_t kMaxInlineSceneBytes = size_t{64} << 20;  // as a scene file (core/scene.cpp)
+
 struct ReferenceSpec {
   std::string method;    // "pathtracer" (image), "photon_count" (psi)
   uint64_t budget = 0;   // spp or photons; with target_noise: the pilot run's budget
   uint64_t seed = 1;
   // Target noise floor (relative, docs/compare-output.md): a pilot run at
   // `budget` measures the noise floor nf0, and the reference is run at
-  // budget * 4^k, the smallest such that nf0^2 / 4^k <= target^2 (noise falls
-  // as 1/sqrt(budget)), at most max_budget. 0 = a fixed budget.
+  // k * budget, k = ceil(1.1 nf0^2 / target^2) (noise falls as
+  // 1/sqrt(budget); 10% over for the pilot's own noise), at most max_budget.
+  // 0 = a fixed budget.
   double target_noise = 0;
   uint64_t max_budget = 0;
+  // A reference in chunks (reference_chunks.h): `chunks` runs of `budget`
+  // each, or with target_noise as many as the merged noise floor needs, at
+  // most max_chunks (grown chunk by chunk while the floor stays above the
+  // target). Chunk 0 is the single-run reference, so chunks = 1 is that.
+  uint64_t chunks = 1;
+  uint64_t max_chunks = 0;  // > 0: the chunked form of target_noise
+  bool chunked() const { return chunks > 1 || max_chunks > 0; }
 };
 
 struct MetricsSpec {

@@ -7,6 +7,7 @@
 //     (rel_sigma * truth)^2 / budget, written to ".var".
 //   FakeDet: truth * (1 + bias), deterministic.
 // Every fake counts its runs; `delay_ms` makes runs slow (polling interrupts).
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -161,6 +162,15 @@ inline nlohmann::json test_sweep() {
   j["reference"] = nlohmann::json::parse(R"({"image": {"method": "pathtracer", "budget": 256, "seed": 1},
                                             "psi": {"method": "photon_count", "budget": 4000, "seed": 1}})");
   return j;
+}
+
+// The names of the folders in a folder, sorted.
+inline std::vector<std::string> listing_dirs(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.is_directory()) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 // A fresh empty folder under the system temp dir.

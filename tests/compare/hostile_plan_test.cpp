@@ -96,3 +96,26 @@ TEST_CASE("hostile: cache metadata edited by hand is detected", "[compare][hosti
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("hostile: budgets past the tools' own limits and oversized inline scenes are refused", "[compare][hostile]") {
+  const MethodRegistry& reg = default_registry();
+  if (!reg.find("image", "pathtracer") || !reg.find("psi", "photon_count") || !reg.find("image", "single")) return;  // built without the methods
+  auto refused = [&](const nlohmann::json& j, const std::string& needle) {
+    CHECK_THROWS_WITH(parse_sweep(j, "t.json", ".", reg), Catch::Contains(needle));
+  };
+  nlohmann::json j = test::test_sweep();
+  j["methods"] = nlohmann::json::array({"single"});
+  CHECK_NOTHROW(parse_sweep(j, "t.json", ".", reg));
+  nlohmann::json a = j;
+  a["reference"]["image"]["budget"] = 1000000000000000LL;  // 1e15 spp: pathtracer --spp takes 1e7
+  refused(a, "more than pathtracer accepts");
+  nlohmann::json b = j;
+  b["methods"] = nlohmann::json::parse(R"([{"name": "photon_count", "budgets": [1000000000000]}])");
+  refused(b, "more than photon_count accepts");
+  nlohmann::json c = j;
+  c["reference"]["image"] = {{"budget", 64}, {"target_noise", 0.1}, {"max_budget", 100000000}};
+  refused(c, "more than pathtracer accepts");
+  nlohmann::json d = j;
+  d["scene"]["description"] = std::string((size_t{64} << 20) + 1, 'x');
+  refused(d, "inline scene of more than 64 MiB");
+}

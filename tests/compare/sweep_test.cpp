@@ -94,3 +94,16 @@ TEST_CASE("sweep: bad sweeps are refused before any work", "[compare][sweep]") {
   j["methods"][2]["budgets"]["image"] = json::array({0});
   refused(j, "budgets");
 }
+
+TEST_CASE("sweep: the sweep as run writes the budget a 0 stands for, unless an axis varies it", "[compare][sweep]") {
+  auto f = test::make_fakes();
+  json j = test::test_sweep();
+  j["methods"] = json::array({"stepper"});
+  j["set"] = {"narrowbeam.steps=48"};
+  const Sweep s = parse_sweep(j, "t.json", ".", f->reg);
+  CHECK(s.methods[0].budgets.at("image") == std::vector<uint64_t>{0});  // what make_plan reads
+  CHECK(s.as_run.at("methods")[0].at("budgets").at("image") == json::array({48}));
+  j["axes"] = json::parse(R"([{"field": "narrowbeam.steps", "values": [8, 16]}])");
+  const Sweep v = parse_sweep(j, "t.json", ".", f->reg);
+  CHECK(v.as_run.at("methods")[0].at("budgets").at("image") == json::array({0}));
+}

@@ -16,22 +16,27 @@
 // Output: Markdown tables on stdout (and --csv FILE).
 //
 // --guiding: instead, the side-by-side of pt-2's auto (one join subpath per
-// camera path, no guiding) and today's (the joins' shared pool of
-// join_pool.h, light guiding where guide_train.h says it pays; its training
+// camera path, light tracing's own subpaths, no roulette on connections, no
+// guiding) and today's (join_pool.h's shared subpaths, join_thinning.h's
+// roulette, light guiding where guide_train.cpp says it pays; its training
 // inside the same wall time) at 160 x 120 unless --width/--height say
 // otherwise, on the scene and on its variants albedo 0.5, 0.8 and phase
-// B = 0.005, 0.2; --ablation adds the new parts one at a time. Per run:
-// passes, the per-pixel noise floor of "medium" sqrt(sum var) / sqrt(sum
-// mean^2) (each run's own image), and the image sum with its standard error
-// from the per-pass sums (film.h; the sums must agree within their errors).
-// The runs go one after the other, so on a loaded machine compare the ratio,
-// not absolute figures.
+// B = 0.005, 0.2; --ablation adds, on the scene as given, the new parts one
+// at a time. Each configuration runs twice for half the time (seeds 1 and 2,
+// in the order A B .. B A, so that a load drifting during a row weighs on
+// all alike), the two runs pooled. Per configuration: passes, wall and CPU
+// seconds, the per-pixel noise floor of "medium" sqrt(sum var) / sqrt(sum
+// mean^2), and the image sum with its standard error from the per-pass sums
+// (film.h; the sums must agree within their errors). On a loaded machine
+// compare the ratios, not absolute figures; "floor x sqrt(CPU s)" also
+// corrects for the CPU time each run actually got.
 //
 //   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation]]
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <functional>
 
@@ -80,69 +85,98 @@ Row run(const Scene& sc, const std::string& strategies, double seconds, const st
   return row;
 }
 
+// One configuration's runs, pooled: the pass-weighted mean of independent
+// runs (other seeds), per pixel and for the image sum.
 struct SideBySide {
   uint64_t passes = 0;
-  double floor = 0, sum = 0, se = 0, seconds = 0, train = 0;
+  double sum = 0, se2 = 0, seconds = 0, train = 0;
+  double cpu = 0;  // process CPU seconds (all threads): what the runs got of a shared machine
+  std::vector<double> mean, var;  // medium, per pixel
+  void add(uint64_t n, const std::vector<float>& m, const std::vector<float>& v, double s, double se) {
+    const double a = double(passes) / double(passes + n), b = double(n) / double(passes + n);
+    if (mean.empty()) mean.assign(m.size(), 0.0), var.assign(m.size(), 0.0);
+    for (size_t i = 0; i < m.size(); ++i) mean[i] = a * mean[i] + b * m[i], var[i] = a * a * var[i] + b * b * v[i];
+    sum = a * sum + b * s;
+    se2 = a * a * se2 + b * b * se * se;
+    passes += n;
+  }
+  double floor() const {
+    double sv = 0, sm2 = 0;
+    for (size_t i = 0; i < mean.size(); ++i) sv += var[i], sm2 += mean[i] * mean[i];
+    return std::sqrt(sv) / std::sqrt(sm2);
+  }
+  double se() const { return std::sqrt(se2); }
 };
 
 // A configuration of the side-by-side: auto with some of the new parts.
 struct Config {
   std::string name;
   bool pool = true;
+  double thinning = pt::PathTracerOptions{}.join_thinning;
   pt::PathTracerOptions::Guiding light = pt::PathTracerOptions::Guiding::Auto, camera = pt::PathTracerOptions::Guiding::Off;
 };
 
-SideBySide run_config(const Scene& sc, const Config& c, double seconds) {
+void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed, SideBySide& out) {
   pt::PathTracerOptions o;
   pt::set_strategies(o, "auto");
   o.join_pool = c.pool;
+  o.join_thinning = c.thinning;
   o.guide_light = c.light;
   o.guide_camera = c.camera;
   RunSettings rs;
-  rs.seed = 1;
+  rs.seed = seed;
   rs.time_limit = seconds;
   rs.quiet = true;
+  const std::clock_t c0 = std::clock();
   const RunResult r = pt::make_pathtracer_method(o)->run(sc, rs);
-  const auto& m = r.out.channel("medium");
-  const auto& v = r.out.channel("medium.var");
-  SideBySide out;
-  double sv = 0, sm2 = 0;
-  for (size_t i = 0; i < m.size(); ++i) sv += v[i], sm2 += double(m[i]) * m[i];
-  out.passes = r.samples_done;
-  out.floor = std::sqrt(sv) / std::sqrt(sm2);
+  out.cpu += double(std::clock() - c0) / CLOCKS_PER_SEC;
   // The image sum's own standard error (film.h: it counts the pixels' correlation).
-  std::sscanf(r.out.meta.at("pt.image_sum.medium").c_str(), "%lf %lf", &out.sum, &out.se);
-  out.seconds = r.preprocess_seconds + r.run_seconds;
-  out.train = std::stod(r.out.meta.at("pt.guide_train_s"));
-  return out;
+  double sum = 0, se = 0;
+  std::sscanf(r.out.meta.at("pt.image_sum.medium").c_str(), "%lf %lf", &sum, &se);
+  out.add(r.samples_done, r.out.channel("medium"), r.out.channel("medium.var"), sum, se);
+  out.seconds += r.preprocess_seconds + r.run_seconds;
+  out.train += std::stod(r.out.meta.at("pt.guide_train_s"));
 }
 
 void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation) {
   using G = pt::PathTracerOptions::Guiding;
-  std::vector<Config> configs = {{"pt-2 auto", false, G::Off, G::Off}, {"auto", true, G::Auto, G::Off}};
+  const double thin = pt::PathTracerOptions{}.join_thinning;
+  std::vector<Config> configs = {{"pt-2 auto", false, 0.0, G::Off, G::Off}, {"auto", true, thin, G::Auto, G::Off}};
   if (ablation) {
-    configs.push_back({"pool only", true, G::Off, G::Off});
-    configs.push_back({"lguide only", false, G::On, G::Off});
-    configs.push_back({"pool+cguide", true, G::Off, G::On});
-    configs.push_back({"pool+lguide+cguide", true, G::On, G::On});
+    configs.push_back({"pool", true, 0.0, G::Off, G::Off});
+    configs.push_back({"pool+thin", true, thin, G::Off, G::Off});
+    configs.push_back({"pool+thin+lguide", true, thin, G::On, G::Off});
+    configs.push_back({"pool+thin+cguide", true, thin, G::Off, G::On});
+    configs.push_back({"lguide alone", false, 0.0, G::On, G::Off});
   }
-  fmt::print("| scene | estimator | passes | wall s (training) | floor | sum +- se | floor vs pt-2 | sum vs pt-2 (se) |\n"
-             "|---|---|---|---|---|---|---|---|\n");
+  fmt::print("| scene | estimator | passes | wall s (training) | CPU s | floor | sum +- se | floor vs pt-2 | "
+             "floor x sqrt(CPU s) vs pt-2 | sum vs pt-2 (se) |\n|---|---|---|---|---|---|---|---|---|---|\n");
   const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
       {"as given", {}},
       {"albedo 0.5", {"medium.albedo=0.5"}},
       {"albedo 0.8", {"medium.albedo=0.8"}},
       {"B 0.005", {"phase.B=0.005"}},
       {"B 0.2", {"phase.B=0.2"}}};
-  for (const auto& [name, sets] : variants) {
-    const Scene sc = scene(sets);
-    SideBySide base;
-    for (const Config& c : configs) {
-      const SideBySide r = run_config(sc, c, seconds);
-      if (&c == &configs[0]) base = r;
-      fmt::print("| {} | {} | {} | {:.1f} ({:.1f}) | {:.3g} | {:.5g} +- {:.2g} | {:.2f}x | {:.2f} |\n", name, c.name,
-                 r.passes, r.seconds, r.train, r.floor, r.sum, r.se, base.floor / r.floor,
-                 std::abs(r.sum - base.sum) / std::sqrt(r.se * r.se + base.se * base.se));
+  for (size_t vi = 0; vi < variants.size(); ++vi) {
+    const std::string& name = variants[vi].first;
+    const Scene sc = scene(variants[vi].second);
+    // The ablation's rows (configs 2 ...) on the scene as given only. Each
+    // configuration runs twice for half the time, in the order 0 1 .. n n .. 1 0
+    // (seeds 1, then 2), so that a load that drifts during the row weighs on
+    // every configuration alike; the two halves are pooled.
+    const size_t n = vi == 0 ? configs.size() : 2;
+    std::vector<SideBySide> res(n);
+    for (size_t k = 0; k < 2 * n; ++k) {
+      const size_t ci = k < n ? k : 2 * n - 1 - k;
+      run_config(sc, configs[ci], seconds / 2, k < n ? 1 : 2, res[ci]);
+    }
+    const SideBySide& base = res[0];
+    for (size_t ci = 0; ci < n; ++ci) {
+      const SideBySide& r = res[ci];
+      fmt::print("| {} | {} | {} | {:.1f} ({:.1f}) | {:.0f} | {:.3g} | {:.5g} +- {:.2g} | {:.2f}x | {:.2f}x | {:.2f} |\n",
+                 name, configs[ci].name, r.passes, r.seconds, r.train, r.cpu, r.floor(), r.sum, r.se(),
+                 base.floor() / r.floor(), base.floor() * std::sqrt(base.cpu) / (r.floor() * std::sqrt(r.cpu)),
+                 std::abs(r.sum - base.sum) / std::sqrt(r.se2 + base.se2));
       std::fflush(stdout);
     }
   }

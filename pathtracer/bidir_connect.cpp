@@ -1,14 +1,15 @@
 // Technique X of path_mis.h: each medium vertex x_i of a camera path joined
-// to every vertex of one light subpath per beam: the camera path's own, or
-// (the default) one of the pass's shared pool (join_pool.h). The joins take the long diffusive paths that neither
-// walk alone samples well: those that start near the source (bright, rarely
-// reached from the camera) and end near the camera (reached by light tracing
-// only with a 1/t^2 splat).
+// to every vertex of light subpaths per beam: the camera path's own one
+// (pt-2), or join_subpaths of the pass's shared pool (join_pool.h). The
+// joins take the long diffusive paths that neither walk alone samples well:
+// those that start near the source (bright, rarely reached from the camera)
+// and end near the camera (reached by light tracing only with a 1/t^2 splat).
 #include "pathtracer/integrator.h"
 
 namespace bs::pt {
 
-void Integrator::join(const PathVertex& o, CameraPath& cp, const SubpathRef* subs, Channels& out) const {
+void Integrator::join(const PathVertex& o, CameraPath& cp, const SubpathRef* subs, int per_beam, Sampler& s,
+                      Channels& out) const {
   const PhaseFunction& ph = ctx_.phase();
   const int i = o.depth;
   const CameraPath::Rec& ri = cp.rec[i];
@@ -22,10 +23,35 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub
     const double inv_step = (m == 1 ? cp.F : 1.0) * cp.pl_fixed(m) / cp.rec[m].pc;
     cp.below[m] = (cp.below[m - 1] + a) * inv_step;
   }
-  for (size_t b = 0; b < lines_.size(); ++b) {
-    const SubpathRef& sub = subs[b];
-    const int max_j = std::min(sub.n, ctx_.options.max_depth - i);
+  const float cx[3] = {float(o.x.x), float(o.x.y), float(o.x.z)}, cw[3] = {float(-o.wo.x), float(-o.wo.y), float(-o.wo.z)};
+  for (size_t sb = 0; sb < lines_.size() * per_beam; ++sb) {
+    const size_t b = sb / per_beam;
+    const SubpathRef& sub = subs[sb];
+    const int max_j = std::min({sub.n, ctx_.options.max_depth - i, kMaxJoinVertices});
     for (int j = 1; j <= max_j; ++j) {
+      // Russian roulette on joins whose two vertices do not face each other
+      // (join_thinning.h; from the pool's compact float copy of the vertices,
+      // which the scan over candidates reads at a fraction of the memory
+      // traffic), then each subpath's share of the per_beam.
+      double weight = 1.0 / per_beam;
+      if (thin_.on()) {
+        float c1, c2;
+        if (sub.hot) {
+          const float* h = sub.hot + 6 * (j - 1);
+          const float dx = h[0] - cx[0], dy = h[1] - cx[1], dz = h[2] - cx[2];
+          const float t2 = dx * dx + dy * dy + dz * dz;
+          const float inv = t2 > 0 ? 1 / std::sqrt(t2) : 0.0f;  // 0: no roulette (c = 0 is kept or not alike)
+          c1 = (dx * cw[0] + dy * cw[1] + dz * cw[2]) * inv;
+          c2 = -(dx * h[3] + dy * h[4] + dz * h[5]) * inv;
+        } else {
+          const Vec3 d = normalize(sub.v[j].y - o.x);
+          c1 = static_cast<float>(dot(d, -o.wo));
+          c2 = static_cast<float>(dot(sub.v[j].din, -d));
+        }
+        const double r = thin_.roulette(c1, c2, s.next_u32() * 0x1p-32);
+        if (r == 0) continue;
+        weight *= r;
+      }
       const LightVertex& v = sub.v[j];
       Vec3 u = v.y - o.x;
       const double tc = length(u);
@@ -35,7 +61,7 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub
       if (!(p_x > 0) || !(p_y > 0)) continue;
       if (!ctx_.geometry.empty() && ctx_.geometry.occluded(Ray{o.x, u}, 0.0, tc)) continue;
       const double Tc = ctx_.transmittance(o.x, v.y);
-      const double f = o.beta * p_x * Tc / (tc * tc) * p_y * v.beta;
+      const double f = weight * o.beta * p_x * Tc / (tc * tc) * p_y * v.beta;
       if (!(f > 0)) continue;
 
       // The path x_1 .. x_i (camera), x_{i+1} .. x_k = y_j .. y_1 (light).

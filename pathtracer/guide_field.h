@@ -55,7 +55,7 @@ struct GuideFitOptions {
   int leaf_samples = 4000;  // kd-tree leaves hold at most this many samples
   int min_samples = 64;     // leaves with fewer get no guide (phase sampling only)
   int lobes = 4;            // lobes per mixture (<= VmfMixture::kMaxLobes)
-  int iterations = 16;      // EM iterations per leaf
+  int iterations = 10;      // EM iterations per leaf
 };
 
 class GuideField {

@@ -90,8 +90,13 @@ bool light_guiding_on(const PathTracerOptions& opt, const TracingContext& ctx) {
   using G = PathTracerOptions::Guiding;
   if (opt.guide_light == G::Off || !guidable(opt, ctx)) return false;
   if (opt.guide_light == G::On) return true;
-  // Auto: the light subpaths serve light tracing and the joins (lt, join).
-  return opt.light_tracing || opt.joins;
+  // Auto: where it was measured to pay (bench_pathtracer --guiding --ablation):
+  // long forward-scattering walks, which need many scattering events to turn
+  // toward the camera (the paper-like side view: albedo 0.95, mean cosine 0.9,
+  // 4-5% less noise per pass). At albedo 0.8 or mean cosine 0.67 it saved
+  // nothing per pass and the training cost time. The light subpaths serve
+  // light tracing and the joins.
+  return (opt.light_tracing || opt.joins) && ctx.medium().albedo() >= 0.9 && ctx.phase().mean_cosine() >= 0.85;
 }
 
 bool camera_guiding_on(const PathTracerOptions& opt, const TracingContext& ctx) {
@@ -105,6 +110,21 @@ bool camera_guiding_on(const PathTracerOptions& opt, const TracingContext& ctx) 
 GuideField train_guide(const TracingContext& ctx, const std::vector<BeamLine>& lines, uint64_t seed,
                        uint64_t paths_per_beam, const GuideFitOptions& fit) {
   return GuideField::fit(collect_guide_samples(ctx, lines, seed, paths_per_beam), fit);
+}
+
+void train_guides(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t seed,
+                  size_t pixels, Guides& out) {
+  const PathTracerOptions& opt = ctx.options;
+  const uint64_t n = static_cast<uint64_t>(opt.guide_paths) * pixels;
+  const double kappa_p = vmf_kappa_for_mean_cosine(ctx.phase().mean_cosine());
+  if (camera_guiding_on(opt, ctx)) {
+    out.camera_field = train_guide(ctx, lines, seed, n, GuideFitOptions{});
+    out.camera = {&out.camera_field, opt.guide_fraction, kappa_p};
+  }
+  if (light_guiding_on(opt, ctx)) {
+    out.light_field = GuideField::fit(collect_importance_samples(ctx, cam, seed, n), GuideFitOptions{});
+    out.light = {&out.light_field, opt.guide_fraction, kappa_p};
+  }
 }
 
 }  // namespace bs::pt

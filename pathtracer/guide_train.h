@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "pathtracer/beam_line.h"
-#include "pathtracer/guide_field.h"
+#include "pathtracer/guided_direction.h"
 
 namespace bs::pt {
 
@@ -31,5 +31,20 @@ GuideField train_guide(const TracingContext& ctx, const std::vector<BeamLine>& l
 // directions in which light at x_m goes on to be seen.
 std::vector<GuideSample> collect_importance_samples(const TracingContext& ctx, const Camera& cam, uint64_t seed,
                                                     uint64_t n_paths);
+
+// The guides of one run: the fields and what the walks read. Not copyable:
+// the walks' guides point into the fields.
+struct Guides {
+  GuideField camera_field, light_field;
+  CameraGuide camera;  // field nullptr: the camera walk is not guided
+  LightGuide light;    // field nullptr: the light walk is not guided
+  Guides() = default;
+  Guides(const Guides&) = delete;
+  Guides& operator=(const Guides&) = delete;
+};
+// Trains the guides that options and scene call for (light_guiding_on,
+// camera_guiding_on), guide_paths training paths per pixel (and beam) each.
+void train_guides(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t seed,
+                  size_t pixels, Guides& out);
 
 }  // namespace bs::pt

@@ -1,19 +1,22 @@
 #pragma once
-// The camera walk's direction density at a medium vertex when guiding is on
-// (options.h `guiding`): one-sample MIS of the phase function and the
+// A guided walk's direction density at a medium vertex (options.h
+// guide_camera / guide_light): one-sample MIS of the phase function and the
 // product of a lobe standing in for the phase function with the cell's
 // learned mixture g (guide_field.h),
-//   p(d) = (1 - a) phase(-d, wo) + a f_p(d) g(d) / Z,   Z = int f_p g,
-// d the camera-side direction (the way the path goes), wo the propagation
-// direction of the light leaving the vertex toward the camera, f_p the vMF
-// lobe of mean -wo and the phase function's mean cosine (vmf.h). The product
-// turns a path toward the light only as far as the phase function lets it,
-// which is what forward scatterers need: a guide lobe 90 degrees off the
-// phase lobe would be sampled in vain.
+//   p(d) = (1 - a) phase(d) + a f_p(d) g(d) / Z,   Z = int f_p g,
+// d the direction the walk goes on in, phase(d) the phase value of that turn,
+// f_p the vMF lobe about the walk's forward direction (the camera walk: -wo,
+// wo the propagation direction of the light leaving the vertex toward the
+// camera; the light walk: its propagation direction) with the phase
+// function's mean cosine (vmf.h). The product turns a walk toward the guide
+// only as far as the phase function lets it, which is what forward
+// scatterers need: a guide lobe 90 degrees off the phase lobe would be
+// sampled in vain. The phase part (1 - a) bounds phase / p by 1 / (1 - a).
 //
-// Every density that path_mis.h attributes to the camera walk, and the
-// throughput of the camera path itself, use p(d); the estimator stays
-// unbiased whatever g is (f / p with p > 0 wherever the phase function is).
+// The walk's throughput uses p(d), so the estimator stays unbiased whatever g
+// is (p > 0 wherever the phase function is). The camera walk's densities in
+// path_mis.h are p too (CameraGuide evaluates it for the light side); the
+// light walk's stay the phase function's (light_walk.h says why).
 // Units: p in 1/sr.
 #include "core/phase.h"
 #include "core/rng.h"

@@ -25,6 +25,7 @@ Integrator::Integrator(const TracingContext& ctx, const std::vector<BeamLine>& l
       n_light_(static_cast<double>(light_paths_per_pass)),
       joins_(ctx.options.joins && ctx.medium_present && ctx.options.max_depth >= 2),
       guide_(guide),
+      thin_(ctx.phase(), ctx.options.join_thinning),
       light_guide_(light_guide) {}
 
 double Integrator::segment_density(const PathVertex& o, const BeamLine& l, const Ray& r, double t0, double t1,
@@ -87,19 +88,28 @@ double Integrator::camera_share(const PathVertex& o, const CameraPath& cp, doubl
 }
 
 double Integrator::connect_medium(const PathVertex& o, const CameraPath& cp, const BeamLine& l, const Vec3& y,
-                                  const LinePoint* line, const SegmentSamplers* seg) const {
+                                  const LinePoint* line, const SegmentSamplers* seg, Sampler& rr) const {
   const Medium& m = ctx_.medium();
   const BeamLight& b = l.beam();
   Vec3 w_path = y - o.x;
   const double t = length(w_path);
   if (!(t > 0)) return 0.0;
   w_path = w_path / t;
-  const double fx = o.f(w_path, ctx_.phase());
-  if (!(fx > 0)) return 0.0;
   Vec3 w = y - b.position();
   const double s = length(w);
   if (!(s > 0)) return 0.0;
   w = w / s;
+  // Russian roulette on connections whose two scattering angles are both far
+  // from the phase function's peak (join_thinning.h), medium vertices only.
+  double keep = 1;
+  if (thin_.on() && o.kind == PathVertex::Kind::Medium) {
+    const double r = thin_.roulette(static_cast<float>(dot(w_path, -o.wo)), static_cast<float>(dot(w, -w_path)),
+                                    rr.next_u32() * 0x1p-32);
+    if (r == 0) return 0.0;
+    keep = 1 / r;
+  }
+  const double fx = o.f(w_path, ctx_.phase());
+  if (!(fx > 0)) return 0.0;
   const double I = b.intensity(w);
   if (!(I > 0)) return 0.0;
 
@@ -118,7 +128,7 @@ double Integrator::connect_medium(const PathVertex& o, const CameraPath& cp, con
   const double T_xy = ctx_.transmittance(o.x, y);
   const double T_ly = ctx_.transmittance(b.position(), y);
   const double phase_y = ctx_.phase().eval(w, -w_path);
-  const double num = o.beta * fx * T_xy * m.sigma_s * rho * phase_y * I * T_ly / (s * s);
+  const double num = o.beta / keep * fx * T_xy * m.sigma_s * rho * phase_y * I * T_ly / (s * s);
   if (!(num > 0)) return 0.0;
 
   // Denominator: every camera strategy's density at y, in measure t^2 dV (the
@@ -195,7 +205,7 @@ void Integrator::vertex_strategies(const PathVertex& o, const CameraPath& cp, Sa
       if (l.spot()) out.add(connect_spot(o, *l.spot()), first_medium, o.depth + 1);
     } else if (l.use_line() && ctx_.medium_present) {
       const LinePoint p = l.sample(o.x, s);
-      if (p.pdf > 0) out.add(connect_medium(o, cp, l, p.y, &p, nullptr), first_medium, o.depth + 1);
+      if (p.pdf > 0) out.add(connect_medium(o, cp, l, p.y, &p, nullptr, s), first_medium, o.depth + 1);
     }
   }
 }
@@ -220,11 +230,13 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
   // Technique X's light subpaths: the pass's pool, or the path's own (traced
   // first, from the path's stream).
   static thread_local std::vector<LightSubpath> own;
-  std::array<SubpathRef, 64> subs;
+  static thread_local std::vector<SubpathRef> subs;
+  const int per_beam = pool ? opt.join_subpaths : 1;
+  subs.resize(lines_.size() * per_beam);
   if (joins_ && !pool) {
     own.resize(lines_.size());
     for (size_t b = 0; b < lines_.size(); ++b) {
-      trace_join_subpath(b, s, own[b]);
+      trace_join_subpath(b, s, own[b], std::min(kMaxJoinVertices, opt.max_depth - 1));
       subs[b] = own[b].ref();
     }
   }
@@ -244,11 +256,11 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
       if (lines_[i].use_bp()) seg[i].bp.emplace(ray, t0, t1, b);
       if (seg[i].eq && seg[i].eq->valid()) {
         const double t = seg[i].eq->sample(s.next());
-        out.add(connect_medium(o, cp, lines_[i], ray.at(t), nullptr, &seg[i]), fm_next, o.depth + 1);
+        out.add(connect_medium(o, cp, lines_[i], ray.at(t), nullptr, &seg[i], s), fm_next, o.depth + 1);
       }
       if (seg[i].bp && seg[i].bp->valid()) {
         const double t = seg[i].bp->sample(s.next());
-        out.add(connect_medium(o, cp, lines_[i], ray.at(t), nullptr, &seg[i]), fm_next, o.depth + 1);
+        out.add(connect_medium(o, cp, lines_[i], ray.at(t), nullptr, &seg[i], s), fm_next, o.depth + 1);
       }
     }
     // Free flight: the next vertex of the path.
@@ -273,7 +285,7 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
       if (opt.distance_nee)
         for (size_t i = 0; i < lines_.size(); ++i)
           if (!lines_[i].beam().is_delta())
-            out.add(connect_medium(o, cp, lines_[i], n.x, nullptr, &seg[i]), fm_next, n.depth);
+            out.add(connect_medium(o, cp, lines_[i], n.x, nullptr, &seg[i], s), fm_next, n.depth);
     } else if (hit) {
       n.kind = PathVertex::Kind::Surface;
       n.x = ray.at(t_hit);
@@ -297,8 +309,10 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
     vertex_strategies(o, cp, s, out, first_medium);
     if (joins_ && cp.active && o.depth <= kMaxJoinVertices) {
       if (pool)
-        for (size_t b = 0; b < lines_.size(); ++b) subs[b] = pool->get(b, pool->index(b, pixel, o.depth));
-      join(o, cp, subs.data(), out);
+        for (size_t b = 0; b < lines_.size(); ++b)
+          for (int k = 0; k < per_beam; ++k)
+            subs[b * per_beam + k] = pool->get(b, pool->index(b, pixel, o.depth * 16 + k));
+      join(o, cp, subs.data(), per_beam, s, out);
     }
     if (o.q < 1 && s.next() >= o.q) break;
     Vec3 w;

@@ -14,15 +14,21 @@
 // to the camera (light_tracer.h) or joined to the camera path's vertices
 // (bidir_connect.cpp), by the whole-path balance heuristic of path_mis.h.
 //
-// With guiding on (options.h), the camera walk's directions at medium
-// vertices come from guided_direction.h's mixture, and every camera-walk
-// density of path_mis.h is that mixture's (the light side asks
-// camera_guide() and medium_vertex() for it).
+// Guiding (options.h): with the camera walk guided (cguide), its directions
+// at medium vertices come from guided_direction.h's mixture, and every
+// camera-walk density of path_mis.h is that mixture's (the light side asks
+// camera_guide() and medium_vertex() for it). With the light walk guided
+// (lguide, light_walk.h) only the light subpaths' throughput sees the
+// mixture; path_mis.h keeps the phase function's densities for them.
+// Light subpaths come from the pass's shared pool (join_pool.h) or, as in
+// pt-2, from each camera path's own stream; connections that face away from
+// each other go through join_thinning.h's roulette.
 //
 // Radiance is per the beam powers as given (W / (m^2 sr)).
 #include <vector>
 
 #include "pathtracer/beam_line.h"
+#include "pathtracer/join_thinning.h"
 #include "pathtracer/light_subpath.h"
 #include "pathtracer/path_vertex.h"
 #include "pathtracer/tracing_context.h"
@@ -53,15 +59,16 @@ class Integrator {
   // splats_per_pass: light-traced samples per pass and beam (splat.h), and
   // light_paths_per_pass: light subpaths per pass and beam (light_tracer.h,
   // 0 = none), for the balance heuristics of camera paths.
-  // guide: the camera walk's guide (field nullptr: phase sampling only).
+  // guide / light_guide: the walks' guides (field nullptr: phase sampling only).
   Integrator(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t splats_per_pass,
              uint64_t light_paths_per_pass, const CameraGuide& guide = {}, const LightGuide& light_guide = {});
   // One camera path for the primary ray (origin at the camera) of pixel
   // `pixel`. pool: the pass's light subpaths for the joins (join_pool.h);
   // without one each camera path traces its own, one per beam, from s.
   Channels trace(const Ray& primary, Sampler& s, const struct JoinPool* pool = nullptr, uint64_t pixel = 0) const;
-  // Traces the pass's pool: per_beam subpaths per beam (join_pool.cpp).
-  void trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, struct JoinPool& pool) const;
+  // Traces the pass's pool: per_beam subpaths per beam (join_pool.cpp); for
+  // light tracing too (full_length: as long as light tracing's, not only the joins').
+  void trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, bool full_length, struct JoinPool& pool) const;
 
   // path_mis.h pc_C: the density of the camera path's last-vertex strategies
   // for y, beam l's scattering point, reached from medium vertex o: volume
@@ -71,6 +78,7 @@ class Integrator {
   // Whether technique X (joins, bidir_connect.cpp) is on.
   bool joins() const { return joins_; }
   const CameraGuide& camera_guide() const { return guide_; }
+  const JoinThinning& thinning() const { return thin_; }
   const LightGuide* light_guide() const { return light_guide_.field ? &light_guide_ : nullptr; }
   // A medium vertex at x with light leaving along wo, as the camera walk would
   // hold it (its direction density guided where the camera walk's is).
@@ -87,8 +95,9 @@ class Integrator {
   // Balance-heuristic contribution of medium point y lit by beam l (B_l > 0),
   // reached from o. Exactly one of `line` (y drawn on the beam) and `seg` (y
   // drawn on o's outgoing segment, whose samplers these are) is non-null.
+  // rr: the stream of join_thinning.h's roulette on connections.
   double connect_medium(const PathVertex& o, const CameraPath& cp, const BeamLine& l, const Vec3& y,
-                        const struct LinePoint* line, const SegmentSamplers* seg) const;
+                        const struct LinePoint* line, const SegmentSamplers* seg, Sampler& rr) const;
   // dist + eq + bp densities of y at distance t along ray r of o, segment [t0, t1] (t^2 dV).
   double segment_density(const PathVertex& o, const BeamLine& l, const Ray& r, double t0, double t1, double t,
                          double dist_pdf, const SegmentSamplers* seg) const;
@@ -104,10 +113,11 @@ class Integrator {
   double camera_share(const PathVertex& o, const CameraPath& cp, double f_o, double phase_y, double T_oy, double t,
                       double pl_k, double pc_C) const;
   // Technique X (bidir_connect.cpp): camera vertex o = x_i joined to the
-  // vertices of one light subpath per beam, sub[b].
-  void join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub, Channels& out) const;
+  // vertices of per_beam light subpaths per beam, sub[b * per_beam + m], each
+  // weighed 1 / per_beam; s: the stream of join_thinning.h's roulette.
+  void join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub, int per_beam, Sampler& s, Channels& out) const;
   // One light subpath for the joins of beam b, from s (join_pool.cpp).
-  void trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub) const;
+  void trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub, int max_j) const;
 
   const TracingContext& ctx_;
   const std::vector<BeamLine>& lines_;
@@ -115,6 +125,7 @@ class Integrator {
   double n_splat_, n_light_;
   bool joins_ = false;
   CameraGuide guide_;
+  JoinThinning thin_;
   LightGuide light_guide_;
 };
 

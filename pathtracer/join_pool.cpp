@@ -13,8 +13,7 @@ constexpr uint64_t kJoinStream = 5ull << 60;  // apart from pixels, light tracin
 constexpr size_t kChunk = 256;
 }  // namespace
 
-void Integrator::trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub) const {
-  const int max_j = std::min(kMaxJoinVertices, ctx_.options.max_depth - 1);
+void Integrator::trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub, int max_j) const {
   sub.n = 0;
   sub.pc_C3 = 0;
   walk_light(ctx_, lines_[b].beam(), max_j, s, [&](int j, const LightVertex& v) {
@@ -27,7 +26,9 @@ void Integrator::trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub) con
   }
 }
 
-void Integrator::trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, JoinPool& pool) const {
+void Integrator::trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, bool full_length, JoinPool& pool) const {
+  const int max_j = full_length ? std::min(ctx_.options.max_depth, kMaxMisVertices)
+                                : std::min(kMaxJoinVertices, ctx_.options.max_depth - 1);
   const size_t chunks = (per_beam + kChunk - 1) / kChunk, nb = lines_.size();
   struct Part {
     std::vector<LightVertex> v;
@@ -41,7 +42,7 @@ void Integrator::trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, 
     Part& part = parts[c];
     for (size_t q = q0; q < q1; ++q) {
       Sampler s(seed, kJoinStream + (static_cast<uint64_t>(b) << 40) + q, pass);
-      trace_join_subpath(b, s, sub);
+      trace_join_subpath(b, s, sub, max_j);
       part.v.insert(part.v.end(), sub.v + 1, sub.v + 1 + sub.n);
       part.above.insert(part.above.end(), sub.above + 1, sub.above + 1 + sub.n);
       part.n.push_back(static_cast<uint32_t>(sub.n));
@@ -71,6 +72,13 @@ void Integrator::trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, 
     pool.pc_C3.insert(pool.pc_C3.end(), part.pc_C3.begin(), part.pc_C3.end());
     pool.v.insert(pool.v.end(), part.v.begin(), part.v.end());
     pool.above.insert(pool.above.end(), part.above.begin(), part.above.end());
+  }
+  pool.hot.resize(6 * pool.v.size());
+  for (size_t k = 0; k < pool.v.size(); ++k) {
+    const LightVertex& x = pool.v[k];
+    float* h = &pool.hot[6 * k];
+    h[0] = float(x.y.x), h[1] = float(x.y.y), h[2] = float(x.y.z);
+    h[3] = float(x.din.x), h[4] = float(x.din.y), h[5] = float(x.din.z);
   }
 }
 

@@ -53,6 +53,12 @@ int main(int argc, char** argv) {
   app.add_option("--join-pool", opt.join_pool,
                  "Share the joins' light subpaths among a pass's camera paths (0: one per camera path, as pt-2)")
       ->capture_default_str();
+  app.add_option("--join-pool-size", opt.join_pool_size, "With --join-pool: subpaths per beam and pass in the pool")
+      ->capture_default_str();
+  app.add_option("--join-subpaths", opt.join_subpaths, "With --join-pool: light subpaths per beam joined to each camera vertex")
+      ->capture_default_str();
+  app.add_option("--join-thinning", opt.join_thinning, "Roulette on joins whose vertices face away (threshold; 0 = off)")
+      ->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
       ->capture_default_str();
   app.add_option("--png", png, "PNG preview path (default: --out with .png)");

@@ -26,15 +26,25 @@ struct PathTracerOptions {
   int light_paths = 1;       // light subpaths per pixel, pass and beam (strategy lt)
   // Guiding (guide_train.h, guided_direction.h): a walk's directions drawn
   // from the one-sample mixture of the phase function and its product with a
-  // learned directional field. Auto: on where it pays (guide_train.h guiding_pays).
+  // learned directional field. Auto: on where it was measured to pay
+  // (guide_train.cpp light_guiding_on / camera_guiding_on).
   enum class Guiding { Off, On, Auto };
   Guiding guide_light = Guiding::Auto;  // lguide: light subpaths toward the camera's importance
   Guiding guide_camera = Guiding::Off;  // cguide: camera paths toward the scattered radiance
   double guide_fraction = 0.5;  // the guide's share of a guided walk's directions, (0, 1)
   int guide_paths = 4;          // training paths per pixel (and beam) for each guide, once per run
-  // Technique X's light subpaths: shared by the pass's camera paths
-  // (join_pool.h), or one per camera path from its own stream (false: as pt-2).
+  // The light subpaths of joins and light tracing: one pool per pass shared
+  // by all camera paths (join_pool.h), or (false: pt-2's estimator) one per
+  // camera path from its stream for the joins and light_paths per pixel of
+  // their own for light tracing.
   bool join_pool = true;
+  int join_pool_size = 4096;    // pool subpaths per beam and pass (at most light_paths per pixel; fewer
+                                // where 2^20 vertices would not hold them at their longest)
+  int join_subpaths = 2;        // pool subpaths per beam each camera vertex is joined to, 1 .. 16
+  // Russian roulette on connections (joins, medium next-event estimation,
+  // light tracing) whose scattering angles are far from the phase peak:
+  // join_thinning.h's eps, in [0, 1); 0 = off (pt-2).
+  double join_thinning = 0.01;
   double checkpoint_seconds = 0;                  // progressive output period, 0 = none
   std::function<void(const Image&)> checkpoint;  // called with the partial result
   std::string strategy_name() const;              // e.g. "dist+eq+bp+line"

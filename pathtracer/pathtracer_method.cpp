@@ -24,7 +24,9 @@ namespace {
 
 constexpr uint64_t kSplatStream = 1ull << 62;  // stream keys of light tracing, apart from pixel indices
 constexpr uint64_t kDefaultPasses = 64;
-constexpr size_t kPoolSubpaths = 24576;  // join subpaths held at once (about 3 KB each)
+// Light-subpath vertices the join pools of a round may hold at most (about
+// 160 bytes each), counting every subpath at its longest.
+constexpr size_t kPoolVertices = size_t{1} << 20;
 
 class PathTracerMethod final : public Method {
  public:
@@ -36,6 +38,11 @@ class PathTracerMethod final : public Method {
     if (!(opt_.guide_fraction > 0 && opt_.guide_fraction < 1))
       throw InputError(fmt::format("guide_fraction = {}: must be in (0, 1)", opt_.guide_fraction));
     if (opt_.guide_paths < 1) throw InputError(fmt::format("guide_paths = {}: must be >= 1", opt_.guide_paths));
+    if (opt_.join_pool_size < 1) throw InputError(fmt::format("join_pool_size = {}: must be >= 1", opt_.join_pool_size));
+    if (opt_.join_subpaths < 1 || opt_.join_subpaths > 16)
+      throw InputError(fmt::format("join_subpaths = {}: must be in 1 .. 16", opt_.join_subpaths));
+    if (!(opt_.join_thinning >= 0 && opt_.join_thinning < 1))
+      throw InputError(fmt::format("join_thinning = {}: must be in [0, 1)", opt_.join_thinning));
   }
   std::string name() const override { return "pathtracer"; }
   bool produces_psi() const override { return false; }
@@ -53,7 +60,9 @@ class PathTracerMethod final : public Method {
             {"pt.guiding", fmt::format("light {}, camera {} (fraction {:g}, {} training paths per pixel)",
                                        guiding_name(opt_.guide_light), guiding_name(opt_.guide_camera),
                                        opt_.guide_fraction, opt_.guide_paths)},
-            {"pt.join_pool", opt_.join_pool ? "shared" : "per path"}};
+            {"pt.join_pool", opt_.join_pool ? fmt::format("shared, {} per camera vertex and beam", opt_.join_subpaths)
+                                            : std::string("per path")},
+            {"pt.join_thinning", fmt::format("{:g}", opt_.join_thinning)}};
   }
   PathTracerOptions opt_;
 };
@@ -95,30 +104,28 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   for (const BeamLight& b : scene.beams) lines.emplace_back(ctx, b);
   const size_t npix = film.pixels();
   const uint64_t n_splat = static_cast<uint64_t>(opt_.line_splats) * npix;
-  const uint64_t n_light = opt_.light_tracing ? static_cast<uint64_t>(opt_.light_paths) * npix : 0;
+  // The pass's join pool (join_pool.h): one subpath per pixel and beam at
+  // most, within a memory bound for many beams; with it, light tracing
+  // connects the pool's subpaths to the camera instead of tracing its own.
+  const bool use_pool = opt_.join_pool && opt_.joins && ctx.medium_present && opt_.max_depth >= 2;
+  const size_t pool_len = static_cast<size_t>(opt_.light_tracing ? std::min(opt_.max_depth, kMaxMisVertices)
+                                                                  : std::min(kMaxJoinVertices, opt_.max_depth - 1));
+  const size_t pool_cap = kPoolVertices / (std::max<size_t>(1, lines.size()) * std::max<size_t>(1, pool_len));
+  const size_t pool_per_beam = std::max<size_t>(
+      1, std::min({npix * static_cast<size_t>(opt_.light_paths), static_cast<size_t>(opt_.join_pool_size), pool_cap}));
+  const uint64_t n_light = !opt_.light_tracing ? 0 : use_pool ? pool_per_beam : static_cast<uint64_t>(opt_.light_paths) * npix;
   const double preprocess = now_seconds() - t_start;
   // The guide's training is part of the estimator's work: it counts against
   // the time limit (run_seconds), and --resume repeats it (guide_train.h).
   const double t_run = now_seconds();
-  const bool guide_camera = camera_guiding_on(opt_, ctx), guide_light = light_guiding_on(opt_, ctx);
-  GuideField field, light_field;
-  CameraGuide guide;
-  LightGuide light_guide;
-  const double kappa_p = vmf_kappa_for_mean_cosine(ctx.phase().mean_cosine());
-  if (guide_camera) {
-    field = train_guide(ctx, lines, settings.seed, static_cast<uint64_t>(opt_.guide_paths) * npix, GuideFitOptions{});
-    guide = {&field, opt_.guide_fraction, kappa_p};
-  }
-  if (guide_light) {
-    light_field = GuideField::fit(
-        collect_importance_samples(ctx, cam, settings.seed, static_cast<uint64_t>(opt_.guide_paths) * npix),
-        GuideFitOptions{});
-    light_guide = {&light_field, opt_.guide_fraction, kappa_p};
-  }
+  Guides guides;
+  train_guides(ctx, lines, cam, settings.seed, npix, guides);
   const double train_seconds = now_seconds() - t_run;
-  const Integrator integrator(ctx, lines, cam, n_splat, n_light, guide, light_guide);
+  const Integrator integrator(ctx, lines, cam, n_splat, n_light, guides.camera, guides.light);
   // Light-side work of a pass: single-scattering splats and light subpaths, per beam.
-  std::vector<std::function<void(uint64_t, Sampler&, std::vector<Splat>&)>> sources;
+  // (r: the pass in the round, for the pool.)
+  std::vector<JoinPool> pools;
+  std::vector<std::function<void(uint64_t, uint64_t, Sampler&, std::vector<Splat>&)>> sources;
   std::vector<uint64_t> source_chunks;
   std::vector<Splatter> splatters;
   std::vector<LightTracer> tracers;
@@ -127,16 +134,20 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   for (const BeamLine& l : lines) {
     const Splatter& sp = splatters.emplace_back(ctx, cam, l, n_splat);
     if (sp.chunks() > 0) {
-      sources.push_back([&sp](uint64_t c, Sampler& s, std::vector<Splat>& out) { sp.run_chunk(c, s, out); });
+      sources.push_back([&sp](uint64_t, uint64_t c, Sampler& s, std::vector<Splat>& out) { sp.run_chunk(c, s, out); });
       source_chunks.push_back(sp.chunks());
     }
   }
-  for (const BeamLine& l : lines) {
-    const LightTracer& lt = tracers.emplace_back(ctx, cam, l, integrator, n_light);
-    if (lt.chunks() > 0) {
-      sources.push_back([&lt](uint64_t c, Sampler& s, std::vector<Splat>& out) { lt.run_chunk(c, s, out); });
-      source_chunks.push_back(lt.chunks());
-    }
+  for (size_t b = 0; b < lines.size(); ++b) {
+    const LightTracer& lt = tracers.emplace_back(ctx, cam, lines[b], integrator, n_light, b);
+    if (lt.chunks() == 0) continue;
+    if (use_pool)
+      sources.push_back([&lt, &pools](uint64_t r, uint64_t c, Sampler& s, std::vector<Splat>& out) {
+        lt.run_pool(pools[r], c, s, out);
+      });
+    else
+      sources.push_back([&lt](uint64_t, uint64_t c, Sampler& s, std::vector<Splat>& out) { lt.run_chunk(c, s, out); });
+    source_chunks.push_back(lt.chunks());
   }
 
   uint64_t target = settings.samples;
@@ -159,10 +170,11 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
     img.meta["wall_time_s"] = fmt::format("{:.6f}", wall_before + preprocess + run_seconds);
     img.meta["preprocess_s"] = fmt::format("{:.6f}", preprocess);
     img.meta["samples_unit"] = "paths per pixel (passes)";
-    img.meta["pt.guided"] = fmt::format("light {}, camera {}", guide_light ? "yes" : "no", guide_camera ? "yes" : "no");
+    img.meta["pt.guided"] = fmt::format("light {}, camera {}", guides.light.field ? "yes" : "no",
+                                        guides.camera.field ? "yes" : "no");
     img.meta["pt.guide_cells"] = fmt::format("light {} of {}, camera {} of {} (cells with a guide of all)",
-                                             light_field.guided_leaves(), light_field.leaves(), field.guided_leaves(),
-                                             field.leaves());
+                                             guides.light_field.guided_leaves(), guides.light_field.leaves(),
+                                             guides.camera_field.guided_leaves(), guides.camera_field.leaves());
     img.meta["pt.guide_train_s"] = fmt::format("{:.6f}", train_seconds);
     for (const auto& [k, v] : om) img.meta[k] = v;
     return img;
@@ -170,21 +182,18 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
 
   std::vector<double> vals;
   std::vector<std::vector<Splat>> splat_lists;
-  std::vector<JoinPool> pools;
-  const bool use_pool = integrator.joins() && opt_.join_pool;
-  // One join subpath per pixel and beam, as many as camera paths, within a
-  // memory bound for many beams.
-  const size_t pool_per_beam = std::max<size_t>(1, std::min(npix, kPoolSubpaths / std::max<size_t>(1, lines.size())));
   while (film.passes() < target) {
     const uint64_t p0 = film.passes();
     // A round of R passes: enough paths to keep every core busy, few enough
     // to react to interrupts and time limits within a fraction of a second.
     uint64_t R = std::min<uint64_t>(target - p0, std::max<uint64_t>(1, (1u << 15) / npix));
-    if (use_pool) R = std::min<uint64_t>(R, std::max<uint64_t>(1, kPoolSubpaths / (pool_per_beam * lines.size())));
+    if (use_pool) R = std::min<uint64_t>(R, std::max<uint64_t>(1, pool_cap / pool_per_beam));
     vals.assign(R * npix * Channels::kCount, 0.0);
     if (use_pool) {  // the passes' shared light subpaths for the joins (join_pool.h)
       pools.resize(std::max<size_t>(pools.size(), R));
-      parallel_for(R, [&](size_t r) { integrator.trace_join_pool(settings.seed, p0 + r, pool_per_beam, pools[r]); });
+      parallel_for(R, [&](size_t r) {
+        integrator.trace_join_pool(settings.seed, p0 + r, pool_per_beam, opt_.light_tracing, pools[r]);
+      });
     }
     std::atomic<bool> aborted{false};
     const size_t block = 64;
@@ -213,7 +222,7 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
       parallel_for(jobs.size(), [&](size_t j) {
         const Job& job = jobs[j];
         Sampler s(settings.seed, kSplatStream + (job.src << 40) + job.chunk, p0 + job.r);
-        sources[job.src](job.chunk, s, splat_lists[j]);
+        sources[job.src](job.r, job.chunk, s, splat_lists[j]);
       });
       for (size_t j = 0; j < jobs.size(); ++j)
         for (const Splat& sp : splat_lists[j]) {

@@ -17,7 +17,12 @@
 namespace bs::pt {
 
 // Version of the estimator's numbers (part of compare's cache keys).
-inline constexpr const char* kPathTracerVersion = "pt-3";  // pt-3: shared join subpaths, light guiding
+// pt-3: the joins' subpaths shared per pass (join_pool.h), light guiding.
+// pt-4: light tracing from the same pool (n_L = its size), join_subpaths per
+// camera vertex, roulette on connections that face away (join_thinning.h),
+// light guiding only where it pays (guide_train.cpp): other numbers for the
+// same seed, so compare's cached pt-3 results are not reused.
+inline constexpr const char* kPathTracerVersion = "pt-4";
 
 std::unique_ptr<Method> make_pathtracer_method(const PathTracerOptions& options = {});
 

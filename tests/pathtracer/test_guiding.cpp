@@ -8,6 +8,7 @@
 
 #include "pathtracer/guide_train.h"
 #include "pathtracer/guided_direction.h"
+#include "pathtracer/join_thinning.h"
 #include "pt_test_util.h"
 #include "support/stats.h"
 
@@ -16,34 +17,40 @@ using namespace bs::pt;
 
 namespace {
 
-// Equal-area bins over the sphere: nz bands of cos(theta) about +z times nphi sectors.
-constexpr int kNz = 48, kNphi = 32;
-int bin_of(const Vec3& d) {
-  const int iz = std::clamp(static_cast<int>((d.z + 1) / 2 * kNz), 0, kNz - 1);
+// Bins over the sphere, pbrt-style: nt bands of theta (uniform in the angle,
+// so that they are fine near the axis, where the lobes are) times nphi
+// sectors, in the frame of `axis`.
+constexpr int kNt = 40, kNphi = 32;
+int bin_of(const Frame& f, const Vec3& w) {
+  const Vec3 d = f.to_local(w);
+  const double theta = std::acos(std::clamp(d.z, -1.0, 1.0));
   double phi = std::atan2(d.y, d.x);
   if (phi < 0) phi += 2 * kPi;
+  const int it = std::clamp(static_cast<int>(theta / kPi * kNt), 0, kNt - 1);
   const int ip = std::clamp(static_cast<int>(phi / (2 * kPi) * kNphi), 0, kNphi - 1);
-  return iz * kNphi + ip;
+  return it * kNphi + ip;
 }
-// The integral of pdf over each bin (midpoint rule on sub x sub cells of equal area).
+// The integral of pdf over each bin (midpoint rule on sub x sub cells, sin(theta) dtheta dphi).
 template <class P>
-std::vector<double> integrate_bins(P&& pdf, int sub = 12) {
-  std::vector<double> e(kNz * kNphi, 0.0);
-  const double dz = 2.0 / (kNz * sub), dphi = 2 * kPi / (kNphi * sub);
-  for (int i = 0; i < kNz * sub; ++i) {
-    const double z = -1 + (i + 0.5) * dz, r = std::sqrt(std::max(0.0, 1 - z * z));
+std::vector<double> integrate_bins(const Frame& f, P&& pdf, int sub = 10) {
+  std::vector<double> e(kNt * kNphi, 0.0);
+  const double dt = kPi / (kNt * sub), dphi = 2 * kPi / (kNphi * sub);
+  for (int i = 0; i < kNt * sub; ++i) {
+    const double theta = (i + 0.5) * dt, st = std::sin(theta), ct = std::cos(theta);
     for (int j = 0; j < kNphi * sub; ++j) {
       const double phi = (j + 0.5) * dphi;
-      const Vec3 d{r * std::cos(phi), r * std::sin(phi), z};
-      e[(i / sub) * kNphi + j / sub] += pdf(d) * dz * dphi;
+      const Vec3 d = f.to_world({st * std::cos(phi), st * std::sin(phi), ct});
+      e[(i / sub) * kNphi + j / sub] += pdf(d) * st * dt * dphi;
     }
   }
   return e;
 }
-// p-value of n draws of sample() against pdf; also checks that pdf integrates to 1.
+// p-value of n draws of sample() against pdf binned about axis; also checks
+// that pdf integrates to 1 over the sphere.
 template <class S, class P>
-double chi2_sphere(S&& sample, P&& pdf, int n, uint64_t seed) {
-  std::vector<double> expd = integrate_bins(pdf), obs(expd.size(), 0.0);
+double chi2_sphere(S&& sample, P&& pdf, int n, uint64_t seed, const Vec3& axis = {0, 0, 1}) {
+  const Frame f(normalize(axis));
+  std::vector<double> expd = integrate_bins(f, pdf), obs(expd.size(), 0.0);
   double total = 0;
   for (double e : expd) total += e;
   CHECK(total == Approx(1.0).epsilon(2e-3));
@@ -51,7 +58,7 @@ double chi2_sphere(S&& sample, P&& pdf, int n, uint64_t seed) {
   for (int i = 0; i < n; ++i) {
     const Vec3 d = sample(s);
     REQUIRE(std::abs(length(d) - 1) < 1e-9);
-    obs[bin_of(d)] += 1;
+    obs[bin_of(f, d)] += 1;
   }
   for (double& e : expd) e *= n / total;
   return bs::test::chi2_pvalue(obs, expd);
@@ -74,7 +81,7 @@ TEST_CASE("vMF lobe: samples follow the pdf, which integrates to 1", "[pathtrace
   for (const double kappa : {0.0, 0.3, 4.0, 40.0, 400.0}) {
     const VmfLobe l{normalize(Vec3{0.3, -0.5, 0.8}), kappa};
     const double p = chi2_sphere([&](Sampler& s) { const double u = s.next(); return l.sample(u, s.next()); },
-                                 [&](const Vec3& d) { return l.pdf(d); }, 100000, 3);
+                                 [&](const Vec3& d) { return l.pdf(d); }, 100000, 3, l.mu);
     INFO("kappa " << kappa << " p = " << p);
     CHECK(p > 1e-4);
   }
@@ -87,7 +94,9 @@ TEST_CASE("vMF lobe: samples follow the pdf, which integrates to 1", "[pathtrace
 
 TEST_CASE("guided direction: the mixture's samples follow its pdf, which integrates to 1", "[pathtracer][guiding]") {
   const VmfMixture mix = three_lobes();
-  CHECK(integrate_bins([&](const Vec3& d) { return mix.pdf(d); }).size() == size_t(kNz * kNphi));
+  double total = 0;
+  for (double e : integrate_bins(Frame(mix.lobe[0].mu), [&](const Vec3& d) { return mix.pdf(d); })) total += e;
+  CHECK(total == Approx(1.0).epsilon(2e-3));
   const auto gauss = make_gaussian_phase(0.05), hg = make_henyey_greenstein_phase(0.6), iso = make_isotropic_phase();
   const Vec3 wos[] = {normalize(Vec3{0.2, 0.1, -1}), normalize(Vec3{-1, 0.3, 0.2}), normalize(Vec3{0.1, 1, 0})};
   int c = 0;
@@ -98,7 +107,7 @@ TEST_CASE("guided direction: the mixture's samples follow its pdf, which integra
         REQUIRE(gd.init(&mix, a, -wo, vmf_kappa_for_mean_cosine(ph->mean_cosine())));
         // The product part alone, then the whole one-sample mixture.
         const double pg = chi2_sphere([&](Sampler& s) { return gd.sample_guide(s); },
-                                      [&](const Vec3& d) { return gd.guide_pdf(d); }, 60000, 10 + c);
+                                      [&](const Vec3& d) { return gd.guide_pdf(d); }, 300000, 10 + c, -wo);
         const double pm = chi2_sphere(
             [&](Sampler& s) {
               double v;
@@ -106,7 +115,7 @@ TEST_CASE("guided direction: the mixture's samples follow its pdf, which integra
               REQUIRE(v == Approx(ph->eval(-d, wo)).epsilon(1e-12));  // the phase value it reports
               return d;
             },
-            [&](const Vec3& d) { return gd.pdf(d, ph->eval(-d, wo)); }, 60000, 20 + c);
+            [&](const Vec3& d) { return gd.pdf(d, ph->eval(-d, wo)); }, 100000, 20 + c, -wo);
         INFO(ph->name() << " wo " << wo.x << "," << wo.y << "," << wo.z << " a " << a << ": p = " << pg << ", " << pm);
         CHECK(pg > 1e-4);
         CHECK(pm > 1e-4);
@@ -190,4 +199,40 @@ TEST_CASE("guide training: the same field for 1 and 2 threads, cells where the l
   const VmfMixture* m = a.find({0, 0, 0});
   REQUIRE(m);
   CHECK(m->pdf({-1, 0, 0}) > 5 * m->pdf({1, 0, 0}));
+}
+
+TEST_CASE("join thinning: the table bounds the phase function and the roulette's mean weight is one",
+          "[pathtracer][guiding]") {
+  const auto gauss = make_gaussian_phase(0.05), narrow = make_gaussian_phase(0.005), hg = make_henyey_greenstein_phase(0.6);
+  for (const PhaseFunction* ph : {gauss.get(), narrow.get(), hg.get()}) {
+    const JoinThinning thin(*ph, 0.01);
+    REQUIRE(thin.on());
+    for (double c1 = -1; c1 <= 1; c1 += 0.0137)
+      for (const double c2 : {-0.3, 0.5, 0.9, 0.99, 0.999, 1.0}) {
+        const double q = thin.keep(c1, c2);
+        REQUIRE(q > 0);
+        REQUIRE(q <= 1);
+        // roulette(u) is 1/q for u < q and 0 above (1 for q = 1): E = q / q = 1.
+        INFO(ph->name() << " c1 " << c1 << " c2 " << c2 << " q " << q);
+        const float f1 = float(c1), f2 = float(c2);
+        if (q >= 1) {
+          CHECK(thin.roulette(f1, f2, 0.0) == 1.0);
+          CHECK(thin.roulette(f1, f2, 0.999999) == 1.0);
+        } else {
+          CHECK(thin.roulette(f1, f2, 0.0) == Approx(1 / q).epsilon(1e-12));
+          CHECK(thin.roulette(f1, f2, q * (1 - 1e-9)) == Approx(1 / q).epsilon(1e-12));
+          CHECK(thin.roulette(f1, f2, q * (1 + 1e-9)) == 0.0);
+          CHECK(thin.roulette(f1, f2, 0.999999) == 0.0);
+        }
+      }
+    // The monotone lobes: the table is at least the function in its bin, so
+    // keep(c, 1) >= ph(theta) / (eps ph(0)) (10%: the float cosine may fall
+    // into the next bin).
+    for (double theta = 0; theta < kPi; theta += 0.001) {
+      const double bound = std::min(1.0, ph->eval_theta(theta) / (0.01 * ph->eval_theta(0)));
+      INFO(ph->name() << " theta " << theta);
+      CHECK(thin.keep(std::cos(theta), 1.0) >= 0.9 * bound);
+    }
+  }
+  CHECK_FALSE(JoinThinning(*gauss, 0).on());
 }

@@ -1,7 +1,9 @@
-// Guiding and the shared join subpaths change densities only: the guided
-// walks (light: lguide, camera: cguide; guided_direction.h) and the joins'
-// shared pool (join_pool.h) must give the image of pt-2's estimator (one
-// join subpath per camera path, no guiding) pixel by pixel within the two
+// Guiding, the shared join subpaths and the roulette on connections change
+// densities only: the guided walks (light: lguide, camera: cguide;
+// guided_direction.h), the joins' and light tracing's shared pool
+// (join_pool.h) and join_thinning.h must give the image of pt-2's estimator
+// (one join subpath per camera path, no guiding, no roulette on
+// connections) pixel by pixel within the two
 // standard errors (z-test per pixel, Sidak-corrected over the pixels, fixed
 // seeds). The scene is the one of test_agreement.cpp's whole-path MIS test
 // (source and camera outside a slab, so that every technique has finite
@@ -30,11 +32,12 @@ Scene slab_scene() {
        {"camera", {{"position", {0, 0, 4}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 70}, {"width", 8}, {"height", 6}}}});
 }
 
-PathTracerOptions options(const std::string& strategies, bool pool, G light, G camera) {
+PathTracerOptions options(const std::string& strategies, bool pool, G light, G camera, double thinning) {
   PathTracerOptions o;
   set_strategies(o, strategies);
   o.rr_depth = 1;
   o.join_pool = pool;
+  o.join_thinning = thinning;
   o.guide_light = light;
   o.guide_camera = camera;
   o.guide_paths = 300;  // 14400 training paths: a few dozen cells
@@ -63,19 +66,23 @@ void check_guided(const Image& img, bool light, bool camera) {
 
 TEST_CASE("guided and pooled images agree with pt-2's estimator", "[pathtracer][guiding][agreement]") {
   const Scene sc = slab_scene();
-  const Image ref = ptt::render(sc, options("dist+eq+lt+join", false, G::Off, G::Off), 3072, 31).out;
+  const Image ref = ptt::render(sc, options("dist+eq+lt+join", false, G::Off, G::Off, 0), 3072, 31).out;
   struct Case {
     std::string name, strategies;
     bool pool;
     G light, camera;
+    double thinning;
   };
-  for (const Case& c : {Case{"pool", "dist+eq+lt+join", true, G::Off, G::Off},
-                        Case{"pool + light guide", "dist+eq+lt+join", true, G::On, G::Off},
-                        Case{"light guide, own subpaths", "dist+eq+lt+join", false, G::On, G::Off},
-                        Case{"pool + camera guide", "dist+eq+lt+join", true, G::Off, G::On},
-                        Case{"pool + both guides", "dist+eq+lt+join", true, G::On, G::On},
-                        Case{"light tracing + light guide", "dist+eq+lt", true, G::On, G::Off}}) {
-    const Image img = ptt::render(sc, options(c.strategies, c.pool, c.light, c.camera), 1024, 32).out;
+  // eps 0.2: a far stronger roulette than the default (0.01), so that most connections go through it.
+  for (const Case& c : {Case{"pool", "dist+eq+lt+join", true, G::Off, G::Off, 0},
+                        Case{"roulette on connections", "dist+eq+lt+join", false, G::Off, G::Off, 0.2},
+                        Case{"pool + roulette (auto)", "dist+eq+lt+join", true, G::Off, G::Off, 0.2},
+                        Case{"pool + roulette + light guide", "dist+eq+lt+join", true, G::On, G::Off, 0.2},
+                        Case{"light guide, own subpaths", "dist+eq+lt+join", false, G::On, G::Off, 0},
+                        Case{"pool + camera guide", "dist+eq+lt+join", true, G::Off, G::On, 0},
+                        Case{"pool + both guides + roulette", "dist+eq+lt+join", true, G::On, G::On, 0.2},
+                        Case{"light tracing + light guide", "dist+eq+lt", true, G::On, G::Off, 0.2}}) {
+    const Image img = ptt::render(sc, options(c.strategies, c.pool, c.light, c.camera, c.thinning), 1024, 32).out;
     check_guided(img, c.light == G::On, c.camera == G::On);
     for (const std::string ch : {"multiple", "total"}) agree(ref, img, ch, c.name);
   }
@@ -85,15 +92,15 @@ TEST_CASE("guided camera paths alone agree with unguided ones", "[pathtracer][gu
   // Camera paths without light subpaths: the guided throughput (phase / mixture
   // density) and the last-vertex strategies' balance on guided segments, alone.
   const Scene sc = slab_scene();
-  const Image plain = ptt::render(sc, options("dist+eq", false, G::Off, G::Off), 4096, 41).out;
-  const Image guided = ptt::render(sc, options("dist+eq", false, G::Off, G::On), 4096, 42).out;
+  const Image plain = ptt::render(sc, options("dist+eq", false, G::Off, G::Off, 0), 4096, 41).out;
+  const Image guided = ptt::render(sc, options("dist+eq", false, G::Off, G::On, 0), 4096, 42).out;
   check_guided(guided, false, true);
   for (const std::string ch : {"single", "multiple"}) agree(plain, guided, ch, "dist+eq vs dist+eq+cguide");
 }
 
 TEST_CASE("guided runs: bit-identical for 1 and 2 threads and through resume", "[pathtracer][guiding][determinism]") {
   const Scene sc = slab_scene();
-  const PathTracerOptions o = options("full", true, G::On, G::On);
+  const PathTracerOptions o = options("full", true, G::On, G::On, 0.05);
   const RunResult a = ptt::render(sc, o, 24, 5, 1), b = ptt::render(sc, o, 24, 5, 2);
   REQUIRE(a.out.channels == b.out.channels);
   for (const auto& c : a.out.channels) CHECK(a.out.channel(c) == b.out.channel(c));
@@ -113,5 +120,8 @@ TEST_CASE("guided runs: bit-identical for 1 and 2 threads and through resume", "
   CHECK_THROWS_AS(ptt::render(sc, other, 24, 5, 2, &back), InputError);
   other = o;
   other.join_pool = false;
+  CHECK_THROWS_AS(ptt::render(sc, other, 24, 5, 2, &back), InputError);
+  other = o;
+  other.join_thinning = 0;
   CHECK_THROWS_AS(ptt::render(sc, other, 24, 5, 2, &back), InputError);
 }

@@ -1,0 +1,71 @@
+#pragma once
+// Russian roulette on the connections of bidir_connect.cpp (joins) and
+// integrator.cpp (a medium vertex's next-event estimation). A connection
+// carries the product of two phase values, one at each end; in a forward
+// scatterer most pairs of vertices are far from facing each other and that
+// product is orders of magnitude below its peak, while the connection still
+// pays for the phase values (acos, exp), the transmittance and the MIS
+// weight. Such a connection is kept with probability
+//   q = min(1, ph(c_1) ph(c_2) / (eps ph_max^2))
+// and weighed by 1/q, which is unbiased for any q > 0 (path_mis.h's weights
+// do not see q; they only need to sum to one). ph is the phase function
+// tabulated over x = 1 - cos(theta) in bins of 1/32 octave (from the float's
+// bits: no square root or logarithm), each bin holding the function's
+// maximum over it; c_1, c_2 the cosines of the two scattering angles; eps =
+// options.h join_thinning.
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "core/phase.h"
+
+namespace bs::pt {
+
+class JoinThinning {
+ public:
+  JoinThinning(const PhaseFunction& ph, double eps) : eps_(eps) {
+    if (!(eps > 0)) return;
+    const int n = bin(2.0f) + 1;
+    tab_.assign(n, 0.0);
+    double peak = 0;
+    for (int k = 0; k < n; ++k) {
+      // Bin k covers x in [lo, hi): the maximum over a few points of it (the
+      // exact maximum for the monotone lobes, at lo).
+      const double lo = k == 0 ? 0.0 : x_of(k), hi = std::min(2.0, x_of(k + 1));
+      double m = 0;
+      for (int s = 0; s <= 4; ++s) m = std::max(m, ph.eval_theta(std::acos(std::clamp(1 - (lo + (hi - lo) * s / 4), -1.0, 1.0))));
+      tab_[k] = m;
+      peak = std::max(peak, m);
+    }
+    peak_ = peak;
+    inv_ = 1 / (eps_ * peak * peak);
+  }
+  bool on() const { return eps_ > 0; }
+  // The probability of keeping a connection whose scattering angles have cosines c1, c2.
+  double keep(double c1, double c2) const { return std::min(1.0, at(c1) * at(c2) * inv_); }
+  // The roulette with uniform u in [0, 1): 0 = drop, else the weight 1/q (>= 1).
+  // Looks at c2 only when c1 leaves a chance.
+  double roulette(float c1, float c2, double u) const {
+    const double a = at(c1) * inv_;
+    if (u >= a * peak_) return 0.0;
+    const double q = a * at(c2);
+    if (q >= 1) return 1.0;
+    return u < q ? 1 / q : 0.0;
+  }
+
+ private:
+  static constexpr float kMinX = 1e-9f;  // below: the first bin
+  static int bin(float x) {
+    if (!(x > kMinX)) return 0;
+    return static_cast<int>((std::bit_cast<uint32_t>(x) >> 18) - (std::bit_cast<uint32_t>(kMinX) >> 18)) + 1;
+  }
+  static double x_of(int k) {  // the lower edge of bin k >= 1
+    return std::bit_cast<float>(((std::bit_cast<uint32_t>(kMinX) >> 18) + static_cast<uint32_t>(k - 1)) << 18);
+  }
+  double at(float c) const { return tab_[std::min(bin(1.0f - c), static_cast<int>(tab_.size()) - 1)]; }
+  double eps_, inv_ = 0, peak_ = 0;
+  std::vector<double> tab_;
+};
+
+}  // namespace bs::pt

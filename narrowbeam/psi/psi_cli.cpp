@@ -90,6 +90,7 @@ Subcommand add_psi_command(CLI::App& app) {
                         {"m2_variant", r.out.meta.at("m2_variant")},
                         {"axis_samples", std::stoll(r.out.meta.at("axis_samples"))},
                         {"axis_length", std::stod(r.out.meta.at("axis_length"))},
+                        {"axis_interpolation_error", std::stod(r.out.meta.at("axis_interpolation_error"))},
                         {"phase_B", std::stod(r.out.meta.at("phase_B"))},
                         {"phase_B_source", r.out.meta.at("phase_B_source")},
                         {"accuracy", r.out.meta.at("accuracy")},

@@ -78,7 +78,9 @@ class PsiMethod final : public Method {
     ctx.scene = &scene;
     ctx.axis = axis_medium(scene, g.beam);
     ctx.variant = parse_m2_variant(scene.narrowbeam.m2_variant);
-    ctx.params = beam_params_for_scene(scene, g.beam, g.z_max);
+    std::string axis_warning;
+    ctx.params = beam_params_for_scene(scene, g.beam, g.z_max, &axis_warning);
+    if (!axis_warning.empty() && !settings.quiet) fmt::print(stderr, "{}\n", axis_warning);
     const double t1 = now_seconds();
 
     RunResult res;
@@ -120,6 +122,8 @@ class PsiMethod final : public Method {
                 {"m2_variant", to_string(ctx.variant)},
                 {"axis_samples", std::to_string(bp.z.size() - 1)},
                 {"axis_length", fmt::format("{:.17g}", bp.length())},
+                {"axis_interpolation_error", fmt::format("{:.3g}", axis_interpolation_error(bp))},
+                {"axis_warning", axis_warning},
                 {"psi_threshold", fmt::format("{:.17g}", bp.psi_th)},
                 {"phase_B", fmt::format("{:.17g}", ctx.axis.B)},
                 {"phase_B_source", scene.phase->name() == "gaussian" ? "exact" : "equivalent_B = (1 - g) / 2"},

@@ -13,8 +13,12 @@ namespace {
 // the term is its limit 0, never inf * 0 = NaN. Finite f > 0 gives T * f exactly.
 inline double attenuated(double T, double f) { return T > 0 && f > 0 && f < kInf ? T * f : 0.0; }
 
-BeamParams make_params(const Scene& scene, int beam, const RenderOptions& opt, const BeamExtent& ext) {
-  return compute_beam_params(axis_medium(scene, beam), opt.axis_samples, ext.axis, opt.m2, opt.psi_th);
+BeamParams make_params(const Scene& scene, int beam, const RenderOptions& opt, const BeamExtent& ext,
+                       std::string* warning) {
+  const AxisMedium m = axis_medium(scene, beam);
+  const AxisSampling a = choose_axis_samples(m, opt.axis_samples, ext.axis);  // beam_params.h, issue 16 item 15
+  *warning = a.warning;
+  return compute_beam_params(m, a.samples, ext.axis, opt.m2, opt.psi_th);
 }
 }  // namespace
 
@@ -23,7 +27,7 @@ ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int bea
       beam_(scene.beams[beam]),
       opt_(opt),
       ext_(beam_extent(scene, geometry, beam, opt)),
-      params_(make_params(scene, beam, opt, ext_)),
+      params_(make_params(scene, beam, opt, ext_, &axis_warning_)),
       single_(scene, geometry, beam),
       ms_(opt.ms, *scene.phase, scene.medium.sigma_s),
       tube_(beam_, params_, scene.medium, opt.psi_th),

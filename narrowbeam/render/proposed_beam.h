@@ -44,6 +44,7 @@ class ProposedBeam {
   const BeamParams& params() const { return params_; }
   const BoundaryTube& tube() const { return tube_; }
   const BeamExtent& extent() const { return ext_; }
+  const std::string& axis_warning() const { return axis_warning_; }  // choose_axis_samples' warning, or ""
 
  private:
   double ms_phase_at(const Vec3& local, const Vec3& d_local, double zeta_z) const;
@@ -61,6 +62,7 @@ class ProposedBeam {
   const BeamLight& beam_;
   RenderOptions opt_;
   BeamExtent ext_;
+  std::string axis_warning_;  // before params_: filled while params_ is made
   BeamParams params_;
   SingleScatter single_;
   MsPhase ms_;

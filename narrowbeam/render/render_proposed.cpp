@@ -25,7 +25,11 @@ class ProposedMethod : public Method {
     const Geometry geometry = scene.make_geometry();
     std::vector<ProposedBeam> beams;
     beams.reserve(scene.beams.size());
-    for (size_t b = 0; b < scene.beams.size(); ++b) beams.emplace_back(scene, geometry, static_cast<int>(b), opt);
+    for (size_t b = 0; b < scene.beams.size(); ++b) {
+      beams.emplace_back(scene, geometry, static_cast<int>(b), opt);
+      if (!beams.back().axis_warning().empty() && !settings.quiet)
+        fmt::print(stderr, "beam {}: {}\n", b, beams.back().axis_warning());
+    }
     const double pre = now_seconds() - t_pre;
     const double t_splat = now_seconds();
     std::vector<double> pencil(static_cast<size_t>(cam.width()) * cam.height(), 0.0);
@@ -65,12 +69,16 @@ class ProposedMethod : public Method {
             ? "P_MS = exp(-theta^2/(2u))/N, u = 1 - exp(-l), l = sigma_s (1-g) zeta(z) d/z, r_z = z/3, d = z/3 + |r - r_z|"
             : "P_MS = p(theta/sqrt(u))/N, u = 1 - exp(-l), l = sigma_s zeta(z) d/z, r_z = z/3, d = z/3 + |r - r_z|";
     r.out.meta["psi_threshold"] = fmt::format("{}", opt.psi_th);
-    r.out.meta["axis_samples"] = std::to_string(opt.axis_samples);
-    std::string axes, reach;
+    // Per beam, comma separated: the samples used (choose_axis_samples) and their estimated error.
+    std::string axes, reach, samples, interp;
     for (const ProposedBeam& b : beams) {
+      samples += fmt::format("{}{}", samples.empty() ? "" : ",", b.params().z.size() - 1);
+      interp += fmt::format("{}{:.3g}", interp.empty() ? "" : ",", axis_interpolation_error(b.params()));
       axes += fmt::format("{}{}", axes.empty() ? "" : ",", b.extent().axis);
       reach += fmt::format("{}{}", reach.empty() ? "" : ",", b.extent().reach);
     }
+    r.out.meta["axis_samples"] = samples;
+    r.out.meta["axis_interpolation_error"] = interp;
     r.out.meta["axis_length"] = axes;
     r.out.meta["reach"] = reach;
     // Tube statistics: share of pixels marched and mean marched fraction of the view rays.

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -225,12 +226,47 @@ BeamParams::At BeamParams::at(double zq) const {
   return {lerp(zeta), lerp(M0), lerp(M2), lerp(alpha), lerp(beta), rt};
 }
 
-BeamParams beam_params_for_scene(const Scene& scene, int beam, double min_length) {
+AxisSampling choose_axis_samples(const AxisMedium& m, int requested, double length) {
+  AxisSampling a;
+  const double tau = m.sigma_t * m.zeta(length);  // optical depth of the whole axis
+  const double need = std::isfinite(tau) ? std::ceil(tau / kAxisTauStep) : kInf;
+  if (requested != kDefaultAxisSamples) {
+    a.samples = requested;
+    if (need > requested)
+      a.warning = fmt::format("narrowbeam: warning: axis_samples {} gives {:.3g} mean free paths per step (more than {}): "
+                              "alpha and beta are interpolated coarsely, see axis_interpolation_error; {:.0f} would do",
+                              requested, tau / requested, kAxisTauStep, need);
+    return a;
+  }
+  a.samples = static_cast<int>(std::clamp(need, static_cast<double>(kDefaultAxisSamples), double{kMaxAutoAxisSamples}));
+  if (need > kMaxAutoAxisSamples)
+    a.warning = fmt::format("narrowbeam: warning: the axis is {:.3g} mean free paths long; {} samples give {:.3g} per "
+                            "step (more than {}), see axis_interpolation_error",
+                            tau, a.samples, tau / a.samples, kAxisTauStep);
+  return a;
+}
+
+double axis_interpolation_error(const BeamParams& bp) {
+  double worst = 0;
+  const size_t n = bp.z.size();
+  for (size_t k = 3; k + 1 < n; k += 2) {  // from k = 3: alpha(0) = 0 by definition (no light scattered yet)
+    if (!(bp.alpha[k] > 1e-280)) continue;
+    for (const std::vector<double>* v : {&bp.alpha, &bp.beta}) {
+      const double mid = 0.5 * ((*v)[k - 1] + (*v)[k + 1]);
+      worst = std::max(worst, std::abs(mid - (*v)[k]) / std::abs((*v)[k]));
+    }
+  }
+  return 0.25 * worst;
+}
+
+BeamParams beam_params_for_scene(const Scene& scene, int beam, double min_length, std::string* warning) {
   const NarrowBeamOptions& o = scene.narrowbeam;
   const double L = std::max(o.axis_length, min_length);
   if (!(L > 0)) throw InputError(fmt::format("{}: narrowbeam.axis_length: the axis needs a positive length", scene.source));
-  return compute_beam_params(axis_medium(scene, beam), o.axis_samples, L, parse_m2_variant(o.m2_variant),
-                             o.psi_threshold);
+  const AxisMedium m = axis_medium(scene, beam);
+  const AxisSampling a = choose_axis_samples(m, o.axis_samples, L);
+  if (warning) *warning = a.warning;
+  return compute_beam_params(m, a.samples, L, parse_m2_variant(o.m2_variant), o.psi_threshold);
 }
 
 }  // namespace bs::nb

@@ -76,10 +76,34 @@ std::vector<double> M2_direct(const AxisMedium& m, const std::vector<double>& z,
 // at density jumps). Kept as the form the paper prints, for tests and the benchmark.
 std::vector<double> M2_running_F(const AxisMedium& m, int n, double length);
 
+// The axis step (issue 16, item 15). alpha and beta are interpolated linearly
+// between samples; with 2.4 mean free paths per step (z_max 1e4, 4096
+// samples) the first Psi bins came out 5-44% low, silently. The default
+// narrowbeam.axis_samples (kDefaultAxisSamples; the scene cannot tell a default
+// from an explicit 4096) means automatic: at least 4096 samples and at most
+// kAxisTauStep optical depth (sigma_t zeta) per step, up to kMaxAutoAxisSamples.
+// Any other value is used as given, with a warning when a step is optically
+// thicker than kAxisTauStep.
+inline constexpr int kDefaultAxisSamples = 4096;
+inline constexpr double kAxisTauStep = 0.25;
+inline constexpr int kMaxAutoAxisSamples = 1 << 20;
+struct AxisSampling {
+  int samples = 0;      // steps to use
+  std::string warning;  // "" or one line for stderr
+};
+AxisSampling choose_axis_samples(const AxisMedium& m, int requested, double length);
+// Estimated relative interpolation error of alpha and beta in the table:
+// the largest deviation of every odd sample from the line through its two
+// neighbours (the error of a table of half the samples), relative to the
+// sample's value, divided by 4 (second order in the step). Samples where
+// alpha is 0 or below 1e-280 are skipped. Recorded as meta "axis_interpolation_error".
+double axis_interpolation_error(const BeamParams& bp);
+
 // Beam parameters of scene beam `beam` with the scene's narrowbeam options
 // (m2_variant, axis_samples, psi_threshold); the axis covers
 // max(narrowbeam.axis_length, min_length) (axis_length 0 = automatic: min_length).
-BeamParams beam_params_for_scene(const Scene& scene, int beam, double min_length);
+// The samples follow choose_axis_samples; its warning goes to *warning if given.
+BeamParams beam_params_for_scene(const Scene& scene, int beam, double min_length, std::string* warning = nullptr);
 
 // Smallest r with psi_heuristic(alpha, beta, r) <= psi_th (Eq. 55; Psi falls
 // monotonically in r). 0 if alpha = 0, +inf if psi_th <= 0.

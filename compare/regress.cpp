@@ -158,6 +158,16 @@ std::vector<std::string> write_baseline(const json& old_baseline, const std::str
     const std::string ch = r.at("kind") == "psi" ? "psi" : "medium";
     Image slim(full.width, full.height);
     slim.meta = full.meta;
+    // The repository is read on other machines: no folder of this one in it.
+    if (const auto jt = slim.meta.find("job"); jt != slim.meta.end()) {
+      json jr = json::parse(jt->second, nullptr, false);
+      if (jr.is_object()) {
+        jr.erase("base_dir");
+        jr.erase("configs");
+        jt->second = jr.dump();
+      }
+    }
+    slim.meta.erase("content_hash");  // of the full cache file, not of this slim copy
     for (const std::string& c : {ch, ch + ".var"})
       if (full.channel_index(c) >= 0) slim.add_channel(c) = full.channel(c);
     write_exr((dir / file).string(), slim);

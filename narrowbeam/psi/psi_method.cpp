@@ -134,6 +134,7 @@ class PsiMethod final : public Method {
                 {"geometry", scene.has_geometry() ? "ignored: the models describe a beam in a free medium, as photon_count does"
                                                   : "none"},
                 {"interrupted", res.interrupted ? "true" : "false"}};
+    if (axis_warning.empty()) img.meta.erase("axis_warning");  // EXR drops empty attributes
     return res;
   }
 

@@ -195,3 +195,25 @@ TEST_CASE("cache: a target-noise reference runs a pilot, then the budget that re
   CHECK(g->total_runs() == 0);
   fs::remove_all(dir);
 }
+
+TEST_CASE("cache: a result with an empty metadata value loads back (EXR does not store empty attributes)",
+          "[compare][cache]") {
+  const std::string dir = test::temp_dir("cache-empty-meta");
+  auto f = test::make_fakes();
+  const Plan p = plan_of(test::test_sweep(), *f);
+  const Cache c(dir);
+  bs::RunResult r;
+  r.out = bs::Image(12, 8);
+  r.out.add_channel("medium");
+  r.out.add_channel("medium.var");
+  r.out.meta["axis_warning"] = "";
+  r.samples_done = 1;
+  const Job* image_job = nullptr;
+  for (const auto& j : p.jobs)
+    if (j.kind == "image" && !image_job) image_job = &j;
+  REQUIRE(image_job);
+  c.store(*image_job, r);
+  CHECK(c.has(*image_job));
+  CHECK_FALSE(fs::exists(c.path(image_job->key) + ".bad"));
+  fs::remove_all(dir);
+}

@@ -243,7 +243,7 @@ SweepRun run_sweep(const Sweep& s, const MethodRegistry& reg, const Cache& cache
     // whose floor is still above its target grows by at least one chunk a wave.
     if (r.interrupted || r.failed || out.plan.pending_references == 0 || wave >= kMaxWaves) break;
     if (!opt.quiet)
-      fmt::print(stderr, "compare: {} pilot runs measured the references' noise; planning their final budgets\n",
+      fmt::print(stderr, "compare: {} references had their pilot runs or chunks; planning them again\n",
                  out.plan.pending_references);
   }
   if (out.plan.pending_references && !out.exec.interrupted && !out.exec.failed)

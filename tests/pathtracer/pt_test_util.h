@@ -13,6 +13,17 @@ namespace bs::ptt {
 
 inline Scene scene_from(const nlohmann::json& j) { return parse_scene(j, "test-scene", BS_SOURCE_DIR); }
 
+// The whole-path MIS scene: source and camera outside a slab, so that every
+// technique (camera paths, light tracing, joins) has finite variance; 8x6.
+inline Scene mis_slab_scene() {
+  using nlohmann::json;
+  return scene_from(
+      {{"medium", {{"sigma_t", 1.0}, {"albedo", 0.9}, {"slab", {{"z0", -1}, {"z1", 1}}}}},
+       {"phase", {{"type", "gaussian"}, {"B", 0.1}}},
+       {"beams", json::array({{{"position", {-4, 0, -1.5}}, {"direction", {1, 0, 0.5}}, {"B_l", 0.02}}})},
+       {"camera", {{"position", {0, 0, 4}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 70}, {"width", 8}, {"height", 6}}}});
+}
+
 inline RunResult render(const Scene& s, const pt::PathTracerOptions& o, uint64_t spp, uint64_t seed = 7, int threads = 2,
                         const Image* resume = nullptr) {
   ThreadLimit limit(threads);

@@ -89,13 +89,7 @@ TEST_CASE("whole-path MIS: camera paths alone equal camera paths with light trac
   // Source and camera outside a slab, so that every technique has finite
   // variance; Russian roulette from the first event and a depth cap, so that
   // the shares are tested where the techniques' path sets and densities differ.
-  const json j = {{"medium", {{"sigma_t", 1.0}, {"albedo", 0.9}, {"slab", {{"z0", -1}, {"z1", 1}}}}},
-                  {"phase", {{"type", "gaussian"}, {"B", 0.1}}},
-                  {"beams", json::array({{{"position", {-4, 0, -1.5}}, {"direction", {1, 0, 0.5}}, {"B_l", 0.02}}})},
-                  {"camera",
-                   {{"position", {0, 0, 4}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 70}, {"width", 8},
-                    {"height", 6}}}};
-  const Scene sc = ptt::scene_from(j);
+  const Scene sc = ptt::mis_slab_scene();
   for (const int max_depth : {4, 1024}) {
     auto go = [&](const std::string& st, uint64_t spp, uint64_t seed) {
       PathTracerOptions o;

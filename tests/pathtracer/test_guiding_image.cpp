@@ -24,14 +24,6 @@ namespace {
 
 using G = PathTracerOptions::Guiding;
 
-Scene slab_scene() {
-  return ptt::scene_from(
-      {{"medium", {{"sigma_t", 1.0}, {"albedo", 0.9}, {"slab", {{"z0", -1}, {"z1", 1}}}}},
-       {"phase", {{"type", "gaussian"}, {"B", 0.1}}},
-       {"beams", json::array({{{"position", {-4, 0, -1.5}}, {"direction", {1, 0, 0.5}}, {"B_l", 0.02}}})},
-       {"camera", {{"position", {0, 0, 4}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 70}, {"width", 8}, {"height", 6}}}});
-}
-
 PathTracerOptions options(const std::string& strategies, bool pool, G light, G camera, double thinning) {
   PathTracerOptions o;
   set_strategies(o, strategies);
@@ -65,7 +57,7 @@ void check_guided(const Image& img, bool light, bool camera) {
 }  // namespace
 
 TEST_CASE("guided and pooled images agree with pt-2's estimator", "[pathtracer][guiding][agreement]") {
-  const Scene sc = slab_scene();
+  const Scene sc = ptt::mis_slab_scene();
   const Image ref = ptt::render(sc, options("dist+eq+lt+join", false, G::Off, G::Off, 0), 3072, 31).out;
   struct Case {
     std::string name, strategies;
@@ -91,7 +83,7 @@ TEST_CASE("guided and pooled images agree with pt-2's estimator", "[pathtracer][
 TEST_CASE("guided camera paths alone agree with unguided ones", "[pathtracer][guiding][agreement]") {
   // Camera paths without light subpaths: the guided throughput (phase / mixture
   // density) and the last-vertex strategies' balance on guided segments, alone.
-  const Scene sc = slab_scene();
+  const Scene sc = ptt::mis_slab_scene();
   const Image plain = ptt::render(sc, options("dist+eq", false, G::Off, G::Off, 0), 4096, 41).out;
   const Image guided = ptt::render(sc, options("dist+eq", false, G::Off, G::On, 0), 4096, 42).out;
   check_guided(guided, false, true);
@@ -99,7 +91,7 @@ TEST_CASE("guided camera paths alone agree with unguided ones", "[pathtracer][gu
 }
 
 TEST_CASE("guided runs: bit-identical for 1 and 2 threads and through resume", "[pathtracer][guiding][determinism]") {
-  const Scene sc = slab_scene();
+  const Scene sc = ptt::mis_slab_scene();
   const PathTracerOptions o = options("full", true, G::On, G::On, 0.05);
   const RunResult a = ptt::render(sc, o, 24, 5, 1), b = ptt::render(sc, o, 24, 5, 2);
   REQUIRE(a.out.channels == b.out.channels);

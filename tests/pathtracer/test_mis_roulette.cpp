@@ -31,16 +31,6 @@ namespace {
 
 using G = PathTracerOptions::Guiding;
 
-// test_agreement.cpp's whole-path MIS scene: source and camera outside a
-// slab, so that every technique has finite variance.
-Scene slab_scene() {
-  return ptt::scene_from(
-      {{"medium", {{"sigma_t", 1.0}, {"albedo", 0.9}, {"slab", {{"z0", -1}, {"z1", 1}}}}},
-       {"phase", {{"type", "gaussian"}, {"B", 0.1}}},
-       {"beams", json::array({{{"position", {-4, 0, -1.5}}, {"direction", {1, 0, 0.5}}, {"B_l", 0.02}}})},
-       {"camera", {{"position", {0, 0, 4}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 70}, {"width", 8}, {"height", 6}}}});
-}
-
 struct Case {
   std::string name, strategies;
   bool pool = true;
@@ -88,7 +78,7 @@ void agree(const Image& ref, const Image& img, const std::string& ch, const std:
 
 TEST_CASE("MIS under connection roulette and a small pool: all techniques equal camera paths alone",
           "[pathtracer][agreement]") {
-  const Scene sc = slab_scene();
+  const Scene sc = ptt::mis_slab_scene();
   Case r{"camera paths alone", "dist+eq"};
   r.thinning = 0;
   const Image ref = ptt::render(sc, options(r), 8192, 51).out;

@@ -7,11 +7,12 @@ import os
 import pathlib
 import resource
 import stat
+import struct
 import subprocess
 
 import pytest
 
-from conftest_tools import REPO, TOOLS  # noqa: E402
+from conftest_tools import REPO, TOOLS, need  # noqa: E402
 
 BASE = json.loads((REPO / "scenes" / "paper_like.json").read_text())
 
@@ -241,10 +242,10 @@ def test_non_regular_resume_refused(tmp_path, label, kind):
     assert out.read_bytes() == b"precious"
 
 
-def test_nonfinite_output_is_an_error(tmp_path):
+def test_stiff_density_renders_finite(tmp_path):
     """Exponential density of scale height 1e-300: `narrowbeam render --method proposed`
-    wrote an all-NaN image and exited 0. Now: exit 3, one line naming the count and
-    the channel, the old output untouched, the image kept as OUT.nonfinite.exr."""
+    wrote an all-NaN image and exited 0 (inf density times zero transmittance). Now
+    every method takes the thin-layer limit: exit 0 and a finite image."""
     if not available("narrowbeam render"):
         pytest.skip("narrowbeam not built")
 
@@ -253,14 +254,50 @@ def test_nonfinite_output_is_an_error(tmp_path):
         s["camera"]["width"], s["camera"]["height"] = 24, 16
 
     scene = scene_with(tmp_path, mutate)
+    for method in ("single", "direct", "proposed"):
+        out = tmp_path / f"render_{method}.exr"
+        p = subprocess.run([str(TOOLS["narrowbeam"]), "render", str(scene), "--method", method, "--out", str(out),
+                            "--quiet"], capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+        assert p.returncode == 0, (method, p.stderr)
+        assert out.is_file() and not (tmp_path / f"render_{method}.nonfinite.exr").exists()
+
+
+def test_nonfinite_output_is_an_error(tmp_path):
+    """No tool exits 0 with non-finite output. A path tracer resume file whose
+    (range-checked) state bits of one pixel spell a NaN makes the resumed image
+    non-finite: exit 3, one line naming the count and the channel, the old output
+    untouched, the image kept as OUT.nonfinite.exr."""
+    exe = need("pathtracer")
+    OpenEXR = pytest.importorskip("OpenEXR")
+    scene = scene_with(tmp_path, lambda s: s["camera"].update({"width": 8, "height": 6}))
+    first = tmp_path / "first.exr"
+    common = [str(exe), str(scene), "--seed", "3", "--quiet"]
+    assert subprocess.run(common + ["--spp", "2", "--out", str(first)], capture_output=True, timeout=120).returncode == 0
+    f = OpenEXR.InputFile(str(first))
+    header = f.header()
+    planes = {c: bytearray(f.channel(c, _float_type())) for c in header["channels"]}
+    f.close()
+    # The first moment of pixel 0 of 'medium' as the double 0x7FF8000000000000 (a
+    # quiet NaN), in the film's three 21-bit floats: 0x7FF8000000000000 >> 42 = 2096640.
+    for k, v in ((0, 2096640.0), (1, 0.0), (2, 0.0)):
+        planes[f"pt.state.medium.s1.{k}"][0:4] = struct.pack("<f", v)
+    corrupt = tmp_path / "corrupt.exr"
+    o = OpenEXR.OutputFile(str(corrupt), header)
+    o.writePixels({c: bytes(b) for c, b in planes.items()})
+    o.close()
     out = tmp_path / "render.exr"
     out.write_bytes(b"precious")
-    p = subprocess.run([str(TOOLS["narrowbeam"]), "render", str(scene), "--method", "proposed", "--out", str(out),
-                        "--quiet"], capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    p = subprocess.run(common + ["--spp", "4", "--resume", str(corrupt), "--out", str(out)], capture_output=True,
+                       text=True, timeout=120, stdin=subprocess.DEVNULL)
     lines = [l for l in p.stderr.splitlines() if l.strip()]
     assert p.returncode == 3, p.stderr
     assert len(lines) == 1, lines
     assert "non-finite" in lines[0] and "'medium'" in lines[0], lines[0]
     assert out.read_bytes() == b"precious"
     assert (tmp_path / "render.nonfinite.exr").is_file()
+
+
+def _float_type():
+    import Imath
+    return Imath.PixelType(Imath.PixelType.FLOAT)
     assert not (tmp_path / "render.png").exists()

@@ -57,10 +57,9 @@ int make_reference(const ReferenceOptions& o, const Cache& cache, const ExecOpti
   Image& img = ref->out;
   const std::string ch = value_channel(o.kind);
   const Region region = make_region(o.kind, img.width, img.height, s.metrics);
-  const double nf = img.channel_index(ch + ".var") < 0
-                        ? std::numeric_limits<double>::quiet_NaN()
-                        : compute_metrics(img.channel(ch), nullptr, img.channel(ch), &img.channel(ch + ".var"), region,
-                                          s.metrics).noise_floor;
+  const double nf = reference_noise_floor(o.kind, img.width, img.height, img.channel(ch),
+                                          img.channel_index(ch + ".var") < 0 ? nullptr : &img.channel(ch + ".var"),
+                                          s.metrics);
   img.meta["reference_noise_floor"] = fmt::format("{:.9g}", nf);
   img.meta["reference_region"] = region.description;
   img.meta["reference_seconds"] = fmt::format("{:.6g}", ref->run_seconds + ref->preprocess_seconds);

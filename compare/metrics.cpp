@@ -64,6 +64,12 @@ double variance_dof_of(const Image& out) {
   }
 }
 
+double reference_noise_floor(const std::string& kind, int width, int height, const std::vector<float>& value,
+                             const std::vector<float>* var, const MetricsSpec& m) {
+  if (!var) return std::numeric_limits<double>::infinity();
+  return compute_metrics(value, nullptr, value, var, make_region(kind, width, height, m), m).noise_floor;
+}
+
 Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x_var, const std::vector<float>& ref,
                         const std::vector<float>* ref_var, const Region& region, const MetricsSpec& m,
                         VarianceDof dof) {

@@ -111,6 +111,12 @@ std::pair<double, double> fieller_interval(double S, double T, double v_s, doubl
 // The variance-estimate degrees of freedom an output's metadata records (0 if none).
 double variance_dof_of(const Image& out);
 
+// A reference's own noise floor over the metric region of its kind (what an
+// exact method would score as rel_rms), from its value plane and variance
+// plane; +inf without a variance plane. What target-noise references aim at.
+double reference_noise_floor(const std::string& kind, int width, int height, const std::vector<float>& value,
+                             const std::vector<float>* var, const MetricsSpec& m);
+
 // The metrics as the fields of a results row (docs/compare-output.md):
 // error, error_lo, error_hi, resolved, rel_rms, rel_rms_se, rel_bias, rel_bias_se, max_rel, p95_rel, noise_floor,
 // above_noise, method_noise (null unless the method has a variance) and

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <limits>
 
 #include "core/error.h"
 #include "core/fileio.h"
@@ -138,15 +137,6 @@ Job make_job(const std::string& role, const std::string& kind, const std::string
 
 namespace {
 
-// Noise floor of a reference's value channel over the metric region, from
-// its mean and variance planes; +inf where it has no variance.
-double noise_floor_of(const std::string& kind, int w, int h, const std::vector<float>& mean,
-                      const std::vector<float>* var, const MetricsSpec& m) {
-  if (!var) return std::numeric_limits<double>::infinity();
-  const Region region = make_region(kind, w, h, m);
-  return compute_metrics(mean, nullptr, mean, var, region, m).noise_floor;
-}
-
 // Reference budget reaching the target noise, from the pilot's noise floor;
 // 0 while the pilot is not in the cache.
 uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* cache, const MetricsSpec& m) {
@@ -156,7 +146,7 @@ uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* ca
   const std::string ch = value_channel(pilot.kind);
   const Image& im = res->out;
   if (im.channel_index(ch + ".var") < 0) return r.budget;
-  const double nf0 = noise_floor_of(pilot.kind, im.width, im.height, im.channel(ch), &im.channel(ch + ".var"), m);
+  const double nf0 = reference_noise_floor(pilot.kind, im.width, im.height, im.channel(ch), &im.channel(ch + ".var"), m);
   // Noise falls as 1/sqrt(budget): the budget that reaches the target, 10%
   // over for the pilot's own noise, in whole multiples of the pilot's.
   if (!std::isfinite(nf0)) return r.max_budget;
@@ -204,7 +194,7 @@ uint64_t target_chunks(uint64_t& present, const ReferenceSpec& r, const std::fun
     mean[p] = static_cast<float>(s1[p] / n_total);
     var[p] = static_cast<float>(s2[p] / (n_total * n_total));
   }
-  const double nf = noise_floor_of(chunk(0).kind, w, h, mean, has_var ? &var : nullptr, m);
+  const double nf = reference_noise_floor(chunk(0).kind, w, h, mean, has_var ? &var : nullptr, m);
   if (nf <= r.target_noise || n >= r.max_chunks) return n;
   const double want = std::isfinite(nf) ? std::ceil(1.1 * static_cast<double>(n) * nf * nf / (r.target_noise * r.target_noise))
                                         : static_cast<double>(r.max_chunks);

@@ -27,7 +27,7 @@ const std::vector<std::string>& result_columns() {
       "wall_time_s", "preprocess_s", "reference",     "reference_time_s", "output",   "reference_output",
       "seed",        "method_noise", "rel_rms_se",    "elements",   "samples_done", "rel_bias",
       "rel_bias_se", "error",        "error_lo",      "error_hi",   "resolved",       "timing_repeats",
-      "timing"};
+      "timing",      "rel_mse",      "rel_mse_bias"};
   return c;
 }
 
@@ -83,7 +83,7 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
   if (xo.width != ro.width || xo.height != ro.height)
     throw std::runtime_error(fmt::format("{}: {} output is {}x{}, its reference {}x{}", row.config_id, row.method,
                                          xo.width, xo.height, ro.width, ro.height));
-  const Region region = make_region(row.kind, ro.width, ro.height, plan.metrics);
+  const Region region = make_region(row.kind, ro.width, ro.height, plan.metrics, psi_dr_of(ro));
   const auto* xv = xo.channel_index(ch + ".var") >= 0 ? &xo.channel(ch + ".var") : nullptr;
   const auto* rv = ro.channel_index(ch + ".var") >= 0 ? &ro.channel(ch + ".var") : nullptr;
   const Metrics m = compute_metrics(xo.channel(ch), xv, ro.channel(ch), rv, region, plan.metrics,

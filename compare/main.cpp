@@ -5,6 +5,7 @@
 //   compare collect PLAN.json|SWEEP.json             results table from the cache alone
 //   compare regress [--update]        the accuracy regression suite against tests/baselines/
 //   compare score REF.exr MINE.exr    an outside renderer's output against a reference
+//   compare diff OUT_A OUT_B          two output folders row by row: what changed beyond the noise
 //   compare reference SCENE.json --chunk-budget B --target-noise X --out REF.exr
 //                                     a reference EXR alone, in chunks (make_reference.h)
 // Formats: docs/sweep-format.md, docs/compare-output.md.
@@ -32,6 +33,7 @@
 #include "methods.h"
 #include "regress.h"
 #include "score.h"
+#include "diff.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -135,6 +137,7 @@ void print_score(const Score& r, const ScoreOptions& o) {
   fmt::print("  rel. RMS error  {:.4g} +- {:.2g} (noise included)\n", m.rel_rms, m.rel_rms_se);
   fmt::print("  noise floor     {:.4g} (the reference's own; an exact method would score this rel. RMS)\n", m.noise_floor);
   fmt::print("  max / p95 rel.  {:.4g} / {:.4g}\n", m.max_rel, m.p95_rel);
+  fmt::print("  relMSE          {:.4g} (noise out: {:.4g})\n", m.rel_mse, m.rel_mse_bias);
   if (r.cand_has_var) fmt::print("  candidate noise {:.4g}\n", m.method_noise);
   if (std::isfinite(o.time_s)) fmt::print("  time            {:.4g} s\n", o.time_s);
   for (const auto& w : r.warnings) fmt::print(stderr, "compare: warning: {}\n", w);
@@ -200,7 +203,8 @@ int main(int argc, char** argv) {
   sc->add_option("--kind", so.kind, "image | psi (default: psi if the reference has channel psi)");
   sc->add_option("--channel", so.channel, "The candidate's value channel (default: medium for images, psi for Psi)");
   sc->add_option("--time", so.time_s, "The candidate's run time in seconds, recorded with the score")->check(CLI::NonNegativeNumber);
-  sc->add_option("--psi-axis-bins", so.metrics.psi_axis_bins, "Psi: r bins left out at the axis")->check(CLI::Range(0, 1000000))->capture_default_str();
+  sc->add_option("--psi-axis-radius", so.metrics.psi_axis_radius, "Psi: bins whose inner edge is inside this radius (length units) are left out")->check(CLI::Range(0.0, 1e9))->capture_default_str();
+  sc->add_option("--psi-axis-bins", so.metrics.psi_axis_bins, "Psi: instead of the radius, leave out this many r bins at the axis")->check(CLI::Range(0, 1000000));
   sc->add_option("--floor-fraction", so.metrics.floor_fraction, "eps_floor of max_rel, as a fraction of max |ref|")->check(CLI::Range(0.0, 1.0))->capture_default_str();
   sc->add_option("--above-noise-factor", so.metrics.above_noise_factor, "above_noise (kept for old readers): rel_rms > factor x noise floor")->check(CLI::PositiveNumber)->capture_default_str();
   sc->add_option("--resolve-width", so.metrics.resolve_width, "resolved: the error's 95% half-width <= max(this, fraction x error)")->check(CLI::PositiveNumber)->capture_default_str();
@@ -208,6 +212,13 @@ int main(int argc, char** argv) {
   sc->add_option("--json", json_out, "Also write the score as JSON to this file");
   sc->add_option("--map", map_out, "Also write error maps (error, rel_error, z, scored) as EXR");
   sc->add_option("--max-rel-rms", max_rel_rms, "Exit 1 if rel_rms exceeds this (or is not finite): a gate for your own CI")->check(CLI::NonNegativeNumber);
+  CLI::App* df = app.add_subcommand("diff", "Two output folders row by row: each error's change and whether it exceeds both runs' noise (exit 1 if any row got significantly worse)");
+  std::string diff_a, diff_b, diff_json_out;
+  DiffOptions dopt;
+  df->add_option("a", diff_a, "Output folder A (the old version)")->required();
+  df->add_option("b", diff_b, "Output folder B (the new version)")->required();
+  df->add_option("--alpha", dopt.alpha, "Family-wise false-alarm rate over the compared rows")->check(CLI::Range(1e-9, 0.5))->capture_default_str();
+  df->add_option("--json", diff_json_out, "Also write the comparison as JSON to this file");
   CLI::App* rf = app.add_subcommand("reference", "Make one scene's reference EXR in chunks (cached; extend it later with a lower target)");
   ReferenceOptions ro;
   rf->add_option("scene", ro.scene, "Scene file (JSON)")->required();
@@ -220,7 +231,8 @@ int main(int argc, char** argv) {
   rf->add_option("--max-chunks", ro.max_chunks, "At most this many chunks (with --target-noise)")->check(CLI::Range(uint64_t{1}, uint64_t{100000}))->capture_default_str();
   rf->add_option("--chunks", ro.chunks, "This many chunks (without --target-noise)")->check(CLI::Range(uint64_t{1}, uint64_t{100000}))->excludes(tn);
   rf->add_option("--set", ro.set, "Scene override field=value (repeatable)");
-  rf->add_option("--psi-axis-bins", ro.metrics.psi_axis_bins, "Psi: r bins left out of the noise floor at the axis")->check(CLI::Range(0, 1000000))->capture_default_str();
+  rf->add_option("--psi-axis-radius", ro.metrics.psi_axis_radius, "Psi: bins whose inner edge is inside this radius (length units) are left out of the noise floor")->check(CLI::Range(0.0, 1e9))->capture_default_str();
+  rf->add_option("--psi-axis-bins", ro.metrics.psi_axis_bins, "Psi: instead of the radius, leave out this many r bins at the axis")->check(CLI::Range(0, 1000000));
   add_exec(rf);
   if (const int rc = bs::parse_cli(app, argc, argv, "compare"); rc >= 0) return rc;
 
@@ -352,6 +364,13 @@ int main(int argc, char** argv) {
         return 1;
       }
       return 0;
+    }
+    if (app.got_subcommand(df)) {
+      if (!diff_json_out.empty()) bs::check_writable(diff_json_out);
+      const DiffResult d = diff_folders(diff_a, diff_b, dopt);
+      fmt::print("{}", diff_text(d, diff_a, diff_b));
+      if (!diff_json_out.empty()) bs::atomic_write_text(diff_json_out, diff_json(d, diff_a, diff_b).dump(2) + "\n");
+      return d.worse > 0 ? 1 : 0;
     }
     if (app.got_subcommand(rf)) return make_reference(ro, Cache(cache), ex, command);
     ropt.exec = ex;

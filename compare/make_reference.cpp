@@ -32,7 +32,7 @@ json reference_sweep(const ReferenceOptions& o) {
           {"kinds", {o.kind}},
           {"methods", json::array()},
           {"reference", {{o.kind, ref}}},
-          {"metrics", {{"psi_axis_bins", o.metrics.psi_axis_bins}, {"floor_fraction", o.metrics.floor_fraction}}}};
+          {"metrics", metrics_spec_json(o.metrics)}};
 }
 
 int make_reference(const ReferenceOptions& o, const Cache& cache, const ExecOptions& ex, const std::string& command) {
@@ -56,10 +56,10 @@ int make_reference(const ReferenceOptions& o, const Cache& cache, const ExecOpti
   if (!ref) throw std::runtime_error("compare reference: a chunk vanished from the cache " + cache.dir());
   Image& img = ref->out;
   const std::string ch = value_channel(o.kind);
-  const Region region = make_region(o.kind, img.width, img.height, s.metrics);
+  const Region region = make_region(o.kind, img.width, img.height, s.metrics, psi_dr_of(img));
   const double nf = reference_noise_floor(o.kind, img.width, img.height, img.channel(ch),
                                           img.channel_index(ch + ".var") < 0 ? nullptr : &img.channel(ch + ".var"),
-                                          s.metrics);
+                                          s.metrics, psi_dr_of(img));
   img.meta["reference_noise_floor"] = fmt::format("{:.9g}", nf);
   img.meta["reference_region"] = region.description;
   img.meta["reference_seconds"] = fmt::format("{:.6g}", ref->run_seconds + ref->preprocess_seconds);

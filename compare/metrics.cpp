@@ -1,6 +1,7 @@
 #include "metrics.h"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -9,18 +10,46 @@
 
 namespace bs::cmp {
 
-Region make_region(const std::string& kind, int width, int height, const MetricsSpec& m) {
+Region make_region(const std::string& kind, int width, int height, const MetricsSpec& m, double dr) {
   Region r;
   r.mask.assign(static_cast<size_t>(width) * height, 1);
-  if (kind == "psi" && m.psi_axis_bins > 0) {
-    for (int i = 0; i < height; ++i)
-      for (int j = 0; j < std::min(m.psi_axis_bins, width); ++j) r.mask[static_cast<size_t>(i) * width + j] = 0;
-    r.description = m.psi_axis_bins == 1 ? "psi bins r >= dr (axis spike excluded)"
-                                         : fmt::format("psi bins r >= {} dr (axis spike excluded)", m.psi_axis_bins);
-  } else {
-    r.description = kind == "psi" ? "all psi bins" : "all pixels";
+  if (kind != "psi") {
+    r.description = "all pixels";
+    return r;
   }
+  int j_min = 0;  // r bins j < j_min are left out
+  if (m.psi_axis_bins >= 0) {
+    j_min = std::min(m.psi_axis_bins, width);
+    r.description = j_min == 0   ? "all psi bins"
+                    : j_min == 1 ? "psi bins r >= dr (axis spike excluded)"
+                                 : fmt::format("psi bins r >= {} dr (axis spike excluded)", j_min);
+  } else if (m.psi_axis_radius > 0 && !(dr > 0)) {
+    // Every beamshaft tool records its grid; a hand-made file may not.
+    j_min = std::min(1, width);
+    r.description = "psi bins r >= dr (axis spike excluded; the output records no grid for psi_axis_radius)";
+  } else if (m.psi_axis_radius > 0) {
+    // The first bin whose inner edge j dr is at or past the radius (a bin
+    // that straddles it is left out, so the region never reaches inside).
+    j_min = static_cast<int>(std::min<double>(width, std::ceil(m.psi_axis_radius / dr * (1 - 1e-12))));
+    r.description = fmt::format("psi bins r >= {:.6g} (axis spike excluded: psi_axis_radius {:.6g})", j_min * dr,
+                                m.psi_axis_radius);
+  } else {
+    r.description = "all psi bins";
+  }
+  for (int i = 0; i < height; ++i)
+    for (int j = 0; j < j_min; ++j) r.mask[static_cast<size_t>(i) * width + j] = 0;
   return r;
+}
+
+double psi_dr_of(const Image& out) {
+  const auto it = out.meta.find("scene");
+  if (it == out.meta.end()) return 0;
+  const nlohmann::json j = nlohmann::json::parse(it->second, nullptr, false);
+  if (!j.is_object() || !j.contains("psi") || !j["psi"].is_object()) return 0;
+  const nlohmann::json& g = j["psi"];
+  if (!g.contains("r_max") || !g["r_max"].is_number() || !g.contains("nr") || !g["nr"].is_number()) return 0;
+  const double r_max = g["r_max"].get<double>(), nr = g["nr"].get<double>();
+  return r_max > 0 && nr >= 1 && std::isfinite(r_max) ? r_max / nr : 0;
 }
 
 double percentile(std::vector<double>& v, double q) {
@@ -53,6 +82,16 @@ std::pair<double, double> fieller_interval(double S, double T, double v_s, doubl
   return {std::max(0.0, lo), std::max(0.0, hi)};
 }
 
+double sidak_z(double alpha, size_t n) {
+  const double a1 = 1 - std::pow(1 - alpha, 1.0 / static_cast<double>(std::max<size_t>(n, 1)));
+  double lo = 0, hi = 40;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > a1 ? lo : hi) = mid;
+  }
+  return hi;
+}
+
 double variance_dof_of(const Image& out) {
   const auto it = out.meta.find("variance_dof");
   if (it == out.meta.end()) return 0;
@@ -65,9 +104,9 @@ double variance_dof_of(const Image& out) {
 }
 
 double reference_noise_floor(const std::string& kind, int width, int height, const std::vector<float>& value,
-                             const std::vector<float>* var, const MetricsSpec& m) {
+                             const std::vector<float>* var, const MetricsSpec& m, double dr) {
   if (!var) return std::numeric_limits<double>::infinity();
-  return compute_metrics(value, nullptr, value, var, make_region(kind, width, height, m), m).noise_floor;
+  return compute_metrics(value, nullptr, value, var, make_region(kind, width, height, m, dr), m).noise_floor;
 }
 
 Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x_var, const std::vector<float>& ref,
@@ -88,6 +127,7 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   // (unclipped per element, so that pure-noise elements add nothing on
   // average) and the variance estimates' own noise.
   double s_dv = 0, s_tv = 0, s_btv = 0, vr2 = 0, vx2 = 0, vrvx = 0;
+  double mse = 0, mse_bias = 0;  // sums of the per-element relative squared error
   std::vector<double> rel;
   for (size_t i = 0; i < n; ++i) {
     if (!region.mask[i]) continue;
@@ -112,6 +152,11 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
     b2v += std::max(0.0, (v - r) * (v - r) - vr - vx) * (vr + vx);  // bias_i^2 estimated without the noise
     s_dv += ((v - r) * (v - r) - vr - vx) * (vr + vx);
     s_btv += ((v - r) * r + vr) * vr;
+    const double rden = r * r + eps_floor * eps_floor;
+    if (rden > 0) {
+      mse += (v - r) * (v - r) / rden;
+      mse_bias += ((v - r) * (v - r) - vr - vx) / rden;
+    }
     const double denom = std::max(std::abs(r), eps_floor);
     rel.push_back(denom > 0 ? std::abs(v - r) / denom : (v == r ? 0.0 : std::numeric_limits<double>::infinity()));
   }
@@ -120,12 +165,15 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
   out.method_noise = norm > 0 ? std::sqrt(xvar) / norm : kNaN;
   if (out.non_finite > 0 || !(norm > 0)) {
     out.rel_rms = out.max_rel = out.p95_rel = out.rel_rms_se = out.rel_bias = out.rel_bias_se = kNaN;
+    out.rel_mse = out.rel_mse_bias = kNaN;
     out.error = out.error_lo = out.error_hi = kNaN;
     out.above_noise = true;
     out.resolved = false;
     return out;
   }
   out.rel_rms = std::sqrt(err2) / norm;
+  out.rel_mse = mse / static_cast<double>(out.elements);
+  out.rel_mse_bias = mse_bias / static_cast<double>(out.elements);
   const double se2 = std::sqrt(4 * d2v + 2 * v2) / ref2;
   out.rel_rms_se = out.rel_rms > 0 ? se2 / (2 * out.rel_rms) : std::sqrt(se2);
   // Both sums freed of the noise: E[sum ref^2] = sum truth^2 + sum var_ref.
@@ -178,6 +226,8 @@ nlohmann::json metrics_json(const Metrics& m, bool method_has_var) {
           {"rel_rms_se", num(m.rel_rms_se)},
           {"rel_bias", num(m.rel_bias)},
           {"rel_bias_se", num(m.rel_bias_se)},
+          {"rel_mse", num(m.rel_mse)},
+          {"rel_mse_bias", num(m.rel_mse_bias)},
           {"max_rel", num(m.max_rel)},
           {"p95_rel", num(m.p95_rel)},
           {"noise_floor", num(m.noise_floor)},

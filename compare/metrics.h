@@ -60,6 +60,14 @@
 //   resolved    = error_hi - error_lo <= 2 max(resolve_width, resolve_fraction * error):
 //                 the interval is narrow enough to rank the method. The verdict
 //                 to read; above_noise stays in the rows for older readers only.
+//   rel_mse     = mean_i (x_i - ref_i)^2 / (ref_i^2 + eps_floor^2): the per-pixel
+//                 relative MSE of the rendering literature (its epsilon here the
+//                 region's eps_floor, so that it scales with the image);
+//   rel_mse_bias = mean_i ((x_i - ref_i)^2 - var_ref_i - var_x_i) / (ref_i^2 +
+//                 eps_floor^2): the same with both inputs' noise taken out of the
+//                 numerator (unbiased there; the denominator is the reference's,
+//                 as the literature takes it). Can be slightly negative for an
+//                 exact method against a noisy reference.
 // A non-finite x_i makes rel_rms, rel_bias, max_rel and p95_rel NaN (null in JSON) and
 // above_noise true: a broken output is never reported as accurate.
 #include <cstdint>
@@ -77,14 +85,22 @@ struct Region {
   std::string description;    // for the results row
 };
 
-// image: every pixel. psi: every (z, r) bin with r bin index j >= psi_axis_bins
-// (bins at the axis hold the 1/r spike, whose bin average is dominated by how
-// each method resolves the singularity, not by the physics compared).
-Region make_region(const std::string& kind, int width, int height, const MetricsSpec& m);
+// image: every pixel. psi: every (z, r) bin outside the axis (MetricsSpec:
+// inner edge j dr >= psi_axis_radius, or j >= psi_axis_bins): bins at the axis
+// hold the 1/r spike, whose bin average is dominated by how each method
+// resolves the singularity, not by the physics compared. dr is the Psi grid's
+// r bin width (length units; psi_dr_of reads it from an output), needed by
+// the radius rule only (without it the radius rule leaves out one bin).
+Region make_region(const std::string& kind, int width, int height, const MetricsSpec& m, double dr = 0);
+
+// The r bin width of a Psi output, from its "scene" metadata (psi.r_max /
+// psi.nr); 0 when the output does not say.
+double psi_dr_of(const Image& out);
 
 struct Metrics {
   double rel_rms = 0, max_rel = 0, p95_rel = 0, noise_floor = 0, method_noise = 0, rel_rms_se = 0;
   double rel_bias = 0, rel_bias_se = 0;
+  double rel_mse = 0, rel_mse_bias = 0;
   double eps_floor = 0;  // floor_fraction * max |ref| over the region: max_rel's smallest denominator
   double error = 0, error_lo = 0, error_hi = 0;  // error = rel_bias; [lo, hi] its 95% interval
   bool above_noise = false;
@@ -108,6 +124,9 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
 // when T is not clearly positive. Exposed for the tests.
 std::pair<double, double> fieller_interval(double S, double T, double v_s, double c, double v_t, double z = 1.959963984540054);
 
+// Two-sided z threshold for a family-wise alpha over n comparisons (Sidak).
+double sidak_z(double alpha, size_t n);
+
 // The variance-estimate degrees of freedom an output's metadata records (0 if none).
 double variance_dof_of(const Image& out);
 
@@ -115,7 +134,7 @@ double variance_dof_of(const Image& out);
 // exact method would score as rel_rms), from its value plane and variance
 // plane; +inf without a variance plane. What target-noise references aim at.
 double reference_noise_floor(const std::string& kind, int width, int height, const std::vector<float>& value,
-                             const std::vector<float>* var, const MetricsSpec& m);
+                             const std::vector<float>* var, const MetricsSpec& m, double dr = 0);
 
 // The metrics as the fields of a results row (docs/compare-output.md):
 // error, error_lo, error_hi, resolved, rel_rms, rel_rms_se, rel_bias, rel_bias_se, max_rel, p95_rel, noise_floor,

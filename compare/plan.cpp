@@ -146,7 +146,8 @@ uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* ca
   const std::string ch = value_channel(pilot.kind);
   const Image& im = res->out;
   if (im.channel_index(ch + ".var") < 0) return r.budget;
-  const double nf0 = reference_noise_floor(pilot.kind, im.width, im.height, im.channel(ch), &im.channel(ch + ".var"), m);
+  const double nf0 = reference_noise_floor(pilot.kind, im.width, im.height, im.channel(ch), &im.channel(ch + ".var"), m,
+                                           psi_dr_of(im));
   // Noise falls as 1/sqrt(budget): the budget that reaches the target, 10%
   // over for the pilot's own noise, in whole multiples of the pilot's.
   if (!std::isfinite(nf0)) return r.max_budget;
@@ -168,6 +169,7 @@ uint64_t target_chunks(uint64_t& present, const ReferenceSpec& r, const std::fun
   std::vector<double> s1, s2;  // sum n_k mean_k, sum n_k^2 var_k
   double n_total = 0;
   int w = 0, h = 0;
+  double dr = 0;
   uint64_t n = 0;
   bool has_var = true;
   for (; n < r.max_chunks; ++n) {
@@ -178,7 +180,7 @@ uint64_t target_chunks(uint64_t& present, const ReferenceSpec& r, const std::fun
     const Image& im = res->out;
     const double nk = static_cast<double>(res->samples_done ? res->samples_done : j.budget);
     const auto& mean = im.channel(ch);
-    if (n == 0) w = im.width, h = im.height, s1.assign(mean.size(), 0.0), s2.assign(mean.size(), 0.0);
+    if (n == 0) w = im.width, h = im.height, dr = psi_dr_of(im), s1.assign(mean.size(), 0.0), s2.assign(mean.size(), 0.0);
     if (mean.size() != s1.size()) break;  // a chunk of another raster: recomputed as missing would be
     has_var = has_var && im.channel_index(ch + ".var") >= 0;
     for (size_t p = 0; p < mean.size(); ++p) {
@@ -194,7 +196,7 @@ uint64_t target_chunks(uint64_t& present, const ReferenceSpec& r, const std::fun
     mean[p] = static_cast<float>(s1[p] / n_total);
     var[p] = static_cast<float>(s2[p] / (n_total * n_total));
   }
-  const double nf = reference_noise_floor(chunk(0).kind, w, h, mean, has_var ? &var : nullptr, m);
+  const double nf = reference_noise_floor(chunk(0).kind, w, h, mean, has_var ? &var : nullptr, m, dr);
   if (nf <= r.target_noise || n >= r.max_chunks) return n;
   const double want = std::isfinite(nf) ? std::ceil(1.1 * static_cast<double>(n) * nf * nf / (r.target_noise * r.target_noise))
                                         : static_cast<double>(r.max_chunks);
@@ -397,7 +399,9 @@ Plan plan_from_json(const json& j, const std::string& source) {
     p.sweep = j.at("sweep");
     p.pending_references = j.value("pending_references", size_t{0});
     const json& m = p.sweep.at("metrics");
-    p.metrics.psi_axis_bins = m.at("psi_axis_bins").get<int>();
+    // A plan written before psi_axis_radius carries only psi_axis_bins.
+    p.metrics.psi_axis_bins = m.value("psi_axis_bins", -1);
+    p.metrics.psi_axis_radius = m.value("psi_axis_radius", p.metrics.psi_axis_bins >= 0 ? 0.0 : 0.1);
     p.metrics.floor_fraction = m.at("floor_fraction").get<double>();
     p.metrics.above_noise_factor = m.at("above_noise_factor").get<double>();
     p.metrics.resolve_width = m.value("resolve_width", 0.05);

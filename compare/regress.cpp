@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "core/progress.h"
+#include "metrics.h"
 #include "core/error.h"
 #include "core/fileio.h"
 #include "core/interrupt.h"
@@ -19,17 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-
-// Two-sided z threshold for family-wise alpha over n comparisons (Sidak).
-double sidak_z(double alpha, size_t n) {
-  const double a1 = 1 - std::pow(1 - alpha, 1.0 / static_cast<double>(std::max<size_t>(n, 1)));
-  double lo = 0, hi = 40;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (std::erfc(mid / std::sqrt(2.0)) > a1 ? lo : hi) = mid;
-  }
-  return hi;
-}
 
 std::string config_label(const std::string& id) { return id.substr(0, id.find('-')); }
 

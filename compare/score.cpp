@@ -61,7 +61,7 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
   if (!rs.is_null() && !cs.is_null() && rs != cs)
     s.warnings.push_back("the two files' scene metadata differ outside the method settings: they may not show the same scene");
 
-  s.region = make_region(s.kind, ref.width, ref.height, o.metrics);
+  s.region = make_region(s.kind, ref.width, ref.height, o.metrics, psi_dr_of(ref));
   const std::vector<float>& x = cand.channel(s.cand_channel);
   const std::vector<float>& r = ref.channel(s.ref_channel);
   const std::vector<float>* xv = s.cand_has_var ? &cand.channel(cvar) : nullptr;
@@ -100,12 +100,7 @@ json score_json(const Score& s, const ScoreOptions& o) {
             {"region", s.region.description},
             {"non_finite", s.m.non_finite},
             {"wall_time_s", std::isfinite(o.time_s) ? json(o.time_s) : json(nullptr)},
-            {"metrics",
-             {{"psi_axis_bins", o.metrics.psi_axis_bins},
-              {"floor_fraction", o.metrics.floor_fraction},
-              {"above_noise_factor", o.metrics.above_noise_factor},
-              {"resolve_width", o.metrics.resolve_width},
-              {"resolve_fraction", o.metrics.resolve_fraction}}},
+            {"metrics", metrics_spec_json(o.metrics)},
             {"warnings", s.warnings}});
   return j;
 }

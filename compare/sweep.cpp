@@ -236,7 +236,14 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
     }
   if (top.has("metrics")) {
     const Fields m = top.object("metrics");
-    s.metrics.psi_axis_bins = static_cast<int>(m.integer("psi_axis_bins", 0, 1000000, 1));
+    if (m.has("psi_axis_bins")) {
+      if (m.has("psi_axis_radius")) m.fail("psi_axis_bins", "give psi_axis_radius or psi_axis_bins, not both");
+      s.metrics.psi_axis_bins = static_cast<int>(m.integer("psi_axis_bins", 0, 1000000, 1));
+      s.metrics.psi_axis_radius = 0;
+    } else {
+      s.metrics.psi_axis_radius = m.number("psi_axis_radius", s.metrics.psi_axis_radius);
+      require_range(m, "psi_axis_radius", s.metrics.psi_axis_radius, 0, 1e9, false);
+    }
     s.metrics.floor_fraction = m.number("floor_fraction", 1e-2);
     require_range(m, "floor_fraction", s.metrics.floor_fraction, 0, 1, true, true);
     s.metrics.above_noise_factor = m.number("above_noise_factor", 3);
@@ -296,9 +303,7 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
     }
     if (r.chunks > 1) a["reference"][k]["chunks"] = r.chunks;
   }
-  a["metrics"] = {{"psi_axis_bins", s.metrics.psi_axis_bins}, {"floor_fraction", s.metrics.floor_fraction},
-                  {"above_noise_factor", s.metrics.above_noise_factor}, {"resolve_width", s.metrics.resolve_width},
-                  {"resolve_fraction", s.metrics.resolve_fraction}};
+  a["metrics"] = metrics_spec_json(s.metrics);
   return s;
 }
 
@@ -390,6 +395,18 @@ std::vector<Config> expand(const Sweep& s) {
     out.push_back(make_config(s, c, digits, std::move(params), std::move(overrides)));
   }
   return out;
+}
+
+json metrics_spec_json(const MetricsSpec& m) {
+  json j = {{"floor_fraction", m.floor_fraction},
+            {"above_noise_factor", m.above_noise_factor},
+            {"resolve_width", m.resolve_width},
+            {"resolve_fraction", m.resolve_fraction}};
+  if (m.psi_axis_bins >= 0)
+    j["psi_axis_bins"] = m.psi_axis_bins;
+  else
+    j["psi_axis_radius"] = m.psi_axis_radius;
+  return j;
 }
 
 }  // namespace bs::cmp

@@ -51,7 +51,13 @@ struct ReferenceSpec {
 };
 
 struct MetricsSpec {
-  int psi_axis_bins = 1;        // r bins j < this are left out (the 1/r axis spike)
+  // The Psi region leaves out the axis, where the 1/r spike is: bins whose
+  // inner edge j dr is below psi_axis_radius (length units of the scene), so
+  // that the region, and the ranking with it, does not move with nr.
+  // psi_axis_bins >= 0 instead leaves out the first that many r bins (the
+  // older rule; a plan written before the radius carries it).
+  double psi_axis_radius = 0.1;
+  int psi_axis_bins = -1;
   double floor_fraction = 1e-2; // eps_floor = floor_fraction * max |ref| over the region
   double above_noise_factor = 3;  // above_noise: rel_rms > factor * noise_floor (kept for old readers; no verdict uses it)
   double resolve_width = 0.05;    // resolved: half-width of error's 95% interval <= max(resolve_width,
@@ -92,6 +98,10 @@ struct Config {
 Sweep parse_sweep(const nlohmann::json& j, const std::string& file, const std::string& base_dir,
                   const MethodRegistry& reg);
 Sweep load_sweep(const std::string& path, const MethodRegistry& reg);
+
+// The "metrics" block as a sweep, a plan's as_run and a score record it (the
+// Psi axis rule in the form in use: psi_axis_radius or psi_axis_bins).
+nlohmann::json metrics_spec_json(const MetricsSpec& m);
 std::vector<Config> expand(const Sweep& s);
 
 }  // namespace bs::cmp

@@ -6,6 +6,7 @@ before any figure is written.
 """
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass, field
@@ -149,7 +150,7 @@ def _map_figures(rep: Report, kind: str) -> None:
         fname = f"map_{kind}_{_safe(cid)}.png"
         label = config_label(ds, cid)
         geom = ds.scenes.get(cid, {}).get("psi") if kind == "psi" else None
-        axis_bins = int(ds.metric("psi_axis_bins", 0)) if kind == "psi" else 0
+        axis_bins = _axis_bins(ds, geom) if kind == "psi" else 0
         excluded_r = axis_bins * float(geom["r_max"]) / float(geom["nr"]) if axis_bins and geom and geom.get("nr") else 0
         scale = maps.draw(kind, panels, os.path.join(rep.out_dir, fname), label, geom, axis_bins)
         regions = sorted({r.region for r in rows if r.region})
@@ -170,6 +171,20 @@ def _map_figures(rep: Report, kind: str) -> None:
                    f"{'; '.join(regions) or 'region not stated'}"
                    + (f" (dotted lines: r = ±{excluded_r:.3g}, the excluded axis bins)" if excluded_r else "") + ".")
         rep.figures.append(Figure(fname, f"{kind} maps", label, caption, cid, kind))
+
+
+def _axis_bins(ds, geom) -> int:
+    """The r bins left out at the axis, as compare's metrics.cpp counts them:
+    psi_axis_bins if the sweep gives it, else the bins whose inner edge lies
+    inside psi_axis_radius (default 0.1)."""
+    bins = ds.metric("psi_axis_bins", -1)
+    if bins >= 0:
+        return int(bins)
+    if not geom or not geom.get("nr") or not geom.get("r_max"):
+        return 0
+    nr, dr = int(geom["nr"]), float(geom["r_max"]) / float(geom["nr"])
+    radius = ds.metric("psi_axis_radius", 0.1)
+    return min(nr, math.ceil(radius / dr * (1 - 1e-12))) if radius > 0 and dr > 0 else 0
 
 
 def _points_caption(rep: Report, info: dict) -> str:

@@ -52,7 +52,7 @@ TEST_CASE("collect: rows carry the known errors of the fakes", "[compare][collec
       CHECK(e * e == Approx(mn * mn + nf * nf).epsilon(tol));
       CHECK(r.at("seed") == 2);
     }
-    if (r.at("kind") == "psi") CHECK(r.at("region") == "psi bins r >= dr (axis spike excluded)");
+    if (r.at("kind") == "psi") CHECK(r.at("region") == "psi bins r >= 0.16 (axis spike excluded: psi_axis_radius 0.1)");
   }
   // The folder of docs/compare-output.md.
   for (const char* fn : {"sweep.json", "provenance.json", "results.csv", "results.json"})

@@ -92,6 +92,7 @@ class FakeMethod : public Method {
       (*var)[i] = static_cast<float>(se * se);
     }
     r.out.meta["method"] = c_.name;
+    r.out.meta["scene"] = scene.effective.dump();  // as the real tools record it (the Psi grid for the region)
     r.samples_done = st.samples;
     r.run_seconds = c_.base_seconds + 0.001 * call;
     return r;

@@ -41,8 +41,8 @@ TEST_CASE("metrics: the Psi region leaves out the axis bins", "[compare][metrics
   MetricsSpec m;
   // nr = 3 columns, nz = 2 rows; column 0 (r < dr) holds a spike.
   const std::vector<float> ref = {100, 1, 2, 100, 3, 4}, x = {0, 1, 2, 0, 3, 5};
-  const Region r = make_region("psi", 3, 2, m);
-  CHECK(r.description == "psi bins r >= dr (axis spike excluded)");
+  const Region r = make_region("psi", 3, 2, m, 0.1);  // dr = the default psi_axis_radius
+  CHECK(r.description == "psi bins r >= 0.1 (axis spike excluded: psi_axis_radius 0.1)");
   CHECK(r.mask == std::vector<uint8_t>{0, 1, 1, 0, 1, 1});
   const Metrics e = compute_metrics(x, nullptr, ref, nullptr, r, m);
   CHECK(e.rel_rms == Approx(1 / std::sqrt(30.0)).epsilon(1e-12));
@@ -52,6 +52,38 @@ TEST_CASE("metrics: the Psi region leaves out the axis bins", "[compare][metrics
   const Region ra = make_region("psi", 3, 2, all);
   CHECK(ra.description == "all psi bins");
   CHECK(compute_metrics(x, nullptr, ref, nullptr, ra, all).rel_rms == Approx(std::sqrt(20001.0 / 20030.0)).epsilon(1e-12));
+  all.psi_axis_bins = 1;
+  CHECK(make_region("psi", 3, 2, all, 0.1).description == "psi bins r >= dr (axis spike excluded)");
+  CHECK(make_region("psi", 3, 2, all, 0.1).mask == r.mask);
+}
+
+TEST_CASE("metrics: the Psi axis radius leaves out the same disc on every grid", "[compare][metrics]") {
+  MetricsSpec m;
+  m.psi_axis_radius = 0.2;
+  // Columns left out: those whose inner edge j dr lies inside r = 0.2; a
+  // column straddling the radius is left out too, so the region is never
+  // closer to the axis than the radius.
+  const auto left_out = [&](int nr, double dr) {
+    const Region g = make_region("psi", nr, 1, m, dr);
+    int n = 0;
+    while (n < nr && !g.mask[static_cast<size_t>(n)]) ++n;
+    for (int j = n; j < nr; ++j) CHECK(g.mask[static_cast<size_t>(j)] == 1);
+    return n;
+  };
+  CHECK(left_out(8, 0.2) == 1);
+  CHECK(left_out(16, 0.1) == 2);
+  CHECK(left_out(32, 0.05) == 4);
+  CHECK(left_out(64, 0.025) == 8);
+  CHECK(left_out(10, 0.16) == 2);  // straddles: region r >= 0.32
+  CHECK(make_region("psi", 10, 1, m, 0.16).description == "psi bins r >= 0.32 (axis spike excluded: psi_axis_radius 0.2)");
+  CHECK(left_out(3, 1.0) == 1);
+  CHECK(left_out(3, 0.01) == 3);  // the whole grid lies inside the radius
+  // Without a grid (a hand-made file) the rule falls back to one axis bin, and says so.
+  CHECK(left_out(4, 0) == 1);
+  CHECK(make_region("psi", 4, 1, m, 0).description.find("records no grid") != std::string::npos);
+  m.psi_axis_radius = 0;
+  CHECK(left_out(4, 0.1) == 0);
+  CHECK(make_region("psi", 4, 1, m, 0.1).description == "all psi bins");
 }
 
 TEST_CASE("metrics: the relative error floor keeps near-zero reference elements from dominating", "[compare][metrics]") {
@@ -78,4 +110,20 @@ TEST_CASE("metrics: percentile interpolates like numpy", "[compare][metrics]") {
   CHECK(percentile(v, 0.5) == Approx(3.0).epsilon(1e-12));
   std::vector<double> one = {7};
   CHECK(percentile(one, 0.95) == 7);
+}
+
+TEST_CASE("metrics: relMSE is the mean per-element relative squared error, with the noise out of its numerator",
+          "[compare][metrics]") {
+  MetricsSpec m;
+  m.floor_fraction = 0.5;  // eps_floor = 0.5 * max |ref| = 2
+  const std::vector<float> ref = {1, 4}, x = {2, 2}, vx = {0.5f, 0.25f}, vr = {0.25f, 1};
+  const Region g = make_region("image", 2, 1, m);
+  const Metrics e = compute_metrics(x, &vx, ref, &vr, g, m);
+  // (1 / (1 + 4) + 4 / (16 + 4)) / 2 and ((1 - 0.75) / 5 + (4 - 1.25) / 20) / 2.
+  CHECK(e.rel_mse == Approx(0.2).epsilon(1e-12));
+  CHECK(e.rel_mse_bias == Approx((0.25 / 5 + 2.75 / 20) / 2).epsilon(1e-12));
+  // Without variances the two agree; an exact method scores 0.
+  const Metrics n = compute_metrics(x, nullptr, ref, nullptr, g, m);
+  CHECK(n.rel_mse_bias == Approx(n.rel_mse).epsilon(1e-12));
+  CHECK(compute_metrics(ref, nullptr, ref, nullptr, g, m).rel_mse == 0);
 }

@@ -1,9 +1,12 @@
 // photon_count: the photon-counting ground truth for Psi(z, r).
 //   photon_count SCENE.json --photons N | --rel-error E [--seed S] [--threads T]
 //                [--set key=value ...] [--out FILE.exr] [--resume FILE.exr]
+//                [--tally psi,orders,direct,moments | all]
 // writes FILE.exr (channels of photon_output.h, and the reduction state of
 // resume_state.h), FILE.json (grid conventions, moments, totals, effective
-// scene, photon count) and FILE.csv (moments).
+// scene, photon count) and FILE.csv (moments). --tally chooses what is scored
+// and written (default all); without moments no CSV is written and an old
+// FILE.csv is removed, so that it cannot pass for this run's.
 // After SIGINT/SIGTERM it writes what is done (the whole batches), with the true
 // photon count, and exits 130; --resume FILE.exr continues such a file (or a
 // finished one, to more photons) to exactly what one uninterrupted run gives.
@@ -13,6 +16,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <beamshaft/version.h>
 
 #include "core/cli.h"
@@ -49,6 +53,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-collisions", s.max_collisions,
                  "End a walk at this many collisions (counted: totals walk_capped, meta walk_cap)")
       ->capture_default_str();
+  std::string tally = "all";
+  app.add_option("--tally", tally,
+                 "What to score, comma separated: psi (scattered fluence), orders (order1..order4plus), direct, "
+                 "moments (plane crossings, CSV), or all; the rest costs nothing and is not written")
+      ->capture_default_str();
   std::string resume;
   app.add_option("--resume", resume,
                  "Continue a partial (or finished) output of the same scene, seed and options to --photons in all");
@@ -66,6 +75,7 @@ int main(int argc, char** argv) {
     s.threads = o.threads;
     s.quiet = o.quiet;
     s.absorption = absorption == "analog" ? bs::pc::Absorption::Analog : bs::pc::Absorption::Weight;
+    s.tallies = bs::pc::Tallies::parse(tally);
     bs::pc::validate(scene, s);
     bs::pc::PhotonCountState previous;
     double wall_before = 0;
@@ -113,16 +123,19 @@ int main(int argc, char** argv) {
                         {"walk_cap", bs::pc::walk_cap_json(r)},
                         {"wall_time_s", wall},
                         {"resumed_from", resume.empty() ? nlohmann::json(nullptr) : nlohmann::json(previous.next_photon)},
+                        {"tallies", r.tallies.names()},
                         {"grid", bs::pc::grid_json(r.grid)},
-                        {"moments", bs::pc::moments_json(r)},
                         {"totals", bs::pc::totals_json(r)}};
+    if (r.tallies.moments) j["moments"] = bs::pc::moments_json(r);
     if (!s.cosine_at.empty()) j["mean_cosine"] = bs::pc::mean_cosine_json(r, s.cosine_at);
     if (const std::string w = bs::pc::walk_cap_warning(r); !w.empty()) fmt::print(stderr, "{}\n", w);
     bs::OutputSet outputs;
     outputs.add(o.out, bs::byte_view(bs::encode_exr(img, o.out)));
     outputs.add(json_path, j.dump(2) + "\n");
-    outputs.add(csv_path, bs::pc::moments_csv(r));
+    if (r.tallies.moments) outputs.add(csv_path, bs::pc::moments_csv(r));
     outputs.commit();
+    // A CSV of an earlier run beside this one would read as its moments.
+    if (!r.tallies.moments) std::filesystem::remove(csv_path);
     if (!o.quiet)
       fmt::print(stderr, "photon_count: {} photons ({} in this run) in {:.2f} s ({:.3g} photons/s); energy balance residual {:.3g}\n",
                  r.photons, r.photons - previous.next_photon, r.seconds,

@@ -43,6 +43,36 @@ double PhotonCountResult::energy_balance() const {
                          t[kRouletteGained] + t[kKilledMaxOrder] + t[kWalkCapped]);
 }
 
+std::string Tallies::names() const {
+  std::string out;
+  for (const auto& [on, name] : {std::pair{psi, "psi"}, {orders, "orders"}, {direct, "direct"}, {moments, "moments"}})
+    if (on) {
+      if (!out.empty()) out.push_back(',');
+      out.append(name);  // (not a + b: GCC 12 warns falsely on it, -Wrestrict bug 105329)
+    }
+  return out;
+}
+
+Tallies Tallies::parse(const std::string& list) {
+  Tallies t{false, false, false, false};
+  size_t at = 0;
+  for (;;) {
+    const size_t end = std::min(list.find(',', at), list.size());
+    const std::string name = list.substr(at, end - at);
+    if (name == "psi") t.psi = true;
+    else if (name == "orders") t.orders = true;
+    else if (name == "direct") t.direct = true;
+    else if (name == "moments") t.moments = true;
+    else if (name == "all") t = Tallies{};
+    else
+      throw InputError(fmt::format("--tally: '{}' in '{}' is not a tally (comma-separated list of psi, orders, "
+                                   "direct, moments, or all)",
+                                   name, list));
+    if (end == list.size()) return t;
+    at = end + 1;
+  }
+}
+
 uint64_t batch_size(const PhotonCountSettings& s) {
   if (s.batch_photons > 0) return s.batch_photons;
   if (s.rel_error > 0) return 16384;
@@ -52,6 +82,9 @@ uint64_t batch_size(const PhotonCountSettings& s) {
 void validate(const Scene& scene, const PhotonCountSettings& s) {
   if (s.photons < 1) throw InputError("photons: must be at least 1");
   if (!(s.rel_error >= 0 && s.rel_error < 1)) throw InputError(fmt::format("rel-error: {} must be in [0, 1)", s.rel_error));
+  if (s.rel_error > 0 && !s.tallies.psi)
+    throw InputError(fmt::format("rel-error: the stop rule reads the psi tally, which --tally {} leaves out",
+                                 s.tallies.names()));
   if (!(s.roulette_weight >= 0 && s.roulette_weight < 1))
     throw InputError(fmt::format("roulette weight: {} must be in [0, 1)", s.roulette_weight));
   if (!(s.roulette_survival > 0 && s.roulette_survival <= 1))
@@ -114,11 +147,15 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   const uint64_t n_batches = (todo + per_batch - 1) / per_batch;
   const size_t n_cos = s.cosine_at.size();
 
-  // Reducers, fed batch by batch in index order.
-  BatchMoments fluence(kOrders * bins), psi(bins);
-  BatchMoments planes_scat(planes, true);  // x = M2, y = M0 of orders >= 1
-  BatchMoments planes_in(planes, true);    // the same for crossings at r < r_max
-  BatchMoments m0_order(kOrders * planes), m2_order(kOrders * planes);
+  // Reducers, fed batch by batch in index order; those of a tally left out
+  // are empty (their state is 2 values, so the state's size depends on the tallies).
+  const Tallies& want = s.tallies;
+  const size_t n_fl = want.orders || want.direct ? kOrders * bins : 0, n_psi = want.psi ? bins : 0;
+  const size_t n_pl = want.moments ? planes : 0;
+  BatchMoments fluence(n_fl), psi(n_psi);
+  BatchMoments planes_scat(n_pl, true);  // x = M2, y = M0 of orders >= 1
+  BatchMoments planes_in(n_pl, true);    // the same for crossings at r < r_max
+  BatchMoments m0_order(kOrders * n_pl), m2_order(kOrders * n_pl);
   BatchMoments totals(kNumTotals), cosine(n_cos, true);
   double total_sums[kNumTotals] = {}, total_comp[kNumTotals] = {};
 
@@ -131,6 +168,7 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   BatchMoments* reducers[] = {&fluence, &psi, &planes_scat, &planes_in, &m0_order, &m2_order, &totals, &cosine};
   PhotonCountResult res;
   res.grid = scene.psi;
+  res.tallies = want;
   res.max_collisions = s.max_collisions;
   if (resume) {
     size_t need = 2 * kNumTotals;
@@ -178,21 +216,25 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
       }
       const double n = static_cast<double>(t.photons);
       res.photons += t.photons;
-      fluence.add(t.fluence.data(), nullptr, n);
-      for (size_t b = 0; b < bins; ++b) psi_sum[b] = t.fluence[bins + b] + t.fluence[2 * bins + b] +
-                                                   t.fluence[3 * bins + b] + t.fluence[4 * bins + b];
-      psi.add(psi_sum.data(), nullptr, n);
-      for (size_t i = 0; i < planes; ++i) {
-        m0_scat[i] = m2_scat[i] = 0;
-        for (int o = 1; o < kOrders; ++o) {
-          m0_scat[i] += t.m0[o * planes + i];
-          m2_scat[i] += t.m2[o * planes + i];
-        }
+      fluence.add(t.fluence.data(), nullptr, n);  // (a no-op when empty)
+      if (want.psi) {
+        for (size_t b = 0; b < bins; ++b) psi_sum[b] = t.fluence[bins + b] + t.fluence[2 * bins + b] +
+                                                     t.fluence[3 * bins + b] + t.fluence[4 * bins + b];
+        psi.add(psi_sum.data(), nullptr, n);
       }
-      planes_scat.add(m2_scat.data(), m0_scat.data(), n);
-      planes_in.add(t.m2_in.data(), t.m0_in.data(), n);
-      m0_order.add(t.m0.data(), nullptr, n);
-      m2_order.add(t.m2.data(), nullptr, n);
+      if (want.moments) {
+        for (size_t i = 0; i < planes; ++i) {
+          m0_scat[i] = m2_scat[i] = 0;
+          for (int o = 1; o < kOrders; ++o) {
+            m0_scat[i] += t.m0[o * planes + i];
+            m2_scat[i] += t.m2[o * planes + i];
+          }
+        }
+        planes_scat.add(m2_scat.data(), m0_scat.data(), n);
+        planes_in.add(t.m2_in.data(), t.m0_in.data(), n);
+        m0_order.add(t.m0.data(), nullptr, n);
+        m2_order.add(t.m2.data(), nullptr, n);
+      }
       double batch_totals[kNumTotals];
       for (int q = 0; q < kNumTotals; ++q) batch_totals[q] = t.total(q);
       totals.add(batch_totals, nullptr, n);
@@ -211,7 +253,7 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
     if (!stop && s.time_limit > 0 && now_seconds() - t_start >= s.time_limit) res.time_limit_reached = stop = true;
   }
   progress.finish();
-  res.batches = psi.batches();
+  res.batches = totals.batches();  // every reducer sees the same batches
   res.state.next_photon = res.photons;
   res.state.batch_photons = per_batch;
   for (const BatchMoments* m : reducers) m->save(res.state.values);
@@ -230,13 +272,17 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   auto per_volume = [&](size_t b) { return 1.0 / g.volume(static_cast<int>(b % g.nr)); };
   auto one = [](size_t) { return 1.0; };
   for (int o = 0; o < kOrders; ++o) {
-    fill(res.order[o], fluence, o * bins, bins, per_volume);
-    fill(res.M0_order[o], m0_order, o * planes, planes, one);
-    fill(res.M2_order[o], m2_order, o * planes, planes, one);
+    if (o == 0 ? want.direct : want.orders) fill(res.order[o], fluence, o * bins, bins, per_volume);
+    if (want.moments) {
+      fill(res.M0_order[o], m0_order, o * planes, planes, one);
+      fill(res.M2_order[o], m2_order, o * planes, planes, one);
+    }
   }
-  fill(res.psi, psi, 0, bins, per_volume);
-  fill(res.M2, planes_scat, 0, planes, one);
-  fill(res.M2_in, planes_in, 0, planes, one);
+  if (want.psi) fill(res.psi, psi, 0, bins, per_volume);
+  if (want.moments) {
+    fill(res.M2, planes_scat, 0, planes, one);
+    fill(res.M2_in, planes_in, 0, planes, one);
+  }
   auto fill_pair = [&](Tally& m0, Tally& r2, const BatchMoments& m) {
     for (Tally* t : {&m0, &r2}) t->mean.resize(planes), t->se.resize(planes);
     for (size_t i = 0; i < planes; ++i) {
@@ -246,8 +292,10 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
       r2.se[i] = m.ratio_se(i);
     }
   };
-  fill_pair(res.M0, res.r2, planes_scat);
-  fill_pair(res.M0_in, res.r2_in, planes_in);
+  if (want.moments) {
+    fill_pair(res.M0, res.r2, planes_scat);
+    fill_pair(res.M0_in, res.r2_in, planes_in);
+  }
   res.totals_mean.resize(kNumTotals);
   res.totals_se.resize(kNumTotals);
   for (int q = 0; q < kNumTotals; ++q) {

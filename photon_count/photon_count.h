@@ -54,7 +54,32 @@ enum class Absorption {
   Analog,  // the photon ends at a collision with probability 1 - albedo
 };
 
+// Which tallies a run scores (the tool's --tally). The default is all of
+// them; a tally left out costs nothing in the walk (no scoring of the pieces
+// only it needs, no batch reduction) and is absent from the output: no
+// channel, no meta or JSON entry, so that a reader asking for it gets an error
+// (photon_output.h) instead of zeros. Leaving tallies out draws the same
+// random numbers, so the tallies kept are bit for bit those of the full run.
+// The totals (energy balance, walk cap) and the mean-cosine diagnostic cost a
+// few additions per collision and are always on.
+struct Tallies {
+  bool psi = true;      // "psi": fluence of scattered light (orders >= 1), channel psi
+  bool orders = true;   // "orders": the same split by order, channels order1, order2, order3, order4plus
+  bool direct = true;   // "direct": fluence of unscattered light, channel direct
+  bool moments = true;  // "moments": plane-crossing moments (meta/JSON "moments", FILE.csv), every order
+  // The names in this fixed order, comma separated: "psi,orders,direct,moments" for all.
+  std::string names() const;
+  bool all() const { return psi && orders && direct && moments; }
+  bool operator==(const Tallies& o) const {
+    return psi == o.psi && orders == o.orders && direct == o.direct && moments == o.moments;
+  }
+  // From a comma-separated list of psi, orders, direct, moments, or "all";
+  // throws InputError naming the bad entry (an empty list is one).
+  static Tallies parse(const std::string& list);
+};
+
 struct PhotonCountSettings {
+  Tallies tallies;             // what to score (default: everything)
   uint64_t photons = 1000000;  // budget (the cap when rel_error > 0)
   double rel_error = 0;        // > 0: stop once the median relative standard error
                                // of psi over the inner bins (j < ceil(nr/2), psi > 0) is <= rel_error
@@ -114,6 +139,7 @@ struct Tally {
 
 struct PhotonCountResult {
   PsiGrid grid;
+  Tallies tallies;       // what was scored: the Tally fields of the others stay empty
   uint64_t photons = 0;  // photons in the estimate (after an interrupt: its whole batches; with resume: all runs)
   uint64_t batches = 0;
   bool interrupted = false;

@@ -13,10 +13,14 @@ namespace {
 
 class PhotonCountMethod final : public bs::Method {
  public:
+  explicit PhotonCountMethod(const Tallies& t) : tallies_(t) {}
   std::string name() const override { return "photon_count"; }
   bool produces_psi() const override { return true; }
   bool deterministic() const override { return false; }
-  std::string version() const override { return kPhotonCountVersion; }
+  // A reduced output must not share a cache key with a full one (its channels differ).
+  std::string version() const override {
+    return tallies_.all() ? std::string(kPhotonCountVersion) : std::string(kPhotonCountVersion) + " tally=" + tallies_.names();
+  }
 
   RunResult run(const Scene& scene, const RunSettings& rs) const override {
     if (rs.resume) throw InputError("photon_count: the Method does not resume; use the photon_count tool's --resume");
@@ -26,6 +30,7 @@ class PhotonCountMethod final : public bs::Method {
     s.threads = 0;  // the caller installs the ThreadLimit (core/estimator.h)
     s.quiet = rs.quiet;
     s.time_limit = rs.time_limit;
+    s.tallies = tallies_;
     const PhotonCountResult r = count_photons(scene, s);
     if (const std::string w = walk_cap_warning(r); !w.empty()) fmt::print(stderr, "{}\n", w);
     RunResult out;
@@ -44,10 +49,15 @@ class PhotonCountMethod final : public bs::Method {
     out.interrupted = r.interrupted;
     return out;
   }
+
+ private:
+  Tallies tallies_;
 };
 
 }  // namespace
 
-std::unique_ptr<bs::Method> make_photon_count_method() { return std::make_unique<PhotonCountMethod>(); }
+std::unique_ptr<bs::Method> make_photon_count_method(const Tallies& tallies) {
+  return std::make_unique<PhotonCountMethod>(tallies);
+}
 
 }  // namespace bs::pc

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "batch_tally.h"
+#include "core/error.h"
 
 namespace bs::pc {
 
@@ -109,19 +110,70 @@ Image to_image(const PhotonCountResult& r) {
       var[i] = static_cast<float>(t.se[i] * t.se[i]);
     }
   };
-  put("psi", r.psi);
-  put("order1", r.order[1]);
-  put("order2", r.order[2]);
-  put("order3", r.order[3]);
-  put("order4plus", r.order[4]);
-  put("direct", r.order[0]);
+  const Tallies& t = r.tallies;
+  if (t.psi) put("psi", r.psi);
+  if (t.orders) {
+    put("order1", r.order[1]);
+    put("order2", r.order[2]);
+    put("order3", r.order[3]);
+    put("order4plus", r.order[4]);
+  }
+  if (t.direct) put("direct", r.order[0]);
+  img.meta["tallies"] = t.names();
   img.meta["grid"] = grid_json(r.grid).dump();
-  img.meta["moments"] = moments_json(r).dump();
+  if (t.moments) img.meta["moments"] = moments_json(r).dump();
   img.meta["totals"] = totals_json(r).dump();
   img.meta["walk_cap"] = walk_cap_json(r).dump();
   // Degrees of freedom of the .var channels (from the batch scatter).
   img.meta["variance_dof"] = std::to_string(r.batches > 0 ? r.batches - 1 : 0);
   return img;
+}
+
+Tallies output_tallies(const Image& img) {
+  const auto it = img.meta.find("tallies");
+  if (it == img.meta.end()) return Tallies{};  // written before --tally existed: everything
+  try {
+    return Tallies::parse(it->second);
+  } catch (const InputError&) {
+    throw InputError(fmt::format("photon_count output: meta 'tallies' is '{}', not a list of tallies", it->second));
+  }
+}
+
+namespace {
+// The tally that makes channel `base` (without ".var"), or "" if none does.
+std::string tally_of_channel(const std::string& base) {
+  if (base == "psi") return "psi";
+  if (base == "order1" || base == "order2" || base == "order3" || base == "order4plus") return "orders";
+  if (base == "direct") return "direct";
+  return "";
+}
+}  // namespace
+
+const std::vector<float>& output_channel(const Image& img, const std::string& name) {
+  const std::string var = ".var";
+  const bool is_var = name.size() > var.size() && name.compare(name.size() - var.size(), var.size(), var) == 0;
+  const std::string tally = tally_of_channel(is_var ? name.substr(0, name.size() - var.size()) : name);
+  if (tally.empty())
+    throw InputError(fmt::format("photon_count output: '{}' is not one of its channels (psi, order1, order2, "
+                                 "order3, order4plus, direct, each with .var)",
+                                 name));
+  const Tallies t = output_tallies(img);
+  const bool on = tally == "psi" ? t.psi : tally == "orders" ? t.orders : t.direct;
+  if (!on || img.channel_index(name) < 0)
+    throw InputError(fmt::format("photon_count output has no channel '{}': the run tallied only '{}' (rerun "
+                                 "photon_count with --tally including {})",
+                                 name, t.names(), tally));
+  return img.channel(name);
+}
+
+json output_moments(const Image& img) {
+  const Tallies t = output_tallies(img);
+  const auto it = img.meta.find("moments");
+  if (!t.moments || it == img.meta.end())
+    throw InputError(fmt::format("photon_count output has no plane moments: the run tallied only '{}' (rerun "
+                                 "photon_count with --tally including moments)",
+                                 t.names()));
+  return json::parse(it->second);
 }
 
 std::string sibling_path(const std::string& exr_path, const std::string& ext) {

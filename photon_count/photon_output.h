@@ -8,6 +8,12 @@
 //    the totals, stored as strings under Image::meta "grid", "moments",
 //    "totals" (and "walk_cap") and written beside the EXR as FILE.json;
 //  * a CSV of the moments, one line per plane z_i.
+// Only what was tallied (photon_count.h Tallies, the tool's --tally) is
+// written: meta "tallies" lists it ("psi,orders,direct,moments" by default;
+// files from before --tally have no such key and hold everything). psi needs
+// the tally psi, order1..order4plus orders, direct direct, meta "moments" and
+// the CSV moments. Read through output_channel / output_moments, which refuse
+// what the file lacks with the name of the tally that would have made it.
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -30,6 +36,16 @@ std::string walk_cap_warning(const PhotonCountResult& r);
 // The Psi image with the fluence channels and meta "grid", "moments", "totals"
 // (the caller adds the run's common metadata).
 Image to_image(const PhotonCountResult& r);
+
+// The tallies of a photon_count output (meta "tallies"; absent: all of them).
+// Throws InputError if the entry is not a valid list.
+Tallies output_tallies(const Image& img);
+// Channel `name` (psi, order1..order4plus, direct, or one of them + ".var") of a
+// photon_count output; throws InputError naming the tally when the run left
+// it out, or when the name is not one of those channels.
+const std::vector<float>& output_channel(const Image& img, const std::string& name);
+// Meta "moments" parsed; throws InputError if the run left the moments out.
+nlohmann::json output_moments(const Image& img);
 
 // "out.exr" -> "out.json" / "out.csv" (any other name gets the suffix appended).
 std::string sibling_path(const std::string& exr_path, const std::string& ext);

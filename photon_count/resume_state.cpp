@@ -88,6 +88,11 @@ PhotonCountState read_resume_state(const Image& img, const Scene& scene, const P
   if (get("pc.settings") != settings_key(s))
     throw InputError(fmt::format("resume: the file's options {} differ from this run's {}", get("pc.settings"),
                                  settings_key(s)));
+  // Files from before --tally have no "tallies" and hold every tally.
+  const std::string tallies = img.meta.count("tallies") ? get("tallies") : Tallies{}.names();
+  if (tallies != s.tallies.names())
+    throw InputError(fmt::format("resume: the file tallied '{}', this run asks for --tally {}", tallies,
+                                 s.tallies.names()));
   if (img.width != scene.psi.nr || img.height != scene.psi.nz)
     throw InputError(fmt::format("resume: the file is {} x {}, the grid is {} x {}", img.width, img.height,
                                  scene.psi.nr, scene.psi.nz));

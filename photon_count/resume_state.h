@@ -9,7 +9,8 @@
 // path tracer's film.h does the same). Meta: "pc.version" (the estimator's
 // version: its random stream and reduction order), "pc.settings" (the options
 // that change the numbers), "pc.next_photon", "pc.batch_photons",
-// "pc.state_values"; the refusal also compares "method", "seed" and "scene".
+// "pc.state_values"; the refusal also compares "method", "seed", "scene" and
+// "tallies" (photon_output.h; absent = all).
 #include <map>
 #include <string>
 

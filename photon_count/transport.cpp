@@ -26,7 +26,8 @@ PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s, dou
       max_order_(s.max_order),
       max_collisions_(s.max_collisions),
       deadline_(deadline),
-      cosine_at_(s.cosine_at) {
+      cosine_at_(s.cosine_at),
+      tallies_(s.tallies) {
   axis_local_ = beam_.frame().to_local(density_.axis);
   h_offset_ = dot(beam_.position(), density_.axis);
   margin_ = s.roulette_margin >= 0 ? s.roulette_margin : std::max(grid_.z_max, grid_.r_max);
@@ -137,8 +138,13 @@ bool PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
       const double t_exit = b > 0 ? -c / (b + q) : q - b;
       if (!(t <= t_exit)) t = t_exit, left_world = true;
     }
-    score_piece(grid_, p, d, t, w, tally.fluence_of(k), tally.m0_of(k), tally.m2_of(k),
-                k > 0 ? tally.m0_in.data() : nullptr, tally.m2_in.data(), tally.scratch);
+    // Only what the requested tallies read: no scoring at all of a direct
+    // piece when neither direct nor moments are asked for.
+    const bool fluence = k == 0 ? tallies_.direct : tallies_.psi || tallies_.orders;
+    if (fluence || tallies_.moments)
+      score_piece(grid_, p, d, t, w, fluence ? tally.fluence_of(k) : nullptr,
+                  tallies_.moments ? tally.m0_of(k) : nullptr, tally.m2_of(k),
+                  k > 0 ? tally.m0_in.data() : nullptr, tally.m2_in.data(), tally.scratch);
     while (next_cos < n_cos && cosine_at_[next_cos] < path + t) {
       if (cosine_at_[next_cos] >= path) {
         tally.cos_w[next_cos] += w;

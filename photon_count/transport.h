@@ -56,6 +56,7 @@ class PhotonTracer {
   uint64_t max_collisions_;
   double deadline_;
   std::vector<double> cosine_at_;
+  Tallies tallies_;  // what the pieces are scored into (the walk itself does not depend on it)
   // Henyey-Greenstein and isotropic are sampled in cos(theta) directly (the
   // formulas of core/phase_hg.cpp and phase_isotropic.cpp), which avoids an
   // acos/cos round trip per collision; others go through sample_theta().

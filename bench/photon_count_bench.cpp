@@ -1,19 +1,38 @@
-// Photons per second of photon_count on the scene of issue 4: a slab of 10
-// mean free paths (sigma_t = 1, z in [0, 10]), albedo 0.95, Henyey-Greenstein
-// g = 0.9, pencil beam entering at the origin along +z, 100 x 100 bins
-// (z_max = 10, r_max = 5), every tally on (fluence by order, direct, plane moments).
-//   bench_photon_count [--photons N] [--threads T] [--absorption weight|analog] [--set k=v ...]
+// Efficiency of photon_count on the scene of issue 4: a slab of 10 mean free
+// paths (sigma_t = 1, z in [0, 10]), albedo 0.95, Henyey-Greenstein g = 0.9,
+// pencil beam entering at the origin along +z, 100 x 100 bins (z_max = 10,
+// r_max = 5), weight absorption, 2 threads.
+//
+// Efficiency per bin (issue 19 part 4) = 1 / (relative variance x CPU seconds)
+// = psi^2 / (se^2 x CPU seconds), with se from the batches: what one CPU-second
+// buys in a bin, whatever the estimator. Reported for photon_count with every
+// tally (the default), with --tally psi and --tally moments (M0 per plane: it
+// has no psi), and for the baseline of this file: an analog collision
+// estimator of the same psi, run in the same process. The configurations run
+// one after another in each round (alternated), with the same seed in a round,
+// so the psi of --tally psi is checked bit for bit against the full run's.
+// --tally direct scores only each photon's first flight (one piece in ~17):
+// its time is about that of the bare walk, the part a multi-photon SIMD walk
+// could speed up (the scoring of the pieces it could not).
+//   bench_photon_count [--photons N] [--analog-photons M] [--rounds R] [--threads T]
+//                      [--absorption weight|analog] [--set k=v ...] [--csv FILE]
 #include <fmt/format.h>
-
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
 
 #include "core/parallel.h"
+#include "core/progress.h"
+#include "core/rng.h"
 #include "core/scene.h"
+#include "photon_count/batch_tally.h"
 #include "photon_count/photon_count.h"
 
 namespace {
+
 // CPU seconds of this process (all threads): on a machine shared with other
 // jobs the wall-clock rate understates the code's speed, so both are reported.
 double cpu_seconds() {
@@ -22,20 +41,108 @@ double cpu_seconds() {
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
+
+// ---- Baseline: the analog collision estimator (not part of photon_count) ----
+// Unit-weight photons, absorption by termination, no roulette, scattering by
+// the scene's phase function (sample_theta, azimuth by cos/sin). The light in
+// flight collides at the rate sigma_t per unit length, so a collision in bin
+// V_b ends a flight of scattered light (order >= 1 before it) scores
+// 1 / (sigma_t V_b) to psi_b: an unbiased estimate of the bin-volume average
+// of the same fluence photon_count's psi is. Standard errors from 64 batches,
+// as photon_count's. Its own random stream (Sampler(seed, i, 1)).
+// Constant density, beam at the origin along +z, layers along z only (the
+// bench's scene): anything else is refused rather than estimated wrongly.
+bs::pc::Tally analog_collision_psi(const bs::Scene& sc, uint64_t photons, uint64_t seed) {
+  const bs::DensityProfile& rho = sc.medium.density;
+  const bs::BeamLight& beam = sc.beams.at(static_cast<size_t>(sc.psi.beam));
+  if (rho.kind != bs::DensityProfile::Kind::Constant || rho.axis.z != 1.0 || !beam.is_delta() ||
+      beam.position().x != 0 || beam.position().y != 0 || beam.position().z != 0 || beam.direction().z != 1.0)
+    throw std::runtime_error("analog baseline: needs constant density along z and a pencil beam at 0 along +z");
+  const int nz = sc.psi.nz, nr = sc.psi.nr;
+  const double sigma = sc.medium.sigma_t * rho.rho0, albedo = sc.medium.albedo();  // 1/length
+  const double inv_dz = nz / sc.psi.z_max, inv_dr = nr / sc.psi.r_max, r_max2 = sc.psi.r_max * sc.psi.r_max;
+  const size_t bins = static_cast<size_t>(nz) * nr;
+  const uint64_t per_batch = std::max<uint64_t>(1, (photons + 63) / 64), n_batches = (photons + per_batch - 1) / per_batch;
+  std::vector<std::vector<double>> counts(n_batches, std::vector<double>(bins));
+  bs::parallel_for(n_batches, [&](size_t b) {
+    std::vector<double>& c = counts[b];
+    for (uint64_t i = b * per_batch; i < std::min(photons, (b + 1) * per_batch); ++i) {
+      bs::Sampler s(seed, i, 1);
+      bs::Vec3 p(0, 0, 0), d(0, 0, 1);
+      for (int order = 0;; ++order) {
+        p += d * (-std::log(1.0 - s.next()) / sigma);
+        if (p.z < rho.h_min || p.z > rho.h_max) break;  // left the slab
+        const double r2 = p.x * p.x + p.y * p.y;
+        if (order >= 1 && p.z >= 0 && p.z < sc.psi.z_max && r2 < r_max2) {
+          const int iz = std::min(nz - 1, static_cast<int>(p.z * inv_dz));
+          const int jr = std::min(nr - 1, static_cast<int>(std::sqrt(r2) * inv_dr));
+          c[static_cast<size_t>(iz) * nr + jr] += 1.0;
+        }
+        if (s.next() >= albedo) break;  // absorbed
+        const double theta = sc.phase->sample_theta(s), phi = 2 * bs::kPi * s.next();
+        const bs::Frame f(d);
+        d = normalize(f.u * (std::sin(theta) * std::cos(phi)) + f.v * (std::sin(theta) * std::sin(phi)) +
+                      f.w * std::cos(theta));
+      }
+    }
+  });
+  bs::pc::BatchMoments m(bins);
+  for (uint64_t b = 0; b < n_batches; ++b)
+    m.add(counts[b].data(), nullptr, static_cast<double>(std::min(photons, (b + 1) * per_batch) - b * per_batch));
+  bs::pc::Tally t;
+  t.mean.resize(bins);
+  t.se.resize(bins);
+  const double dr = sc.psi.r_max / nr, dz = sc.psi.z_max / nz;
+  for (size_t k = 0; k < bins; ++k) {
+    const double j = static_cast<double>(k % static_cast<size_t>(nr));
+    const double scale = beam.power() / (sigma * bs::kPi * dr * dr * (2 * j + 1) * dz);  // per collision, W/m^2
+    t.mean[k] = m.mean(k) * scale;
+    t.se[k] = m.se(k) * scale;
+  }
+  return t;
+}
+
+// Efficiency per element, 1 / (relative variance x CPU s); 0 where there is no estimate (mean or se 0).
+std::vector<double> efficiency(const bs::pc::Tally& t, double cpu) {
+  std::vector<double> e(t.mean.size());
+  for (size_t k = 0; k < e.size(); ++k)
+    e[k] = t.mean[k] != 0 && t.se[k] > 0 ? t.mean[k] * t.mean[k] / (t.se[k] * t.se[k] * cpu) : 0.0;
+  return e;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+struct Config {
+  Config(const char* n, const char* t) : name(n), tally(t) {}
+  const char* name;
+  const char* tally;  // --tally, or nullptr for the analog baseline
+  std::vector<double> cpu;
+  std::vector<std::vector<double>> eff;     // per round, per bin: psi (empty without it)
+  std::vector<std::vector<double>> eff_m0;  // per round, per plane: M0 (empty without moments)
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bench_photon_count: photons per second of the photon-counting estimator"};
-  uint64_t photons = 4000000;
-  int threads = 2, repeats = 3;
-  std::string absorption = "weight";
+  CLI::App app{"bench_photon_count: efficiency per bin of photon_count against an analog collision estimator"};
+  uint64_t photons = 2000000, analog_photons = 0;
+  int threads = 2, rounds = 3;
+  std::string absorption = "weight", csv;
   std::vector<std::string> sets;
-  app.add_option("--photons", photons, "Photons per run")->capture_default_str();
+  app.add_option("--photons", photons, "Photons per photon_count run")->capture_default_str();
+  app.add_option("--analog-photons", analog_photons, "Photons of the analog baseline (0 = --photons)");
   app.add_option("--threads", threads, "Worker threads")->capture_default_str();
-  app.add_option("--repeats", repeats, "Runs; the best is reported")->capture_default_str();
-  app.add_option("--absorption", absorption, "weight | analog")->check(CLI::IsMember({"weight", "analog"}));
+  app.add_option("--rounds", rounds, "Rounds of every configuration, alternated")->capture_default_str();
+  app.add_option("--absorption", absorption, "weight | analog (photon_count's)")->check(CLI::IsMember({"weight", "analog"}));
   app.add_option("--set", sets, "Override a scene field");
+  app.add_option("--csv", csv, "Write the efficiency of every bin (last round) to this file");
   CLI11_PARSE(app, argc, argv);
+  if (analog_photons == 0) analog_photons = photons;
   const nlohmann::json j = {
       {"name", "photon_count benchmark (issue 4)"},
       {"medium", {{"sigma_t", 1.0}, {"albedo", 0.95}, {"slab", {{"z0", 0.0}, {"z1", 10.0}}}}},
@@ -43,27 +150,109 @@ int main(int argc, char** argv) {
       {"beams", {{{"position", {0, 0, 0}}, {"direction", {0, 0, 1}}, {"B_l", 0}, {"power", 1}}}},
       {"psi", {{"beam", 0}, {"z_max", 10}, {"nz", 100}, {"r_max", 5}, {"nr", 100}}}};
   const bs::Scene scene = bs::parse_scene(j, "bench", ".", sets);
-  bs::pc::PhotonCountSettings s;
-  s.photons = photons;
-  s.threads = threads;
-  s.absorption = absorption == "analog" ? bs::pc::Absorption::Analog : bs::pc::Absorption::Weight;
-  double best = 0, best_cpu = 0;
-  for (int k = 0; k < repeats; ++k) {
-    s.seed = static_cast<uint64_t>(k + 1);
-    const double c0 = cpu_seconds();
-    const bs::pc::PhotonCountResult r = bs::pc::count_photons(scene, s);
-    const double cpu = cpu_seconds() - c0;
-    const double rate = static_cast<double>(r.photons) / r.seconds, rate_cpu = static_cast<double>(r.photons) / cpu;
-    best = std::max(best, rate);
-    best_cpu = std::max(best_cpu, rate_cpu);
-    fmt::print("run {}: {} photons in {:.3f} s wall, {:.3f} s CPU = {:.3f} M photons/s wall on {} threads, "
-               "{:.3f} M photons per CPU-second; {:.2f} collisions/photon; escaped z0 {:.4f}, z1 {:.4f}, "
-               "absorbed {:.4f}, balance residual {:.2g}\n",
-               k, r.photons, r.seconds, cpu, rate / 1e6, threads, rate_cpu / 1e6, r.total("collisions"),
-               r.total("escaped_z0"), r.total("escaped_z1"), r.total("absorbed"), r.energy_balance());
+  const bs::ThreadLimit limit(threads);
+  std::vector<Config> configs = {{"full (default)", "all"},
+                                 {"--tally psi", "psi"},
+                                 {"--tally moments", "moments"},
+                                 {"--tally direct (~bare walk)", "direct"},
+                                 {"analog collision baseline", nullptr}};
+  std::vector<double> last_psi, last_m0;  // the full run's of this round
+  bool identical = true;
+  for (int round = 0; round < rounds; ++round) {
+    const uint64_t seed = static_cast<uint64_t>(round + 1);
+    for (Config& c : configs) {
+      const double c0 = cpu_seconds(), w0 = bs::now_seconds();
+      bs::pc::Tally psi, m0;
+      uint64_t n = analog_photons;
+      double collisions = 0;
+      if (c.tally) {
+        bs::pc::PhotonCountSettings s;
+        s.photons = n = photons;
+        s.threads = threads;
+        s.seed = seed;
+        s.tallies = bs::pc::Tallies::parse(c.tally);
+        s.absorption = absorption == "analog" ? bs::pc::Absorption::Analog : bs::pc::Absorption::Weight;
+        bs::pc::PhotonCountResult r = bs::pc::count_photons(scene, s);
+        collisions = r.total("collisions");
+        psi = r.psi;
+        m0 = r.M0;
+      } else {
+        psi = analog_collision_psi(scene, n, seed);
+      }
+      const double cpu = cpu_seconds() - c0, wall = bs::now_seconds() - w0;
+      c.cpu.push_back(cpu);
+      c.eff.push_back(efficiency(psi, cpu));
+      c.eff_m0.push_back(efficiency(m0, cpu));
+      const std::string tally = c.tally ? c.tally : "";
+      if (tally == "all") last_psi = psi.mean, last_m0 = m0.mean;
+      if (tally == "psi") identical = identical && psi.mean == last_psi;
+      if (tally == "moments") identical = identical && m0.mean == last_m0;
+      fmt::print("round {} {:<26}: {} photons, {:.3f} s wall, {:.3f} s CPU ({:.3f} M photons per CPU-second){}\n",
+                 round, c.name, n, wall, cpu, static_cast<double>(n) / cpu / 1e6,
+                 collisions > 0 ? fmt::format(", {:.2f} collisions/photon", collisions) : "");
+    }
   }
-  fmt::print("best: {:.3f} M photons/s wall on {} threads; {:.3f} M photons per CPU-second, i.e. {:.3f} M photons/s "
-             "on {} idle cores (absorption {})\n",
-             best / 1e6, threads, best_cpu / 1e6, best_cpu * threads / 1e6, threads, absorption);
-  return 0;
+  // Per bin: the median over rounds of each configuration's efficiency, then
+  // quantiles over the bins both photon_count (full) and the baseline estimate.
+  auto per_bin_median = [&](const Config& c, bool planes = false) {
+    const auto& eff = planes ? c.eff_m0 : c.eff;
+    std::vector<double> m(eff[0].size());
+    for (size_t k = 0; k < m.size(); ++k) {
+      std::vector<double> v;
+      for (const auto& e : eff) v.push_back(e[k]);
+      m[k] = quantile(v, 0.5);
+    }
+    return m;
+  };
+  const std::vector<double> e_full = per_bin_median(configs[0]), e_psi = per_bin_median(configs[1]),
+                            e_an = per_bin_median(configs[4]);
+  const std::vector<double> p_full = per_bin_median(configs[0], true), p_mom = per_bin_median(configs[2], true);
+  std::vector<double> full, psi, an, ratio_full, ratio_psi;
+  size_t no_analog = 0;
+  for (size_t k = 0; k < e_full.size(); ++k) {
+    if (!(e_full[k] > 0)) continue;
+    if (!(e_an[k] > 0)) {
+      ++no_analog;
+      continue;
+    }
+    full.push_back(e_full[k]);
+    psi.push_back(e_psi[k]);
+    an.push_back(e_an[k]);
+    ratio_full.push_back(e_full[k] / e_an[k]);
+    ratio_psi.push_back(e_psi[k] / e_an[k]);
+  }
+  const double cpu_full = quantile(configs[0].cpu, 0.5);
+  fmt::print("\nmedian CPU seconds over {} rounds (time relative to full):\n", rounds);
+  for (const Config& c : configs) {
+    const double t = quantile(c.cpu, 0.5);
+    fmt::print("  {:<26} {:8.3f} s  x{:.3f}\n", c.name, t, t / cpu_full);
+  }
+  fmt::print("\nefficiency per bin of psi, 1/(rel. variance x CPU s), over the {} bins both estimate "
+             "({} more bins have no analog collision):\n  {:<26} {:>10} {:>10} {:>10}\n",
+             full.size(), no_analog, "", "q25", "median", "q75");
+  auto row = [&](const char* name, const std::vector<double>& v) {
+    fmt::print("  {:<26} {:10.4g} {:10.4g} {:10.4g}\n", name, quantile(v, 0.25), quantile(v, 0.5), quantile(v, 0.75));
+  };
+  row("full (default)", full);
+  row("--tally psi", psi);
+  row("analog collision baseline", an);
+  row("full / analog, per bin", ratio_full);
+  row("psi / analog, per bin", ratio_psi);
+  std::vector<double> m_full, m_mom, m_ratio;  // M0 per plane, full against moments only
+  for (size_t i = 0; i < p_full.size(); ++i)
+    if (p_full[i] > 0 && p_mom[i] > 0) m_full.push_back(p_full[i]), m_mom.push_back(p_mom[i]), m_ratio.push_back(p_mom[i] / p_full[i]);
+  fmt::print("\nefficiency per plane of M0 (scattered light, whole plane; the same numbers in both runs):\n");
+  row("full (default)", m_full);
+  row("--tally moments", m_mom);
+  row("moments / full, per plane", m_ratio);
+  fmt::print("\n--tally psi and --tally moments give the full run's psi and M0 bit for bit: {}\n",
+             identical ? "yes" : "NO");
+  if (!csv.empty()) {
+    std::ofstream f(csv);
+    f << "i,j,psi,eff_full,eff_psi,eff_analog\n";
+    for (size_t k = 0; k < e_full.size(); ++k)
+      f << fmt::format("{},{},{:.17g},{:.6g},{:.6g},{:.6g}\n", k / static_cast<size_t>(scene.psi.nr),
+                       k % static_cast<size_t>(scene.psi.nr), last_psi[k], e_full[k], e_psi[k], e_an[k]);
+  }
+  return identical ? 0 : 1;
 }

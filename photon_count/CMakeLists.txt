@@ -5,7 +5,7 @@ add_library(bs_photon_count
 target_link_libraries(bs_photon_count PUBLIC bs_core)
 add_executable(photon_count main.cpp)
 target_link_libraries(photon_count PRIVATE bs_photon_count)
-# Photons per second on the issue's benchmark scene (bench/photon_count_bench.cpp).
+# Efficiency per bin on the issue's benchmark scene, against an analog baseline (bench/photon_count_bench.cpp).
 add_executable(bench_photon_count ${CMAKE_SOURCE_DIR}/bench/photon_count_bench.cpp)
 target_link_libraries(bench_photon_count PRIVATE bs_photon_count)
 # No errno from sqrt/log: lets sqrt be one instruction (and the crossing loops vectorise);

@@ -135,7 +135,9 @@ int main(int argc, char** argv) {
     if (r.tallies.moments) outputs.add(csv_path, bs::pc::moments_csv(r));
     outputs.commit();
     // A CSV of an earlier run beside this one would read as its moments.
-    if (!r.tallies.moments) std::filesystem::remove(csv_path);
+    // (Best effort: the run's own files are written; a CSV that cannot be removed stays.)
+    std::error_code ec;
+    if (!r.tallies.moments) std::filesystem::remove(csv_path, ec);
     if (!o.quiet)
       fmt::print(stderr, "photon_count: {} photons ({} in this run) in {:.2f} s ({:.3g} photons/s); energy balance residual {:.3g}\n",
                  r.photons, r.photons - previous.next_photon, r.seconds,

@@ -62,7 +62,8 @@ bs::pc::Tally analog_collision_psi(const bs::Scene& sc, uint64_t photons, uint64
   const double sigma = sc.medium.sigma_t * rho.rho0, albedo = sc.medium.albedo();  // 1/length
   const double inv_dz = nz / sc.psi.z_max, inv_dr = nr / sc.psi.r_max, r_max2 = sc.psi.r_max * sc.psi.r_max;
   const size_t bins = static_cast<size_t>(nz) * nr;
-  const uint64_t per_batch = std::max<uint64_t>(1, (photons + 63) / 64), n_batches = (photons + per_batch - 1) / per_batch;
+  const uint64_t per_batch = std::max<uint64_t>(1, (photons + 63) / 64);
+  const uint64_t n_batches = (photons + per_batch - 1) / per_batch;
   std::vector<std::vector<double>> counts(n_batches, std::vector<double>(bins));
   bs::parallel_for(n_batches, [&](size_t b) {
     std::vector<double>& c = counts[b];
@@ -138,7 +139,8 @@ int main(int argc, char** argv) {
   app.add_option("--analog-photons", analog_photons, "Photons of the analog baseline (0 = --photons)");
   app.add_option("--threads", threads, "Worker threads")->capture_default_str();
   app.add_option("--rounds", rounds, "Rounds of every configuration, alternated")->capture_default_str();
-  app.add_option("--absorption", absorption, "weight | analog (photon_count's)")->check(CLI::IsMember({"weight", "analog"}));
+  app.add_option("--absorption", absorption, "weight | analog (photon_count's)")
+      ->check(CLI::IsMember({"weight", "analog"}));
   app.add_option("--set", sets, "Override a scene field");
   app.add_option("--csv", csv, "Write the efficiency of every bin (last round) to this file");
   CLI11_PARSE(app, argc, argv);
@@ -240,7 +242,11 @@ int main(int argc, char** argv) {
   row("psi / analog, per bin", ratio_psi);
   std::vector<double> m_full, m_mom, m_ratio;  // M0 per plane, full against moments only
   for (size_t i = 0; i < p_full.size(); ++i)
-    if (p_full[i] > 0 && p_mom[i] > 0) m_full.push_back(p_full[i]), m_mom.push_back(p_mom[i]), m_ratio.push_back(p_mom[i] / p_full[i]);
+    if (p_full[i] > 0 && p_mom[i] > 0) {
+      m_full.push_back(p_full[i]);
+      m_mom.push_back(p_mom[i]);
+      m_ratio.push_back(p_mom[i] / p_full[i]);
+    }
   fmt::print("\nefficiency per plane of M0 (scattered light, whole plane; the same numbers in both runs):\n");
   row("full (default)", m_full);
   row("--tally moments", m_mom);

@@ -19,7 +19,8 @@ class PhotonCountMethod final : public bs::Method {
   bool deterministic() const override { return false; }
   // A reduced output must not share a cache key with a full one (its channels differ).
   std::string version() const override {
-    return tallies_.all() ? std::string(kPhotonCountVersion) : std::string(kPhotonCountVersion) + " tally=" + tallies_.names();
+    const std::string v = kPhotonCountVersion;
+    return tallies_.all() ? v : v + " tally=" + tallies_.names();
   }
 
   RunResult run(const Scene& scene, const RunSettings& rs) const override {

@@ -64,8 +64,8 @@ void check_against_full(const PhotonCountResult& r, const PhotonCountResult& ful
   if (t.direct) same(r.order[0], full.order[0]);
   else CHECK(r.order[0].mean.empty());
   if (t.moments) {
-    for (const auto& [a, b] : {std::pair{&r.M0, &full.M0}, {&r.M2, &full.M2}, {&r.r2, &full.r2}, {&r.M0_in, &full.M0_in},
-                               {&r.M2_in, &full.M2_in}, {&r.r2_in, &full.r2_in}})
+    for (const auto& [a, b] : {std::pair{&r.M0, &full.M0}, {&r.M2, &full.M2}, {&r.r2, &full.r2},
+                               {&r.M0_in, &full.M0_in}, {&r.M2_in, &full.M2_in}, {&r.r2_in, &full.r2_in}})
       same(*a, *b);
     for (int o = 0; o < 5; ++o) same(r.M0_order[o], full.M0_order[o]), same(r.M2_order[o], full.M2_order[o]);
   } else {

@@ -4,7 +4,20 @@
 #   render/  the three image renderers, one per file
 file(GLOB nb_sources CONFIGURE_DEPENDS theory/*.cpp psi/*.cpp render/*.cpp)
 if(nb_sources)
+# The proposed march's vector kernel (render/ms_kernel.h): AVX2 + FMA in this
+# file only, chosen at run time by cpu_has_avx2_fma(); x86-64 GCC/Clang only.
+set(nb_avx2 "${CMAKE_CURRENT_SOURCE_DIR}/render/ms_kernel_avx2.cpp")
+set(nb_have_avx2 OFF)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(nb_have_avx2 ON)
+  set_source_files_properties(${nb_avx2} PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+else()
+  list(REMOVE_ITEM nb_sources ${nb_avx2})
+endif()
 add_library(bs_narrowbeam ${nb_sources})
+if(nb_have_avx2)
+  target_compile_definitions(bs_narrowbeam PUBLIC BS_NB_HAVE_AVX2_KERNEL=1)
+endif()
 target_link_libraries(bs_narrowbeam PUBLIC bs_core)
 add_executable(narrowbeam main.cpp)
 target_link_libraries(narrowbeam PRIVATE bs_narrowbeam)

@@ -1,5 +1,7 @@
 #include "render/fast_math.h"
 
+#include "render/ms_kernel.h"
+
 namespace bs::nb {
 
 GaussTail::GaussTail() : coef_(6 * static_cast<size_t>(kPieces)) {
@@ -37,6 +39,18 @@ ExpTable::ExpTable() {
 }
 
 const ExpTable kExpTable;
+
+// Declared in ms_kernel.h; defined here, in a file compiled for the baseline
+// x86-64, so that the check itself runs on any CPU (false where the kernel
+// is not built).
+bool cpu_has_avx2_fma() {
+#if defined(BS_NB_HAVE_AVX2_KERNEL)
+  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return ok;
+#else
+  return false;
+#endif
+}
 
 const GaussTail& gauss_tail() {
   static const GaussTail table;

@@ -105,6 +105,8 @@ inline double fast_expm1(double x) {
 class GaussTail {
  public:
   static constexpr double kXmax = 8.0;  // beyond it: E from std::erfc (G < 6e-30 there)
+  static constexpr int kPieces = 512;
+  static constexpr double kInvH = kPieces / kXmax;
   GaussTail();
   // E(x) = exp(x^2) erfc(x) / 2 for 0 <= x <= kXmax.
   double scaled(double x) const {
@@ -119,9 +121,9 @@ class GaussTail {
   // G(x) for any x >= 0 (reference path: std::erfc beyond kXmax).
   double operator()(double x) const { return x <= kXmax ? std::exp(-x * x) * scaled(x) : 0.5 * std::erfc(x); }
 
+  const double* coefficients() const { return coef_.data(); }  // 6 per piece (for the vector march)
+
  private:
-  static constexpr int kPieces = 512;
-  static constexpr double kInvH = kPieces / kXmax;
   std::vector<double> coef_;  // 6 per piece: polynomial in the local coordinate f in [0, 1]
 };
 

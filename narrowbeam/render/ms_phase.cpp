@@ -31,6 +31,8 @@ MsPhase::MsPhase(MsReading reading, const PhaseFunction& p, double sigma_s) : re
   }
 }
 
+double MsPhase::u_min() { return kUmin; }
+
 double MsPhase::kernel(double phi) const {
   if (reading_ == MsReading::Transport) return std::exp(-0.5 * phi * phi);
   return p_.eval_theta(std::min(phi, kPi));

@@ -39,6 +39,9 @@ class MsPhase {
   // exp(log_factor) * P_MS(theta; l), sharing one exp with the kernel.
   double eval_scaled(double theta, double l, double log_factor) const;
   MsReading reading() const { return reading_; }
+  // The table behind inv_norm and its bounds (for the vector march, ms_kernel.h).
+  const std::vector<double>& norm_table() const { return table_; }
+  static double u_min();
 
  private:
   double kernel(double phi) const;

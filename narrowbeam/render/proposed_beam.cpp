@@ -49,6 +49,28 @@ ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int bea
   const int n = opt.steps;
   rule_ms_ = gauss_rule(n);
   rule_single_ = gauss_rule(std::max(2, n / 2));  // the single term gets half the nodes (its cone interval is short)
+  vector_ = opt.vector && cpu_has_avx2_fma() && homogeneous_ && opt.ms == MsReading::Transport && n_nodes_ >= 2 &&
+            rho0_ > 0;
+  if (vector_) {
+    axis8_.assign(8 * static_cast<size_t>(n_nodes_ - 1), 0.0);
+    for (int i = 0; i + 1 < n_nodes_; ++i)
+      for (int j = 0; j < 6; ++j) axis8_[8 * static_cast<size_t>(i) + j] = nodes_[3 * static_cast<size_t>(i) + j];
+    kernel_.axis = axis8_.data();
+    kernel_.intervals = n_nodes_ - 1;
+    kernel_.inv_dz = inv_dz_;
+    kernel_.axis_length = ext_.axis;
+    kernel_.sigma_s_power_rho = sigma_s_power_ * rho0_;
+    kernel_.sigma_t_rho = sigma_t_rho_;
+    kernel_.ms_factor = ms_.factor();
+    kernel_.tail = tail_.coefficients();
+    kernel_.tail_pieces = GaussTail::kPieces;
+    kernel_.tail_inv_h = GaussTail::kInvH;
+    kernel_.tail_xmax = GaussTail::kXmax;
+    kernel_.norm = ms_.norm_table().data();
+    kernel_.norm_size = static_cast<int>(ms_.norm_table().size());
+    kernel_.u_min = MsPhase::u_min();
+    kernel_.exp_table = kExpTable.t;
+  }
   if (!beam_.is_delta()) {
     const double psi_c = std::sqrt(4.0 * beam_.B_l() * std::log(1e10));
     cos_cone_ = psi_c < kPi ? std::cos(psi_c) : -1.0;
@@ -244,12 +266,40 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
   double sum = 0;
   // The singular part at a node, K w(x) / r, takes r = sqrt(r_min^2 + s^2 x^2)
   // from the Psi evaluation there (the same distance to the axis).
-  march_gauss_asinh(rule_ms_, t0, t1, tc, a, [&](double t, double w) {
-    double r;
-    const double f = ms_local(o + d * t, d, ray, t, true, &r);
+  const auto add_node = [&](double t, double w, double f, double r) {
     const double x = (t - tc) * inv_D;
     sum += w * (K > 0 && x * x < 1 && r > 0 ? f - K * (1 - x * x) / r : f);
-  });
+  };
+  if (vector_) {
+    // Nodes in blocks of up to 64, evaluated four at a time, added in node order.
+    constexpr int kBlock = 64;
+    double tb[kBlock], wb[kBlock], fb[kBlock], rb[kBlock];
+    uint8_t special[kBlock];
+    const double o3[3] = {o.x, o.y, o.z}, d3[3] = {d.x, d.y, d.z};
+    int nb = 0;
+    const auto flush = [&] {
+      const int n4 = (nb + 3) & ~3;
+      for (int i = nb; i < n4; ++i) tb[i] = tb[0];  // padding lanes, ignored
+      ms_nodes_avx2(kernel_, o3, d3, tb, n4, fb, rb, special);
+      for (int i = 0; i < nb; ++i) {
+        if (special[i]) fb[i] = ms_local(o + d * tb[i], d, ray, tb[i], true, &rb[i]);
+        add_node(tb[i], wb[i], fb[i], rb[i]);
+      }
+      nb = 0;
+    };
+    march_gauss_asinh(rule_ms_, t0, t1, tc, a, [&](double t, double w) {
+      tb[nb] = t;
+      wb[nb] = w;
+      if (++nb == kBlock) flush();
+    });
+    if (nb > 0) flush();
+  } else {
+    march_gauss_asinh(rule_ms_, t0, t1, tc, a, [&](double t, double w) {
+      double r;
+      const double f = ms_local(o + d * t, d, ray, t, true, &r);
+      add_node(t, w, f, r);
+    });
+  }
   if (K > 0) {
     // int (1 - x^2/D^2) / sqrt(c^2 + s^2 x^2) dx with c = r_min, over x in [t0 - t_c, t1 - t_c] clipped to [-D, D]:
     //   [A(x) - (x q(x) / (2 s^2) - c^2 A(x) / (2 s^2)) / D^2],  A = asinh(s x / c) / s,  q = sqrt(c^2 + s^2 x^2).

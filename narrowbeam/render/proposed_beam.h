@@ -17,9 +17,14 @@
 // above 8). The single term is marched only where the view ray
 // is inside the beam cone psi <= psi_c, exp(-psi_c^2 / (4 B_l)) = 1e-10
 // (outside it the beam's intensity is below 1e-10 of its peak).
+// With opt.vector (and AVX2 + FMA, a homogeneous medium and the transport
+// P_MS) the adaptive march evaluates the Psi term four nodes at a time
+// (ms_kernel.h): the same formulas, tables, nodes and summation order, so the
+// result differs from the scalar code by rounding only.
 #include "render/boundary_tube.h"
 #include "render/fast_math.h"
 #include "render/march.h"
+#include "render/ms_kernel.h"
 #include "render/ms_phase.h"
 #include "render/render_setup.h"
 #include "render/single_scatter.h"
@@ -77,6 +82,10 @@ class ProposedBeam {
   const GaussTail& tail_;
   GaussRule rule_ms_, rule_single_;  // adaptive march: Psi term, single term
   double cos_cone_ = -1;  // cos psi_c; -1 = no cone restriction
+  // Vector Psi term (ms_kernel.h): homogeneous medium, transport P_MS, AVX2 + FMA, opt.vector.
+  bool vector_ = false;
+  std::vector<double> axis8_;  // the axis table in MsKernelData's layout
+  MsKernelData kernel_;
 };
 
 }  // namespace bs::nb

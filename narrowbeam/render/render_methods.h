@@ -8,5 +8,7 @@ namespace bs::nb {
 inline constexpr double kSingleRelTol = 1e-7;  // relative tolerance of the single-scattering quadrature
 std::unique_ptr<Method> make_single_method();
 std::unique_ptr<Method> make_direct_method();
-std::unique_ptr<Method> make_proposed_method();
+// vector = false: the scalar march throughout (RenderOptions::vector), the
+// code path before the vector kernel, kept for side-by-side benchmarks and tests.
+std::unique_ptr<Method> make_proposed_method(bool vector = true);
 }  // namespace bs::nb

@@ -14,13 +14,15 @@ namespace {
 
 class ProposedMethod : public Method {
  public:
+  explicit ProposedMethod(bool vector) : vector_(vector) {}
   std::string name() const override { return "proposed"; }
   bool produces_psi() const override { return false; }
   bool deterministic() const override { return true; }
   std::string version() const override { return "1"; }
   RunResult run(const Scene& scene, const RunSettings& settings) const override {
     const Camera& cam = scene.require_camera();
-    const RenderOptions opt = render_options(scene, settings);
+    RenderOptions opt = render_options(scene, settings);
+    opt.vector = vector_;
     const double t_pre = now_seconds();
     const Geometry geometry = scene.make_geometry();
     std::vector<ProposedBeam> beams;
@@ -97,10 +99,13 @@ class ProposedMethod : public Method {
     r.interrupted = lr.interrupted;
     return r;
   }
+
+ private:
+  bool vector_;
 };
 
 }  // namespace
 
-std::unique_ptr<Method> make_proposed_method() { return std::make_unique<ProposedMethod>(); }
+std::unique_ptr<Method> make_proposed_method(bool vector) { return std::make_unique<ProposedMethod>(vector); }
 
 }  // namespace bs::nb

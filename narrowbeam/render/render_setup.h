@@ -34,6 +34,10 @@ struct RenderOptions {
   MsReading ms = MsReading::Transport;
   MarchScheme march = MarchScheme::Uniform;
   int steps = 256;  // RunSettings::samples overrides it when non-zero
+  // proposed, adaptive march: evaluate the Psi term four nodes at a time
+  // (ms_kernel.h) where the CPU has AVX2 + FMA; false = the scalar code
+  // throughout (make_proposed_method(false), for benchmarks and tests).
+  bool vector = true;
 };
 RenderOptions render_options(const Scene& scene, const RunSettings& settings);  // throws InputError
 std::string to_string(MarchScheme m);

@@ -1,0 +1,180 @@
+// AVX2 + FMA form of ProposedBeam::ms_local (ms_kernel.h), four nodes per
+// vector. Compiled with -mavx2 -mfma (narrowbeam/CMakeLists.txt) and called
+// only after cpu_has_avx2_fma(). Uses intrinsics and nothing from the
+// project's or the standard library's inline code (see ms_kernel.h).
+//
+// The arithmetic follows the scalar code step by step (same formulas, same
+// tables, same order), so the two differ only by rounding: FMA contraction
+// and the vector exp/atan below, each within a few ulp of the scalar forms.
+#include <immintrin.h>
+
+#include "render/ms_kernel.h"
+
+namespace bs::nb {
+namespace {
+
+inline __m256d set1(double x) { return _mm256_set1_pd(x); }
+inline __m256d blend(__m256d a, __m256d b, __m256d mask) { return _mm256_blendv_pd(a, b, mask); }  // mask ? b : a
+
+// exp(x) for x <= 0 as fast_exp (fast_math.h): x = (k + r / (ln 2 / 128)) ln 2 / 128,
+// 2^(k/128) from the table (one gather), exp(r) by its degree-5 Taylor polynomial.
+// x < -708 gives 0 (the scalar form returns std::exp there, below 3.3e-308).
+inline __m256d exp_pd(__m256d x, const double* table) {
+  const __m256d tiny = _mm256_cmp_pd(x, set1(-708.0), _CMP_LT_OQ);
+  x = _mm256_max_pd(x, set1(-708.0));
+  const __m256d kd = _mm256_round_pd(_mm256_mul_pd(x, set1(128.0 / 0.693147180559945309417232121458)),
+                                     _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m256d r = _mm256_fnmadd_pd(kd, set1(0x1.cf79abc9e3b3ap-47), _mm256_fnmadd_pd(kd, set1(0x1.62e42fefa0000p-8), x));
+  const __m256d r2 = _mm256_mul_pd(r, r);
+  const __m256d p = _mm256_fmadd_pd(
+      r2,
+      _mm256_fmadd_pd(r, set1(1.0 / 6), set1(0.5)) +
+          r2 * _mm256_fmadd_pd(r2, set1(1.0 / 720), _mm256_fmadd_pd(r, set1(1.0 / 120), set1(1.0 / 24))),
+      r);
+  const __m128i k = _mm256_cvtpd_epi32(kd);
+  const __m256d t = _mm256_i32gather_pd(table, _mm_and_si128(k, _mm_set1_epi32(127)), 8);
+  const __m256i e = _mm256_slli_epi64(_mm256_cvtepi32_epi64(_mm_add_epi32(_mm_srai_epi32(k, 7), _mm_set1_epi32(1023))), 52);
+  const __m256d scale = _mm256_mul_pd(t, _mm256_castsi256_pd(e));
+  return _mm256_andnot_pd(tiny, _mm256_fmadd_pd(scale, p, scale));
+}
+
+// atan(a), 0 <= a <= 1: Cephes' split at 0.66 and rational P/Q, as atan_unit (fast_math.h).
+inline __m256d atan_unit_pd(__m256d a) {
+  const __m256d big = _mm256_cmp_pd(a, set1(0.66), _CMP_GT_OQ);
+  const __m256d x = blend(a, _mm256_div_pd(a - set1(1.0), a + set1(1.0)), big);
+  const __m256d base = _mm256_and_pd(big, set1(0.25 * 3.14159265358979323846));
+  const __m256d extra = _mm256_and_pd(big, set1(0.5 * 6.123233995736765886130e-17));
+  const __m256d z = x * x;
+  __m256d p = _mm256_fmadd_pd(set1(-8.750608600031904122785e-1), z, set1(-1.615753718733365076637e1));
+  p = _mm256_fmadd_pd(p, z, set1(-7.500855792314704667340e1));
+  p = _mm256_fmadd_pd(p, z, set1(-1.228866684490136173410e2));
+  p = _mm256_fmadd_pd(p, z, set1(-6.485021904942025371773e1));
+  __m256d q = z + set1(2.485846490142306297962e1);
+  q = _mm256_fmadd_pd(q, z, set1(1.650270098316988542046e2));
+  q = _mm256_fmadd_pd(q, z, set1(4.328810604912902668951e2));
+  q = _mm256_fmadd_pd(q, z, set1(4.853903996359136964868e2));
+  q = _mm256_fmadd_pd(q, z, set1(1.945506571482613964425e2));
+  return base + (_mm256_fmadd_pd(x * z, _mm256_div_pd(p, q), x) + extra);
+}
+
+// atan2(y, x) for y >= 0, as angle_atan2 (y = x = 0 gives 0 or pi by the sign of x).
+inline __m256d angle_atan2_pd(__m256d y, __m256d x) {
+  const __m256d sign = _mm256_and_pd(x, set1(-0.0));
+  const __m256d ax = _mm256_andnot_pd(set1(-0.0), x);
+  const __m256d swap = _mm256_cmp_pd(y, ax, _CMP_GT_OQ);
+  const __m256d num = blend(y, ax, swap), den = blend(ax, y, swap);
+  const __m256d ratio = _mm256_and_pd(_mm256_cmp_pd(den, _mm256_setzero_pd(), _CMP_GT_OQ), _mm256_div_pd(num, den));
+  __m256d a = atan_unit_pd(ratio);
+  a = blend(a, set1(0.5 * 3.14159265358979323846) - a, swap);
+  return blend(a, set1(3.14159265358979323846) - a, _mm256_castsi256_pd(_mm256_cmpeq_epi64(
+                                                        _mm256_castpd_si256(sign), _mm256_castpd_si256(set1(-0.0)))));
+}
+
+inline __m256d gather(const double* base, __m128i index) { return _mm256_i32gather_pd(base, index, 8); }
+
+}  // namespace
+
+void ms_nodes_avx2(const MsKernelData& k, const double o[3], const double d[3], const double* t, int n, double* f,
+                   double* r_out, uint8_t* special) {
+  const __m256d ox = set1(o[0]), oy = set1(o[1]), oz = set1(o[2]);
+  const __m256d dx = set1(d[0]), dy = set1(d[1]), dz = set1(d[2]);
+  const __m256d zero = _mm256_setzero_pd();
+  for (int i = 0; i < n; i += 4) {
+    const __m256d tt = _mm256_loadu_pd(t + i);
+    const __m256d qx = _mm256_fmadd_pd(dx, tt, ox), qy = _mm256_fmadd_pd(dy, tt, oy), z = _mm256_fmadd_pd(dz, tt, oz);
+    const __m256d r2 = _mm256_fmadd_pd(qy, qy, qx * qx);
+    const __m256d rp = _mm256_sqrt_pd(r2);
+    _mm256_storeu_pd(r_out + i, rp);
+    const __m256d inside = _mm256_and_pd(_mm256_cmp_pd(z, zero, _CMP_GT_OQ),
+                                         _mm256_cmp_pd(z, set1(k.axis_length), _CMP_LE_OQ));
+    if (_mm256_movemask_pd(inside) == 0) {
+      _mm256_storeu_pd(f + i, zero);
+      for (int j = 0; j < 4; ++j) special[i + j] = 0;
+      continue;
+    }
+    // Axis table: linear interpolation in interval kk (z outside (0, L] is masked at the end).
+    const __m256d zi = _mm256_and_pd(inside, z);
+    const __m256d u = zi * set1(k.inv_dz);
+    const __m128i kk = _mm_min_epi32(_mm256_cvttpd_epi32(u), _mm_set1_epi32(k.intervals - 1));
+    const __m256d fr = u - _mm256_cvtepi32_pd(kk);
+    const __m128i base = _mm_slli_epi32(kk, 3);
+    const __m256d z0 = gather(k.axis, base), a0 = gather(k.axis + 1, base), b0 = gather(k.axis + 2, base);
+    const __m256d z1 = gather(k.axis + 3, base), a1 = gather(k.axis + 4, base), b1 = gather(k.axis + 5, base);
+    const __m256d zeta = _mm256_fmadd_pd(fr, z1 - z0, z0), alpha = _mm256_fmadd_pd(fr, a1 - a0, a0),
+                  beta = _mm256_fmadd_pd(fr, b1 - b0, b0);
+    const __m256d lit = _mm256_and_pd(inside, _mm256_and_pd(_mm256_cmp_pd(alpha, zero, _CMP_GT_OQ),
+                                                            _mm256_cmp_pd(beta, zero, _CMP_GT_OQ)));
+    const __m256d r = _mm256_max_pd(rp, beta * set1(1e-9));
+    // 1/r, 1/beta, 1/z from one division.
+    const __m256d rbz = r * beta * zi;
+    const __m256d in_range = _mm256_and_pd(_mm256_cmp_pd(rbz, set1(1e-250), _CMP_GT_OQ),
+                                           _mm256_cmp_pd(rbz, set1(1e250), _CMP_LT_OQ));
+    const __m256d inv = _mm256_div_pd(set1(1.0), rbz);
+    const __m256d inv_r = inv * (beta * zi), inv_beta = inv * (r * zi), inv_z = inv * (r * beta);
+    const __m256d x = r * inv_beta * set1(0.70710678118654752440);
+    const __m256d in_tail = _mm256_cmp_pd(x, set1(k.tail_xmax), _CMP_LE_OQ);
+    // E(x) = erfcx(x) / 2: quintic piece (GaussTail::scaled).
+    const __m256d xs = _mm256_and_pd(in_tail, x) * set1(k.tail_inv_h);
+    const __m128i ti = _mm_min_epi32(_mm256_cvttpd_epi32(xs), _mm_set1_epi32(k.tail_pieces - 1));
+    const __m256d tf = xs - _mm256_cvtepi32_pd(ti);
+    const __m128i tb = _mm_mullo_epi32(ti, _mm_set1_epi32(6));
+    const __m256d c0 = gather(k.tail, tb), c1 = gather(k.tail + 1, tb), c2 = gather(k.tail + 2, tb);
+    const __m256d c3 = gather(k.tail + 3, tb), c4 = gather(k.tail + 4, tb), c5 = gather(k.tail + 5, tb);
+    const __m256d tf2 = tf * tf;
+    const __m256d g_scaled = _mm256_fmadd_pd(
+        tf2, _mm256_fmadd_pd(tf2, _mm256_fmadd_pd(c5, tf, c4), _mm256_fmadd_pd(c3, tf, c2)), _mm256_fmadd_pd(c1, tf, c0));
+    const __m256d log_g = -(x * x);
+    // P_MS about s_hat = (r_hat - r_z)/|..|, r_z = z/3 on the axis (ms_phase.h).
+    const __m256d vz = zi * set1(2.0 / 3.0);
+    const __m256d vlen = _mm256_sqrt_pd(_mm256_fmadd_pd(vz, vz, r2));
+    const __m256d l = set1(k.ms_factor) * zeta * _mm256_fmadd_pd(zi, set1(1.0 / 3.0), vlen) * inv_z;
+    const __m256d cx = _mm256_fmsub_pd(qy, dz, vz * dy), cy = _mm256_fmsub_pd(vz, dx, qx * dz),
+                  cz = _mm256_fmsub_pd(qx, dy, qy * dx);
+    const __m256d clen = _mm256_sqrt_pd(_mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, cx * cx)));
+    const __m256d vd = _mm256_fmadd_pd(vz, dz, _mm256_fmadd_pd(qy, dy, qx * dx));
+    const __m256d theta = angle_atan2_pd(clen, zero - vd);
+    // u = 1 - exp(-l) and 1/u (ms_phase.cpp one_minus_exp): rational form for l <= 1/2.
+    const __m256d xl = zero - l, xx = xl * xl;
+    const __m256d rr = xl * _mm256_fmadd_pd(_mm256_fmadd_pd(set1(1.2617719307481059087798e-4), xx,
+                                                            set1(3.0299440770744196129956e-2)),
+                                            xx, set1(9.9999999999999999991025e-1));
+    const __m256d qq = _mm256_fmadd_pd(
+        _mm256_fmadd_pd(_mm256_fmadd_pd(set1(3.0019850513866445504159e-6), xx, set1(2.5244834034968410419224e-3)), xx,
+                        set1(2.2726554820815502876593e-1)),
+        xx, set1(2.0000000000000000000897e0));
+    const __m256d qr = qq - rr, dinv = _mm256_div_pd(set1(1.0), qr * rr);
+    __m256d um = set1(-2.0) * rr * rr * dinv, inv_um = set1(-0.5) * qr * qr * dinv;
+    const __m256d ul = _mm256_min_pd(_mm256_max_pd(set1(1.0) - exp_pd(xl, k.exp_table), set1(k.u_min)), set1(1.0));
+    const __m256d large = _mm256_cmp_pd(l, set1(0.5), _CMP_GT_OQ);
+    um = blend(um, ul, large);
+    inv_um = blend(inv_um, _mm256_div_pd(set1(1.0), ul), large);
+    const __m256d floor = _mm256_cmp_pd(um, set1(k.u_min), _CMP_LT_OQ);  // also l < u_min (NaN compares false: l = 0)
+    const __m256d lo = _mm256_or_pd(floor, _mm256_cmp_pd(l, set1(k.u_min), _CMP_LT_OQ));
+    um = blend(um, set1(k.u_min), lo);
+    inv_um = blend(inv_um, set1(1.0 / k.u_min), lo);
+    um = blend(set1(1.0), um, lit);  // lanes without light may hold NaN here: keep the gather index valid
+    // 1 / N(u): linear interpolation in u^(1/4) (MsPhase::inv_norm).
+    const __m256d xn = _mm256_sqrt_pd(_mm256_sqrt_pd(um)) * set1(k.norm_size - 1);
+    const __m128i ni = _mm_min_epi32(_mm256_cvttpd_epi32(xn), _mm_set1_epi32(k.norm_size - 2));
+    const __m256d nf = xn - _mm256_cvtepi32_pd(ni);
+    const __m256d n0 = gather(k.norm, ni), n1 = gather(k.norm + 1, ni);
+    const __m256d inv_norm = _mm256_fmadd_pd(n1, nf, n0 * (set1(1.0) - nf)) * inv_um;
+    const __m256d c = set1(k.sigma_s_power_rho) * alpha * inv_r * g_scaled;
+    const __m256d arg = _mm256_fnmadd_pd(set1(0.5) * theta * theta, inv_um, _mm256_fnmadd_pd(set1(k.sigma_t_rho), tt, log_g));
+    const __m256d val = c * exp_pd(arg, k.exp_table) * inv_norm;
+    _mm256_storeu_pd(f + i, _mm256_and_pd(lit, val));
+    const int sp = _mm256_movemask_pd(_mm256_andnot_pd(_mm256_and_pd(in_tail, in_range), lit));
+    for (int j = 0; j < 4; ++j) special[i + j] = (sp >> j) & 1;
+  }
+}
+
+void exp_avx2(const double* x, double* y, int n, const double* exp_table) {
+  for (int i = 0; i < n; i += 4) _mm256_storeu_pd(y + i, exp_pd(_mm256_loadu_pd(x + i), exp_table));
+}
+
+void angle_atan2_avx2(const double* y, const double* x, double* out, int n) {
+  for (int i = 0; i < n; i += 4)
+    _mm256_storeu_pd(out + i, angle_atan2_pd(_mm256_loadu_pd(y + i), _mm256_loadu_pd(x + i)));
+}
+
+}  // namespace bs::nb

@@ -9,14 +9,21 @@
 // same camera (the per-ray error does not depend on the resolution; this keeps
 // the converged reference affordable). Timing: best of --repeats full-size
 // renders, the pre-process (beam parameters, tube) reported apart.
+// Side by side (first, always): the vector kernel (ms_kernel.h) against the
+// scalar code path of before it (make_proposed_method(false)), adaptive march
+// at --compare-steps, at each of --compare-threads, old and new alternated
+// --repeats times in this one process; best wall times, and the ratio new/old
+// of pre-process + render. --compare-only stops after it.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 
 #include "core/parallel.h"
 #include "core/scene.h"
+#include "render/render_methods.h"
 #include "render/renderer.h"
 
 namespace {
@@ -66,8 +73,12 @@ int main(int argc, char** argv) {
   int tube_steps = 8;
   app.add_flag("--skip-table", skip_table, "Only the boundary-tube comparison");
   app.add_option("--tube-steps", tube_steps, "Adaptive steps of the tube on/off timing")->capture_default_str();
+  std::vector<int> compare_steps{8}, compare_threads{1, 2};
+  bool compare_only = false;
+  app.add_option("--compare-steps", compare_steps, "Adaptive steps of the old/new comparison")->delimiter(',');
+  app.add_option("--compare-threads", compare_threads, "Thread counts of the old/new comparison")->delimiter(',');
+  app.add_flag("--compare-only", compare_only, "Only the old/new comparison");
   CLI11_PARSE(app, argc, argv);
-  bs::ThreadLimit limit(threads);
   const auto scene_with = [&](int w, int h, const std::string& march) {
     std::vector<std::string> s = sets;
     s.push_back(fmt::format("camera.width={}", w));
@@ -80,7 +91,48 @@ int main(int argc, char** argv) {
   bs::RunSettings rs;
   rs.quiet = true;
   rs.samples = static_cast<uint64_t>(converged);
-  const bs::RunResult ref = method->run(scene_with(error_width, eh, "adaptive"), rs);
+  const bs::RunResult ref = [&] {
+    bs::ThreadLimit all(threads);
+    return method->run(scene_with(error_width, eh, "adaptive"), rs);
+  }();
+  {
+    // Old (scalar) and new (vector kernel) alternated in one process.
+    const auto old_path = bs::nb::make_proposed_method(false), new_path = bs::nb::make_proposed_method(true);
+    const bs::Scene small = scene_with(error_width, eh, "adaptive"), full = scene_with(width, height, "adaptive");
+    double load[3] = {0, 0, 0};
+    if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+      if (std::fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = -1;
+      std::fclose(f);
+    }
+    fmt::print("# old (scalar) vs new (vector kernel) path, adaptive march, {}x{}, best of {} alternated runs; "
+               "load average {:.2f} {:.2f} {:.2f}\n",
+               width, height, repeats, load[0], load[1], load[2]);
+    fmt::print("| threads | steps | path | pre-process ms | render ms | total ms | rel. L2 vs converged | total new/old |\n");
+    fmt::print("|---|---|---|---|---|---|---|---|\n");
+    for (int th : compare_threads) {
+      bs::ThreadLimit limit_c(th);
+      for (int n : compare_steps) {
+        rs.samples = static_cast<uint64_t>(n);
+        double pre[2] = {1e30, 1e30}, run[2] = {1e30, 1e30}, tot[2] = {1e30, 1e30};
+        for (int k = 0; k < repeats; ++k)
+          for (int p = 0; p < 2; ++p) {
+            const bs::RunResult r = (p == 0 ? old_path : new_path)->run(full, rs);
+            pre[p] = std::min(pre[p], r.preprocess_seconds);
+            run[p] = std::min(run[p], r.run_seconds);
+            tot[p] = std::min(tot[p], r.preprocess_seconds + r.run_seconds);
+          }
+        for (int p = 0; p < 2; ++p) {
+          const Err e = error((p == 0 ? old_path : new_path)->run(small, rs).out.channel("medium"), ref.out.channel("medium"));
+          fmt::print("| {} | {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.2e} | {} |\n", th, n, p == 0 ? "old" : "new",
+                     pre[p] * 1e3, run[p] * 1e3, tot[p] * 1e3, e.rel_l2,
+                     p == 0 ? std::string("") : fmt::format("{:.3f}", tot[1] / tot[0]));
+        }
+        std::fflush(stdout);
+      }
+    }
+    if (compare_only) return 0;
+  }
+  bs::ThreadLimit limit(threads);
   fmt::print("# proposed renderer, {} ({}x{} timed, {} threads); error vs adaptive at {} steps on {}x{}\n",
              scene_path, width, height, threads, converged, error_width, eh);
   fmt::print("# tube: pixels marched {}, mean marched fraction of the view ray {}\n",

@@ -1,8 +1,12 @@
 #pragma once
-// The Psi term's integrand of the proposed march (ProposedBeam::ms_local,
-// homogeneous medium, "transport" P_MS, camera transmittance included)
-// evaluated four nodes at a time with AVX2 + FMA (ms_kernel_avx2.cpp), and the
-// runtime check that picks it.
+// The two integrands of the proposed adaptive march evaluated four nodes at a
+// time with AVX2 + FMA (ms_kernel_avx2.cpp), and the runtime check that picks
+// them:
+//  * the Psi term (ProposedBeam::ms_local: homogeneous medium, "transport"
+//    P_MS, camera transmittance included);
+//  * the single term in the equiangular angle (SingleScatter::
+//    homogeneous_integrand times dt/dtheta: homogeneous medium, no surfaces,
+//    Gaussian beam lobe and phase function, beam cone narrower than a hemisphere).
 //
 // Plain data only: the AVX2 translation unit is compiled with -mavx2 -mfma
 // and must share no inline function or template with the scalar code (the
@@ -43,6 +47,21 @@ struct MsKernelData {
 void ms_nodes_avx2(const MsKernelData& k, const double o[3], const double d[3], const double* t, int n,
                    double* f, double* r, uint8_t* special);
 
+struct SingleKernelData {
+  double sigma_t_rho = 0;  // 1/length
+  double c = 0;            // sigma_s rho0 * lobe_c * phase_c, W/(sr^2 length) (single_scatter.h)
+  double lobe_k = 0, phase_k = 0;  // I ~ exp(-lobe_k psi^2), p ~ exp(-phase_k theta^2), 1/rad^2
+  double cos_cone = 0;     // cos psi_c > 0: nothing is marched outside the beam cone
+  const double* exp_table = nullptr;  // as MsKernelData
+};
+
+// For the equiangular nodes theta_i (|theta_i| < pi/2) of the ray o + t d
+// with foot point delta and source distance h (single_scatter.h Equiangular):
+// g[i] = w[i] dt/dtheta f(t(theta_i)), t = delta + h tan(theta), the summand
+// of ProposedBeam::render's single term; n a multiple of 4.
+void single_nodes_avx2(const SingleKernelData& k, const double o[3], const double d[3], double delta, double h,
+                       const double* theta, const double* w, int n, double* g);
+
 // True when this CPU runs AVX2 and FMA (checked once).
 bool cpu_has_avx2_fma();
 
@@ -50,5 +69,6 @@ bool cpu_has_avx2_fma();
 // exp for x <= 0 (x < -708 gives 0).
 void exp_avx2(const double* x, double* y, int n, const double* exp_table);
 void angle_atan2_avx2(const double* y, const double* x, double* out, int n);
+void tan_avx2(const double* x, double* y, int n);  // |x| < pi/2
 
 }  // namespace bs::nb

@@ -32,7 +32,8 @@ inline __m256d exp_pd(__m256d x, const double* table) {
           r2 * _mm256_fmadd_pd(r2, set1(1.0 / 720), _mm256_fmadd_pd(r, set1(1.0 / 120), set1(1.0 / 24))),
       r);
   const __m128i k = _mm256_cvtpd_epi32(kd);
-  const __m256d t = _mm256_i32gather_pd(table, _mm_and_si128(k, _mm_set1_epi32(127)), 8);
+  const __m256d t = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), table, _mm_and_si128(k, _mm_set1_epi32(127)),
+                                             _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
   const __m256i e = _mm256_slli_epi64(_mm256_cvtepi32_epi64(_mm_add_epi32(_mm_srai_epi32(k, 7), _mm_set1_epi32(1023))), 52);
   const __m256d scale = _mm256_mul_pd(t, _mm256_castsi256_pd(e));
   return _mm256_andnot_pd(tiny, _mm256_fmadd_pd(scale, p, scale));
@@ -70,7 +71,34 @@ inline __m256d angle_atan2_pd(__m256d y, __m256d x) {
                                                         _mm256_castpd_si256(sign), _mm256_castpd_si256(set1(-0.0)))));
 }
 
-inline __m256d gather(const double* base, __m128i index) { return _mm256_i32gather_pd(base, index, 8); }
+// The masked form with every lane on: the plain _mm256_i32gather_pd leaves its
+// source operand undefined, which GCC 12 warns about.
+// tan(x) for |x| < pi/2 (Cephes tan.c: reduction by pi/4 in three parts,
+// rational P/Q in z^2 for |z| <= pi/4, -1/tan beyond pi/4).
+inline __m256d tan_pd(__m256d x) {
+  const __m256d sign = _mm256_and_pd(x, set1(-0.0));
+  const __m256d ax = _mm256_andnot_pd(set1(-0.0), x);
+  // j = floor(|x| / (pi/4)) rounded up to even: 0 or 2 here.
+  const __m256d beyond = _mm256_cmp_pd(ax, set1(0.78539816339744830962), _CMP_GT_OQ);
+  const __m256d y = _mm256_and_pd(beyond, set1(2.0));
+  const __m256d z = _mm256_fnmadd_pd(y, set1(3.06161699786838294307e-17),
+                                     _mm256_fnmadd_pd(y, set1(7.94662735614792836714e-9),
+                                                      _mm256_fnmadd_pd(y, set1(7.853981554508209228515625e-1), ax)));
+  const __m256d zz = z * z;
+  const __m256d p = _mm256_fmadd_pd(_mm256_fmadd_pd(set1(-1.30936939181383777646e4), zz, set1(1.15351664838587416140e6)),
+                                    zz, set1(-1.79565251976484877988e7));
+  __m256d q = zz + set1(1.36812963470692954678e4);
+  q = _mm256_fmadd_pd(q, zz, set1(-1.32089234440210967447e6));
+  q = _mm256_fmadd_pd(q, zz, set1(2.50083801823357915839e7));
+  q = _mm256_fmadd_pd(q, zz, set1(-5.38695755929454629881e7));
+  __m256d t = _mm256_fmadd_pd(z * zz, _mm256_div_pd(p, q), z);
+  t = blend(t, _mm256_div_pd(set1(-1.0), t), beyond);
+  return _mm256_xor_pd(t, sign);
+}
+
+inline __m256d gather(const double* base, __m128i index) {
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
+}
 
 }  // namespace
 
@@ -166,6 +194,44 @@ void ms_nodes_avx2(const MsKernelData& k, const double o[3], const double d[3], 
     const int sp = _mm256_movemask_pd(_mm256_andnot_pd(_mm256_and_pd(in_tail, in_range), lit));
     for (int j = 0; j < 4; ++j) special[i + j] = (sp >> j) & 1;
   }
+}
+
+void single_nodes_avx2(const SingleKernelData& k, const double o[3], const double d[3], double delta, double h,
+                       const double* theta, const double* w, int n, double* g) {
+  const __m256d ox = set1(o[0]), oy = set1(o[1]), oz = set1(o[2]);
+  const __m256d dx = set1(d[0]), dy = set1(d[1]), dz = set1(d[2]);
+  const __m256d zero = _mm256_setzero_pd(), one = set1(1.0), hh = set1(h);
+  const __m256d cc = set1(k.cos_cone * k.cos_cone);
+  for (int i = 0; i < n; i += 4) {
+    const __m256d tn = tan_pd(_mm256_loadu_pd(theta + i));
+    const __m256d t = _mm256_fmadd_pd(hh, tn, set1(delta));
+    const __m256d wt = _mm256_loadu_pd(w + i) * hh * _mm256_fmadd_pd(tn, tn, one);  // w dt/dtheta = w h / cos^2
+    const __m256d qx = _mm256_fmadd_pd(dx, t, ox), qy = _mm256_fmadd_pd(dy, t, oy), qz = _mm256_fmadd_pd(dz, t, oz);
+    const __m256d rho2 = _mm256_fmadd_pd(qy, qy, qx * qx);
+    const __m256d dist2 = _mm256_fmadd_pd(qz, qz, rho2);
+    // Inside the cone: q.z > 0 and q.z^2 > cos^2 |q|^2 (which also gives |q| > 0).
+    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(qz, zero, _CMP_GT_OQ), _mm256_cmp_pd(qz * qz, cc * dist2, _CMP_GT_OQ));
+    if (_mm256_movemask_pd(in) == 0) {
+      _mm256_storeu_pd(g + i, zero);
+      continue;
+    }
+    const __m256d dist = _mm256_sqrt_pd(dist2), inv_dist = _mm256_div_pd(one, dist);
+    const __m256d wx = qx * inv_dist, wy = qy * inv_dist, wz = qz * inv_dist;
+    const __m256d psi = angle_atan2_pd(_mm256_sqrt_pd(rho2), qz);
+    const __m256d cx = _mm256_fmsub_pd(wy, dz, wz * dy), cy = _mm256_fmsub_pd(wz, dx, wx * dz),
+                  cz = _mm256_fmsub_pd(wx, dy, wy * dx);
+    const __m256d clen = _mm256_sqrt_pd(_mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, cx * cx)));
+    const __m256d wd = _mm256_fmadd_pd(wz, dz, _mm256_fmadd_pd(wy, dy, wx * dx));
+    const __m256d theta_p = angle_atan2_pd(clen, zero - wd);  // angle(wi, -d)
+    const __m256d tail = _mm256_fnmadd_pd(set1(k.lobe_k) * psi, psi, set1(-k.sigma_t_rho) * (t + dist));
+    const __m256d f = set1(k.c) * inv_dist * inv_dist *
+                      exp_pd(_mm256_fnmadd_pd(set1(k.phase_k) * theta_p, theta_p, tail), k.exp_table);
+    _mm256_storeu_pd(g + i, _mm256_and_pd(in, wt * f));
+  }
+}
+
+void tan_avx2(const double* x, double* y, int n) {
+  for (int i = 0; i < n; i += 4) _mm256_storeu_pd(y + i, tan_pd(_mm256_loadu_pd(x + i)));
 }
 
 void exp_avx2(const double* x, double* y, int n, const double* exp_table) {

@@ -75,6 +75,8 @@ ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int bea
     const double psi_c = std::sqrt(4.0 * beam_.B_l() * std::log(1e10));
     cos_cone_ = psi_c < kPi ? std::cos(psi_c) : -1.0;
   }
+  vector_single_ = vector_ && cos_cone_ > 0 && single_.vector_constants(&single_kernel_);
+  single_kernel_.cos_cone = cos_cone_;
 }
 
 double ProposedBeam::cam_transmittance(const Ray& ray, double t) const {
@@ -233,10 +235,35 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
   // beam cone's part of the interval.
   if (cone) {
     const Equiangular e = single_.equiangular(ray);
-    march_gauss(rule_single_, fast_atan2(c0 - e.delta, e.h), fast_atan2(c1 - e.delta, e.h), [&](double th, double w) {
-      const double sn = std::sin(th), cs = std::cos(th);
-      res.single += w * e.h / (cs * cs) * single(e.delta + e.h * sn / cs);
-    });
+    const double th0 = fast_atan2(c0 - e.delta, e.h), th1 = fast_atan2(c1 - e.delta, e.h);
+    if (vector_single_) {
+      // Blocks of up to 64 nodes, four per vector, added in node order.
+      constexpr int kBlock = 64;
+      double thb[kBlock], wb[kBlock], gb[kBlock];
+      const double o3[3] = {o.x, o.y, o.z}, d3[3] = {d.x, d.y, d.z};
+      int nb = 0;
+      const auto flush = [&] {
+        const int n4 = (nb + 3) & ~3;
+        for (int i = nb; i < n4; ++i) {  // padding lanes, ignored
+          thb[i] = thb[0];
+          wb[i] = 0;
+        }
+        single_nodes_avx2(single_kernel_, o3, d3, e.delta, e.h, thb, wb, n4, gb);
+        for (int i = 0; i < nb; ++i) res.single += gb[i];
+        nb = 0;
+      };
+      march_gauss(rule_single_, th0, th1, [&](double th, double w) {
+        thb[nb] = th;
+        wb[nb] = w;
+        if (++nb == kBlock) flush();
+      });
+      if (nb > 0) flush();
+    } else {
+      march_gauss(rule_single_, th0, th1, [&](double th, double w) {
+        const double sn = std::sin(th), cs = std::cos(th);
+        res.single += w * e.h / (cs * cs) * single(e.delta + e.h * sn / cs);
+      });
+    }
   }
   // Psi term: the asinh variable about the ray's closest approach t_c to the
   // axis, on the scale a = max(r_min, beta(z_c)) / sin(gamma) of Psi's core,

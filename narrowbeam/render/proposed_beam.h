@@ -18,7 +18,9 @@
 // is inside the beam cone psi <= psi_c, exp(-psi_c^2 / (4 B_l)) = 1e-10
 // (outside it the beam's intensity is below 1e-10 of its peak).
 // With opt.vector (and AVX2 + FMA, a homogeneous medium and the transport
-// P_MS) the adaptive march evaluates the Psi term four nodes at a time
+// P_MS) the adaptive march evaluates the Psi term, and with a Gaussian phase
+// function, no surfaces and a cone narrower than a hemisphere the single
+// term, four nodes at a time
 // (ms_kernel.h): the same formulas, tables, nodes and summation order, so the
 // result differs from the scalar code by rounding only.
 #include "render/boundary_tube.h"
@@ -86,6 +88,8 @@ class ProposedBeam {
   bool vector_ = false;
   std::vector<double> axis8_;  // the axis table in MsKernelData's layout
   MsKernelData kernel_;
+  bool vector_single_ = false;  // the single term too (SingleScatter::vector_constants)
+  SingleKernelData single_kernel_;
 };
 
 }  // namespace bs::nb

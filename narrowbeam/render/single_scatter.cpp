@@ -50,6 +50,16 @@ double SingleScatter::homogeneous_integrand(const Vec3& q, const Vec3& d_local, 
   return c * fast_exp(tail) * scene_.phase->eval_theta(theta);
 }
 
+bool SingleScatter::vector_constants(SingleKernelData* k) const {
+  if (beam_.is_delta() || !geometry_.empty() || !(phase_k_ > 0) || !beam_.lobe()) return false;
+  k->sigma_t_rho = sigma_t_rho_;
+  k->c = sigma_s_rho_ * lobe_c_ * phase_c_;
+  k->lobe_k = lobe_k_;
+  k->phase_k = phase_k_;
+  k->exp_table = kExpTable.t;
+  return true;
+}
+
 double SingleScatter::integrand(const Ray& ray, double t) const {
   const double L = in_scatter(ray.at(t), ray.d);
   return L > 0 ? L * scene_.medium.transmittance(ray, 0.0, t) : 0.0;

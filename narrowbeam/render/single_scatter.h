@@ -6,6 +6,7 @@
 // core/beam.h), V = 1 unless a surface lies between the source and x.
 // Radiance is W/(m^2 sr) for the beam's power.
 #include "core/scene.h"
+#include "render/ms_kernel.h"
 
 namespace bs::nb {
 
@@ -35,6 +36,10 @@ class SingleScatter {
   // in the beam frame, d_local the view direction there, t the camera distance of x.
   double homogeneous_integrand(const Vec3& q, const Vec3& d_local, double t) const;
   Equiangular equiangular(const Ray& ray) const;
+  // The constants of homogeneous_integrand for the vector march (ms_kernel.h),
+  // all but cos_cone; false where that form does not apply (surfaces, a pencil
+  // beam, a phase function that is not the Gaussian lobe).
+  bool vector_constants(SingleKernelData* k) const;
   // L_1 over [t0, t1] by adaptive Gauss-Kronrod in the equiangular angle, with
   // panel breaks at the beam's peak and the phase function's forward peak.
   // rel_tol is relative to the result.

@@ -107,25 +107,30 @@ int main(int argc, char** argv) {
     fmt::print("# old (scalar) vs new (vector kernel) path, adaptive march, {}x{}, best of {} alternated runs; "
                "load average {:.2f} {:.2f} {:.2f}\n",
                width, height, repeats, load[0], load[1], load[2]);
-    fmt::print("| threads | steps | path | pre-process ms | render ms | total ms | rel. L2 vs converged | total new/old |\n");
-    fmt::print("|---|---|---|---|---|---|---|---|\n");
+    // CPU ms / threads: process CPU time of pre-process + render over the thread
+    // count, what the run costs on idle cores when the machine is loaded.
+    fmt::print("| threads | steps | path | pre-process ms | render ms | total ms | CPU ms / threads | rel. L2 vs converged | total new/old | CPU new/old |\n");
+    fmt::print("|---|---|---|---|---|---|---|---|---|---|\n");
     for (int th : compare_threads) {
       bs::ThreadLimit limit_c(th);
       for (int n : compare_steps) {
         rs.samples = static_cast<uint64_t>(n);
-        double pre[2] = {1e30, 1e30}, run[2] = {1e30, 1e30}, tot[2] = {1e30, 1e30};
+        double pre[2] = {1e30, 1e30}, run[2] = {1e30, 1e30}, tot[2] = {1e30, 1e30}, cpu[2] = {1e30, 1e30};
         for (int k = 0; k < repeats; ++k)
           for (int p = 0; p < 2; ++p) {
+            const double c0 = cpu_seconds();
             const bs::RunResult r = (p == 0 ? old_path : new_path)->run(full, rs);
+            cpu[p] = std::min(cpu[p], (cpu_seconds() - c0) / th);
             pre[p] = std::min(pre[p], r.preprocess_seconds);
             run[p] = std::min(run[p], r.run_seconds);
             tot[p] = std::min(tot[p], r.preprocess_seconds + r.run_seconds);
           }
         for (int p = 0; p < 2; ++p) {
           const Err e = error((p == 0 ? old_path : new_path)->run(small, rs).out.channel("medium"), ref.out.channel("medium"));
-          fmt::print("| {} | {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.2e} | {} |\n", th, n, p == 0 ? "old" : "new",
-                     pre[p] * 1e3, run[p] * 1e3, tot[p] * 1e3, e.rel_l2,
-                     p == 0 ? std::string("") : fmt::format("{:.3f}", tot[1] / tot[0]));
+          fmt::print("| {} | {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.1f} | {:.2e} | {} | {} |\n", th, n,
+                     p == 0 ? "old" : "new", pre[p] * 1e3, run[p] * 1e3, tot[p] * 1e3, cpu[p] * 1e3, e.rel_l2,
+                     p == 0 ? std::string("") : fmt::format("{:.3f}", tot[1] / tot[0]),
+                     p == 0 ? std::string("") : fmt::format("{:.3f}", cpu[1] / cpu[0]));
         }
         std::fflush(stdout);
       }

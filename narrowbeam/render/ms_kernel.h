@@ -30,13 +30,12 @@ struct MsKernelData {
   double sigma_s_power_rho = 0;  // sigma_s rho0 * beam power, W/length
   double sigma_t_rho = 0;   // camera transmittance exp(-sigma_t_rho t), 1/length
   double ms_factor = 0;     // l = ms_factor * zeta_path (ms_phase.h)
-  const double* tail = nullptr;  // GaussTail coefficients, 6 per piece
+  const double* tail = nullptr;  // GaussTail coefficients, 8 doubles per piece (6 and 2 of padding)
   int tail_pieces = 0;
   double tail_inv_h = 0, tail_xmax = 0;
   const double* norm = nullptr;  // MsPhase u / N(u) table on a grid in u^(1/4)
   int norm_size = 0;
   double u_min = 0;
-  const double* exp_table = nullptr;  // 2^(j / 128), j = 0..127 (fast_math.h)
 };
 
 // f(t_i) and the distance r_i to the axis for i < n (n a multiple of 4).
@@ -52,7 +51,6 @@ struct SingleKernelData {
   double c = 0;            // sigma_s rho0 * lobe_c * phase_c, W/(sr^2 length) (single_scatter.h)
   double lobe_k = 0, phase_k = 0;  // I ~ exp(-lobe_k psi^2), p ~ exp(-phase_k theta^2), 1/rad^2
   double cos_cone = 0;     // cos psi_c > 0: nothing is marched outside the beam cone
-  const double* exp_table = nullptr;  // as MsKernelData
 };
 
 // For the equiangular nodes theta_i (|theta_i| < pi/2) of the ray o + t d
@@ -67,7 +65,7 @@ bool cpu_has_avx2_fma();
 
 // Test hooks: the vector exp and atan2 (y >= 0) on n values (n a multiple of 4),
 // exp for x <= 0 (x < -708 gives 0).
-void exp_avx2(const double* x, double* y, int n, const double* exp_table);
+void exp_avx2(const double* x, double* y, int n);
 void angle_atan2_avx2(const double* y, const double* x, double* out, int n);
 void tan_avx2(const double* x, double* y, int n);  // |x| < pi/2
 

@@ -5,7 +5,9 @@
 //
 // The arithmetic follows the scalar code step by step (same formulas, same
 // tables, same order), so the two differ only by rounding: FMA contraction
-// and the vector exp/atan below, each within a few ulp of the scalar forms.
+// and the vector exp/atan/tan below, each within a few ulp of the scalar forms.
+// Table lookups are two 4-double loads per lane and a transpose (records of
+// 8 doubles, ms_kernel.h); gathers are slow on the AMD cores this runs on.
 #include <immintrin.h>
 
 #include "render/ms_kernel.h"
@@ -16,26 +18,34 @@ namespace {
 inline __m256d set1(double x) { return _mm256_set1_pd(x); }
 inline __m256d blend(__m256d a, __m256d b, __m256d mask) { return _mm256_blendv_pd(a, b, mask); }  // mask ? b : a
 
-// exp(x) for x <= 0 as fast_exp (fast_math.h): x = (k + r / (ln 2 / 128)) ln 2 / 128,
-// 2^(k/128) from the table (one gather), exp(r) by its degree-5 Taylor polynomial.
-// x < -708 gives 0 (the scalar form returns std::exp there, below 3.3e-308).
-inline __m256d exp_pd(__m256d x, const double* table) {
+// exp(x) for x <= 0: x = k ln 2 + r, |r| <= ln 2 / 2, exp(r) by its Taylor
+// polynomial to degree 13 (truncation < 5e-18 relative), 2^k built in the
+// exponent bits. No table: a gather costs more than the six extra FMAs.
+// x < -708 gives 0 (fast_exp returns std::exp there, below 3.3e-308).
+inline __m256d exp_pd(__m256d x) {
   const __m256d tiny = _mm256_cmp_pd(x, set1(-708.0), _CMP_LT_OQ);
   x = _mm256_max_pd(x, set1(-708.0));
-  const __m256d kd = _mm256_round_pd(_mm256_mul_pd(x, set1(128.0 / 0.693147180559945309417232121458)),
+  const __m256d kd = _mm256_round_pd(_mm256_mul_pd(x, set1(1.44269504088896340736)),
                                      _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  const __m256d r = _mm256_fnmadd_pd(kd, set1(0x1.cf79abc9e3b3ap-47), _mm256_fnmadd_pd(kd, set1(0x1.62e42fefa0000p-8), x));
-  const __m256d r2 = _mm256_mul_pd(r, r);
-  const __m256d p = _mm256_fmadd_pd(
-      r2,
-      _mm256_fmadd_pd(r, set1(1.0 / 6), set1(0.5)) +
-          r2 * _mm256_fmadd_pd(r2, set1(1.0 / 720), _mm256_fmadd_pd(r, set1(1.0 / 120), set1(1.0 / 24))),
-      r);
+  // ln 2 in two parts (the high one with 32 bits: k * high is exact).
+  const __m256d r = _mm256_fnmadd_pd(kd, set1(0x1.cf79abc9e3b3ap-40), _mm256_fnmadd_pd(kd, set1(0x1.62e42fefa0000p-1), x));
+  // 1 + r + r^2/2! + ... + r^13/13! (Horner; the coefficients are 1/n!).
+  __m256d p = set1(1.0 / 6227020800.0);
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 479001600.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 39916800.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 3628800.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 362880.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 40320.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 5040.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 720.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 120.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 24.0));
+  p = _mm256_fmadd_pd(p, r, set1(1.0 / 6.0));
+  p = _mm256_fmadd_pd(p, r, set1(0.5));
+  p = _mm256_fmadd_pd(p, r * r, r);  // r + r^2 (1/2 + ...), then + 1 below
   const __m128i k = _mm256_cvtpd_epi32(kd);
-  const __m256d t = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), table, _mm_and_si128(k, _mm_set1_epi32(127)),
-                                             _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
-  const __m256i e = _mm256_slli_epi64(_mm256_cvtepi32_epi64(_mm_add_epi32(_mm_srai_epi32(k, 7), _mm_set1_epi32(1023))), 52);
-  const __m256d scale = _mm256_mul_pd(t, _mm256_castsi256_pd(e));
+  const __m256i e = _mm256_slli_epi64(_mm256_cvtepi32_epi64(_mm_add_epi32(k, _mm_set1_epi32(1023))), 52);
+  const __m256d scale = _mm256_castsi256_pd(e);
   return _mm256_andnot_pd(tiny, _mm256_fmadd_pd(scale, p, scale));
 }
 
@@ -96,6 +106,26 @@ inline __m256d tan_pd(__m256d x) {
   return _mm256_xor_pd(t, sign);
 }
 
+// Four records of 4 doubles (rows) to four columns: c[k] = {row0[k], .., row3[k]}.
+inline void transpose(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d c[4]) {
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+// Columns 0..7 of the 8-double records at base + 8 index[j] (a table laid
+// out for this: one record per lane, two loads each, no gather).
+inline void load_records8(const double* base, __m128i index, __m256d c[8]) {
+  alignas(16) int idx[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(idx), index);
+  const double *p0 = base + 8 * idx[0], *p1 = base + 8 * idx[1], *p2 = base + 8 * idx[2], *p3 = base + 8 * idx[3];
+  transpose(_mm256_loadu_pd(p0), _mm256_loadu_pd(p1), _mm256_loadu_pd(p2), _mm256_loadu_pd(p3), c);
+  transpose(_mm256_loadu_pd(p0 + 4), _mm256_loadu_pd(p1 + 4), _mm256_loadu_pd(p2 + 4), _mm256_loadu_pd(p3 + 4), c + 4);
+}
+
 inline __m256d gather(const double* base, __m128i index) {
   return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
 }
@@ -125,9 +155,9 @@ void ms_nodes_avx2(const MsKernelData& k, const double o[3], const double d[3], 
     const __m256d u = zi * set1(k.inv_dz);
     const __m128i kk = _mm_min_epi32(_mm256_cvttpd_epi32(u), _mm_set1_epi32(k.intervals - 1));
     const __m256d fr = u - _mm256_cvtepi32_pd(kk);
-    const __m128i base = _mm_slli_epi32(kk, 3);
-    const __m256d z0 = gather(k.axis, base), a0 = gather(k.axis + 1, base), b0 = gather(k.axis + 2, base);
-    const __m256d z1 = gather(k.axis + 3, base), a1 = gather(k.axis + 4, base), b1 = gather(k.axis + 5, base);
+    __m256d ax[8];
+    load_records8(k.axis, kk, ax);
+    const __m256d z0 = ax[0], a0 = ax[1], b0 = ax[2], z1 = ax[3], a1 = ax[4], b1 = ax[5];
     const __m256d zeta = _mm256_fmadd_pd(fr, z1 - z0, z0), alpha = _mm256_fmadd_pd(fr, a1 - a0, a0),
                   beta = _mm256_fmadd_pd(fr, b1 - b0, b0);
     const __m256d lit = _mm256_and_pd(inside, _mm256_and_pd(_mm256_cmp_pd(alpha, zero, _CMP_GT_OQ),
@@ -145,9 +175,9 @@ void ms_nodes_avx2(const MsKernelData& k, const double o[3], const double d[3], 
     const __m256d xs = _mm256_and_pd(in_tail, x) * set1(k.tail_inv_h);
     const __m128i ti = _mm_min_epi32(_mm256_cvttpd_epi32(xs), _mm_set1_epi32(k.tail_pieces - 1));
     const __m256d tf = xs - _mm256_cvtepi32_pd(ti);
-    const __m128i tb = _mm_mullo_epi32(ti, _mm_set1_epi32(6));
-    const __m256d c0 = gather(k.tail, tb), c1 = gather(k.tail + 1, tb), c2 = gather(k.tail + 2, tb);
-    const __m256d c3 = gather(k.tail + 3, tb), c4 = gather(k.tail + 4, tb), c5 = gather(k.tail + 5, tb);
+    __m256d tc[8];
+    load_records8(k.tail, ti, tc);
+    const __m256d c0 = tc[0], c1 = tc[1], c2 = tc[2], c3 = tc[3], c4 = tc[4], c5 = tc[5];
     const __m256d tf2 = tf * tf;
     const __m256d g_scaled = _mm256_fmadd_pd(
         tf2, _mm256_fmadd_pd(tf2, _mm256_fmadd_pd(c5, tf, c4), _mm256_fmadd_pd(c3, tf, c2)), _mm256_fmadd_pd(c1, tf, c0));
@@ -172,7 +202,7 @@ void ms_nodes_avx2(const MsKernelData& k, const double o[3], const double d[3], 
         xx, set1(2.0000000000000000000897e0));
     const __m256d qr = qq - rr, dinv = _mm256_div_pd(set1(1.0), qr * rr);
     __m256d um = set1(-2.0) * rr * rr * dinv, inv_um = set1(-0.5) * qr * qr * dinv;
-    const __m256d ul = _mm256_min_pd(_mm256_max_pd(set1(1.0) - exp_pd(xl, k.exp_table), set1(k.u_min)), set1(1.0));
+    const __m256d ul = _mm256_min_pd(_mm256_max_pd(set1(1.0) - exp_pd(xl), set1(k.u_min)), set1(1.0));
     const __m256d large = _mm256_cmp_pd(l, set1(0.5), _CMP_GT_OQ);
     um = blend(um, ul, large);
     inv_um = blend(inv_um, _mm256_div_pd(set1(1.0), ul), large);
@@ -189,7 +219,7 @@ void ms_nodes_avx2(const MsKernelData& k, const double o[3], const double d[3], 
     const __m256d inv_norm = _mm256_fmadd_pd(n1, nf, n0 * (set1(1.0) - nf)) * inv_um;
     const __m256d c = set1(k.sigma_s_power_rho) * alpha * inv_r * g_scaled;
     const __m256d arg = _mm256_fnmadd_pd(set1(0.5) * theta * theta, inv_um, _mm256_fnmadd_pd(set1(k.sigma_t_rho), tt, log_g));
-    const __m256d val = c * exp_pd(arg, k.exp_table) * inv_norm;
+    const __m256d val = c * exp_pd(arg) * inv_norm;
     _mm256_storeu_pd(f + i, _mm256_and_pd(lit, val));
     const int sp = _mm256_movemask_pd(_mm256_andnot_pd(_mm256_and_pd(in_tail, in_range), lit));
     for (int j = 0; j < 4; ++j) special[i + j] = (sp >> j) & 1;
@@ -225,7 +255,7 @@ void single_nodes_avx2(const SingleKernelData& k, const double o[3], const doubl
     const __m256d theta_p = angle_atan2_pd(clen, zero - wd);  // angle(wi, -d)
     const __m256d tail = _mm256_fnmadd_pd(set1(k.lobe_k) * psi, psi, set1(-k.sigma_t_rho) * (t + dist));
     const __m256d f = set1(k.c) * inv_dist * inv_dist *
-                      exp_pd(_mm256_fnmadd_pd(set1(k.phase_k) * theta_p, theta_p, tail), k.exp_table);
+                      exp_pd(_mm256_fnmadd_pd(set1(k.phase_k) * theta_p, theta_p, tail));
     _mm256_storeu_pd(g + i, _mm256_and_pd(in, wt * f));
   }
 }
@@ -234,8 +264,8 @@ void tan_avx2(const double* x, double* y, int n) {
   for (int i = 0; i < n; i += 4) _mm256_storeu_pd(y + i, tan_pd(_mm256_loadu_pd(x + i)));
 }
 
-void exp_avx2(const double* x, double* y, int n, const double* exp_table) {
-  for (int i = 0; i < n; i += 4) _mm256_storeu_pd(y + i, exp_pd(_mm256_loadu_pd(x + i), exp_table));
+void exp_avx2(const double* x, double* y, int n) {
+  for (int i = 0; i < n; i += 4) _mm256_storeu_pd(y + i, exp_pd(_mm256_loadu_pd(x + i)));
 }
 
 void angle_atan2_avx2(const double* y, const double* x, double* out, int n) {

@@ -62,14 +62,16 @@ ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int bea
     kernel_.sigma_s_power_rho = sigma_s_power_ * rho0_;
     kernel_.sigma_t_rho = sigma_t_rho_;
     kernel_.ms_factor = ms_.factor();
-    kernel_.tail = tail_.coefficients();
+    tail8_.assign(8 * static_cast<size_t>(GaussTail::kPieces), 0.0);
+    for (int i = 0; i < GaussTail::kPieces; ++i)
+      for (int j = 0; j < 6; ++j) tail8_[8 * static_cast<size_t>(i) + j] = tail_.coefficients()[6 * i + j];
+    kernel_.tail = tail8_.data();
     kernel_.tail_pieces = GaussTail::kPieces;
     kernel_.tail_inv_h = GaussTail::kInvH;
     kernel_.tail_xmax = GaussTail::kXmax;
     kernel_.norm = ms_.norm_table().data();
     kernel_.norm_size = static_cast<int>(ms_.norm_table().size());
     kernel_.u_min = MsPhase::u_min();
-    kernel_.exp_table = kExpTable.t;
   }
   if (!beam_.is_delta()) {
     const double psi_c = std::sqrt(4.0 * beam_.B_l() * std::log(1e10));

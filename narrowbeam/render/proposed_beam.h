@@ -86,7 +86,7 @@ class ProposedBeam {
   double cos_cone_ = -1;  // cos psi_c; -1 = no cone restriction
   // Vector Psi term (ms_kernel.h): homogeneous medium, transport P_MS, AVX2 + FMA, opt.vector.
   bool vector_ = false;
-  std::vector<double> axis8_;  // the axis table in MsKernelData's layout
+  std::vector<double> axis8_, tail8_;  // the axis and erfc tables in MsKernelData's layout
   MsKernelData kernel_;
   bool vector_single_ = false;  // the single term too (SingleScatter::vector_constants)
   SingleKernelData single_kernel_;

@@ -56,7 +56,6 @@ bool SingleScatter::vector_constants(SingleKernelData* k) const {
   k->c = sigma_s_rho_ * lobe_c_ * phase_c_;
   k->lobe_k = lobe_k_;
   k->phase_k = phase_k_;
-  k->exp_table = kExpTable.t;
   return true;
 }
 

@@ -43,7 +43,7 @@ TEST_CASE("vector kernel: exp, atan2 and tan agree with long-double libm to 1e-1
            : kind == 2 ? -1e-6 * rng.next()
                        : -(std::floor(2000 * rng.next()) + 0.5) * std::numbers::ln2 / 128;
   }
-  exp_avx2(x.data(), out.data(), n, kExpTable.t);
+  exp_avx2(x.data(), out.data(), n);
   double e_exp = 0;
   for (int i = 0; i < n; ++i) {
     const long double ref = std::exp(static_cast<long double>(x[i]));
@@ -84,7 +84,7 @@ TEST_CASE("vector kernel: exp, atan2 and tan agree with long-double libm to 1e-1
   CHECK(a[3] == Approx(kPi));
   const double xt[4] = {-709, -800, -1e300, 0};
   double e[4];
-  exp_avx2(xt, e, 4, kExpTable.t);
+  exp_avx2(xt, e, 4);
   CHECK(e[0] == 0.0);
   CHECK(e[1] == 0.0);
   CHECK(e[2] == 0.0);

@@ -15,16 +15,15 @@
 // same fixed time.
 // Output: Markdown tables on stdout (and --csv FILE).
 //
-// --guiding: instead, the side-by-side of pt-2's auto (one join subpath per
-// camera path, light tracing's own subpaths, no roulette on connections, no
-// guiding) and today's (join_pool.h's shared subpaths, join_thinning.h's
-// roulette, light guiding where guide_train.cpp says it pays; its training
-// inside the same wall time) at 160 x 120 unless --width/--height say
+// --guiding: instead, the side-by-side of auto (join_pool.h's shared
+// subpaths, join_thinning.h's roulette, light guiding where guide_train.cpp
+// says it pays; its training inside the same wall time) and auto with
+// join_resample.h's resampled joins at 160 x 120 unless --width/--height say
 // otherwise, on the scene and on its variants albedo 0.5, 0.8 and phase
-// B = 0.005, 0.2; --ablation adds, on the scene as given, the new parts one
-// at a time. Each configuration runs twice for half the time (seeds 1 and 2,
-// in the order A B .. B A, so that a load drifting during a row weighs on
-// all alike), the two runs pooled. Per configuration: passes, wall and CPU
+// B = 0.005, 0.2; --ablation adds, on the scene as given, pt-2's auto, camera
+// guiding and more candidates. Each configuration runs twice for half the
+// time (seeds 1 and 2, in the order A B .. B A, so that a load drifting
+// during a row weighs on all alike), the two runs pooled. Per configuration: passes, wall and CPU
 // seconds, the per-pixel noise floor of "medium" sqrt(sum var) / sqrt(sum
 // mean^2), and the image sum with its standard error from the per-pass sums
 // (film.h; the sums must agree within their errors). On a loaded machine
@@ -114,6 +113,8 @@ struct Config {
   bool pool = true;
   double thinning = pt::PathTracerOptions{}.join_thinning;
   pt::PathTracerOptions::Guiding light = pt::PathTracerOptions::Guiding::Auto, camera = pt::PathTracerOptions::Guiding::Off;
+  int candidates = -1;  // resampled joins (join_resample.h): -1 auto, 0 off
+  int subpaths = pt::PathTracerOptions{}.join_subpaths;
 };
 
 void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed, SideBySide& out) {
@@ -123,6 +124,8 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
   o.join_thinning = c.thinning;
   o.guide_light = c.light;
   o.guide_camera = c.camera;
+  o.join_candidates = c.candidates;
+  o.join_subpaths = c.subpaths;
   RunSettings rs;
   rs.seed = seed;
   rs.time_limit = seconds;
@@ -141,16 +144,18 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
 void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation) {
   using G = pt::PathTracerOptions::Guiding;
   const double thin = pt::PathTracerOptions{}.join_thinning;
-  std::vector<Config> configs = {{"pt-2 auto", false, 0.0, G::Off, G::Off}, {"auto", true, thin, G::Auto, G::Off}};
+  // Today's auto against auto with resampled joins (join_resample.h: 2 joins
+  // per beam drawn from 4 candidate subpaths' vertices).
+  std::vector<Config> configs = {{"auto", true, thin, G::Auto, G::Off, -1},
+                                 {"auto+resampled joins (4)", true, thin, G::Auto, G::Off, 4}};
   if (ablation) {
-    configs.push_back({"pool", true, 0.0, G::Off, G::Off});
-    configs.push_back({"pool+thin", true, thin, G::Off, G::Off});
-    configs.push_back({"pool+thin+lguide", true, thin, G::On, G::Off});
-    configs.push_back({"pool+thin+cguide", true, thin, G::Off, G::On});
-    configs.push_back({"lguide alone", false, 0.0, G::On, G::Off});
+    configs.push_back({"pt-2 auto", false, 0.0, G::Off, G::Off, 0});
+    configs.push_back({"auto+cguide", true, thin, G::Auto, G::On, -1});
+    configs.push_back({"auto+resampled joins (8)", true, thin, G::Auto, G::Off, 8});
+    configs.push_back({"auto+resampled joins (16)", true, thin, G::Auto, G::Off, 16});
   }
-  fmt::print("| scene | estimator | passes | wall s (training) | CPU s | floor | sum +- se | floor vs pt-2 | "
-             "floor x sqrt(CPU s) vs pt-2 | sum vs pt-2 (se) |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print("| scene | estimator | passes | wall s (training) | CPU s | floor | sum +- se | floor vs auto | "
+             "floor x sqrt(CPU s) vs auto | sum vs auto (se) |\n|---|---|---|---|---|---|---|---|---|---|\n");
   const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
       {"as given", {}},
       {"albedo 0.5", {"medium.albedo=0.5"}},
@@ -197,7 +202,7 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv, "Also write the rows as CSV");
   bool sweep_only = false, guiding = false, ablation = false;
   app.add_flag("--sweep-only", sweep_only, "Only the B_l sweep");
-  app.add_flag("--guiding", guiding, "Only the side-by-side of pt-2's auto and today's (160x120 by default)");
+  app.add_flag("--guiding", guiding, "Only the side-by-side of auto and auto with resampled joins (160x120 by default)");
   app.add_flag("--ablation", ablation, "With --guiding: also the new parts one at a time");
   CLI11_PARSE(app, argc, argv);
   if (guiding) {

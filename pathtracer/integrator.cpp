@@ -3,6 +3,7 @@
 #include <array>
 
 #include "pathtracer/join_pool.h"
+#include "pathtracer/join_resample.h"
 
 
 namespace bs::pt {
@@ -26,7 +27,10 @@ Integrator::Integrator(const TracingContext& ctx, const std::vector<BeamLine>& l
       joins_(ctx.options.joins && ctx.medium_present && ctx.options.max_depth >= 2),
       guide_(guide),
       thin_(ctx.phase(), ctx.options.join_thinning),
-      light_guide_(light_guide) {}
+      light_guide_(light_guide),
+      candidates_(joins_ && ctx.options.join_pool ? resampled_join_candidates(ctx.options, ctx) : 0),
+      resample_(candidates_ > 0),
+      ris_tab_(ctx.phase(), resample_ ? 1.0 : 0.0) {}
 
 double Integrator::segment_density(const PathVertex& o, const BeamLine& l, const Ray& r, double t0, double t1,
                                    double t, double dist_pdf, const SegmentSamplers* seg) const {
@@ -231,7 +235,7 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
   // first, from the path's stream).
   static thread_local std::vector<LightSubpath> own;
   static thread_local std::vector<SubpathRef> subs;
-  const int per_beam = pool ? opt.join_subpaths : 1;
+  const int per_beam = pool ? (resample_ ? candidates_ : opt.join_subpaths) : 1;
   subs.resize(lines_.size() * per_beam);
   if (joins_ && !pool) {
     own.resize(lines_.size());

@@ -77,6 +77,8 @@ class Integrator {
   double last_vertex_density(const PathVertex& o, const BeamLine& l, const Vec3& y) const;
   // Whether technique X (joins, bidir_connect.cpp) is on.
   bool joins() const { return joins_; }
+  // Resampled joins' candidate subpaths per beam and camera vertex (0: off; join_resample.h).
+  int join_candidates() const { return candidates_; }
   const CameraGuide& camera_guide() const { return guide_; }
   const JoinThinning& thinning() const { return thin_; }
   const LightGuide* light_guide() const { return light_guide_.field ? &light_guide_ : nullptr; }
@@ -115,7 +117,15 @@ class Integrator {
   // Technique X (bidir_connect.cpp): camera vertex o = x_i joined to the
   // vertices of per_beam light subpaths per beam, sub[b * per_beam + m], each
   // weighed 1 / per_beam; s: the stream of join_thinning.h's roulette.
+  // With resampled joins (join_resample.h) sub holds join_candidates subpaths per beam instead.
   void join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub, int per_beam, Sampler& s, Channels& out) const;
+  // join_resample.h: join_subpaths vertices per beam drawn from every vertex of
+  // the per_beam candidate subpaths; cx, cw: o.x and -o.wo as floats.
+  void resampled_join(const PathVertex& o, const CameraPath& cp, const SubpathRef* sub, int per_beam,
+                      const float* cx, const float* cw, Sampler& s, Channels& out) const;
+  // One join of o = x_i to vertex y_j of sub (beam b), its estimate times weight, with its MIS share.
+  void join_vertex(const PathVertex& o, const CameraPath& cp, const SubpathRef& sub, size_t b, int j,
+                   double weight, Channels& out) const;
   // One light subpath for the joins of beam b, from s (join_pool.cpp).
   void trace_join_subpath(size_t b, Sampler& s, LightSubpath& sub, int max_j) const;
 
@@ -127,6 +137,9 @@ class Integrator {
   CameraGuide guide_;
   JoinThinning thin_;
   LightGuide light_guide_;
+  int candidates_ = 0;     // resampled joins' candidate subpaths per beam (0: off; join_resample.h)
+  bool resample_ = false;  // candidates_ > 0
+  JoinThinning ris_tab_;   // its phase table alone (join_resample.h's scores)
 };
 
 }  // namespace bs::pt

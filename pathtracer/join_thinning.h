@@ -42,6 +42,8 @@ class JoinThinning {
     inv_ = 1 / (eps_ * peak * peak);
   }
   bool on() const { return eps_ > 0; }
+  // The table's bound of the phase value at cosine c (join_resample.h's scores).
+  double bound(float c) const { return at(c); }
   // The probability of keeping a connection whose scattering angles have cosines c1, c2.
   double keep(double c1, double c2) const { return std::min(1.0, at(c1) * at(c2) * inv_); }
   // The roulette with uniform u in [0, 1): 0 = drop, else the weight 1/q (>= 1).

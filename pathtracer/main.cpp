@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--join-subpaths", opt.join_subpaths, "With --join-pool: light subpaths per beam joined to each camera vertex")
       ->capture_default_str();
+  app.add_option("--join-candidates", opt.join_candidates,
+                 "With --join-pool: pool subpaths per beam each camera vertex resamples its joins from (0 = off, -1 = auto)")
+      ->capture_default_str();
   app.add_option("--join-thinning", opt.join_thinning, "Roulette on joins whose vertices face away (threshold; 0 = off)")
       ->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")

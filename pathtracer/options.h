@@ -41,6 +41,12 @@ struct PathTracerOptions {
   int join_pool_size = 4096;    // pool subpaths per beam and pass (at most light_paths per pixel; fewer
                                 // where 2^20 vertices would not hold them at their longest)
   int join_subpaths = 2;        // pool subpaths per beam each camera vertex is joined to, 1 .. 16
+                                // (with resampled joins: vertices drawn per beam and camera vertex)
+  // Resampled joins (join_resample.h): each camera vertex scans this many pool
+  // subpaths per beam and joins join_subpaths of their vertices drawn by a
+  // bound of their contribution; 0 = off (pt-4), 1 .. 16, -1 = auto (where it
+  // pays, join_resample.h). With join_pool only.
+  int join_candidates = -1;
   // Russian roulette on connections (joins, medium next-event estimation,
   // light tracing) whose scattering angles are far from the phase peak:
   // join_thinning.h's eps, in [0, 1); 0 = off (pt-2).

@@ -41,6 +41,8 @@ class PathTracerMethod final : public Method {
     if (opt_.join_pool_size < 1) throw InputError(fmt::format("join_pool_size = {}: must be >= 1", opt_.join_pool_size));
     if (opt_.join_subpaths < 1 || opt_.join_subpaths > 16)
       throw InputError(fmt::format("join_subpaths = {}: must be in 1 .. 16", opt_.join_subpaths));
+    if (opt_.join_candidates < -1 || opt_.join_candidates > 16)
+      throw InputError(fmt::format("join_candidates = {}: must be -1 (auto) or in 0 .. 16", opt_.join_candidates));
     if (!(opt_.join_thinning >= 0 && opt_.join_thinning < 1))
       throw InputError(fmt::format("join_thinning = {}: must be in [0, 1)", opt_.join_thinning));
   }
@@ -52,7 +54,7 @@ class PathTracerMethod final : public Method {
 
  private:
   std::map<std::string, std::string> option_meta() const {
-    return {{"pt.strategies", opt_.strategy_name()},
+    std::map<std::string, std::string> m = {{"pt.strategies", opt_.strategy_name()},
             {"pt.max_depth", std::to_string(opt_.max_depth)},
             {"pt.rr_depth", std::to_string(opt_.rr_depth)},
             {"pt.line_splats", std::to_string(opt_.line_splats)},
@@ -63,6 +65,10 @@ class PathTracerMethod final : public Method {
             {"pt.join_pool", opt_.join_pool ? fmt::format("shared, {} per camera vertex and beam", opt_.join_subpaths)
                                             : std::string("per path")},
             {"pt.join_thinning", fmt::format("{:g}", opt_.join_thinning)}};
+    // Only when on: auto (off everywhere so far) and 0 make pt-4's images,
+    // whose files keep resuming.
+    if (opt_.join_candidates > 0) m["pt.join_candidates"] = std::to_string(opt_.join_candidates);
+    return m;
   }
   PathTracerOptions opt_;
 };

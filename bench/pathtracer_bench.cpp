@@ -30,7 +30,7 @@
 // compare the ratios, not absolute figures; "floor x sqrt(CPU s)" also
 // corrects for the CPU time each run actually got.
 //
-//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation]]
+//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation] [--as-given]]
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -141,7 +141,8 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
   out.train += std::stod(r.out.meta.at("pt.guide_train_s"));
 }
 
-void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation) {
+void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation,
+                   bool as_given) {
   using G = pt::PathTracerOptions::Guiding;
   const double thin = pt::PathTracerOptions{}.join_thinning;
   // Today's auto against auto with resampled joins (join_resample.h: 2 joins
@@ -162,7 +163,7 @@ void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& 
       {"albedo 0.8", {"medium.albedo=0.8"}},
       {"B 0.005", {"phase.B=0.005"}},
       {"B 0.2", {"phase.B=0.2"}}};
-  for (size_t vi = 0; vi < variants.size(); ++vi) {
+  for (size_t vi = 0; vi < (as_given ? 1 : variants.size()); ++vi) {
     const std::string& name = variants[vi].first;
     const Scene sc = scene(variants[vi].second);
     // The ablation's rows (configs 2 ...) on the scene as given only. Each
@@ -204,6 +205,8 @@ int main(int argc, char** argv) {
   app.add_flag("--sweep-only", sweep_only, "Only the B_l sweep");
   app.add_flag("--guiding", guiding, "Only the side-by-side of auto and auto with resampled joins (160x120 by default)");
   app.add_flag("--ablation", ablation, "With --guiding: also the new parts one at a time");
+  bool as_given = false;
+  app.add_flag("--as-given", as_given, "With --guiding: the scene as given only, not its variants");
   CLI11_PARSE(app, argc, argv);
   if (guiding) {
     if (app.count("--width") == 0) width = 160;
@@ -215,7 +218,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> sets = {fmt::format("camera.width={}", width), fmt::format("camera.height={}", height)};
       sets.insert(sets.end(), extra.begin(), extra.end());
       return load_scene(scene_path, sets);
-    }, seconds, ablation);
+    }, seconds, ablation, as_given);
     return 0;
   }
   ThreadLimit limit(threads);

@@ -87,11 +87,13 @@ TEST_CASE("resampled joins agree with camera paths alone", "[pathtracer][agreeme
   const Scene sc = ptt::mis_slab_scene();
   PathTracerOptions ref_o = options("dist+eq", 0, 2);
   ref_o.join_thinning = 0;
-  const Image ref = ptt::render(sc, ref_o, 4096, 51).out;
+  const Image ref = ptt::render(sc, ref_o, 8192, 51).out;
   uint64_t seed = 61;
   // Few candidates and picks with light tracing; many with the joins alone.
-  for (const auto& [st, cand, picks] : {std::tuple{"dist+eq+lt+join", 4, 2}, std::tuple{"dist+eq+join", 16, 1}}) {
-    const Image img = ptt::render(sc, options(st, cand, picks), 1024, seed++).out;
+  // (A weight that forgets the candidate count fails; one whose P has eps 0.2
+  // against the draw's 0.1, 4% high on the joins here, is within the noise.)
+  for (const auto& [st, cand, picks, spp] : {std::tuple{"dist+eq+lt+join", 4, 2, 1024}, std::tuple{"dist+eq+join", 16, 1, 2048}}) {
+    const Image img = ptt::render(sc, options(st, cand, picks), spp, seed++).out;
     for (const std::string ch : {"single", "multiple"}) {
       const auto z = bs::test::z_test(ptt::chan(img, ch), ptt::se_of(img, ch), ptt::chan(ref, ch), ptt::se_of(ref, ch),
                                       1e-3, 1e-20);

@@ -118,7 +118,8 @@ void train_guides(const TracingContext& ctx, const std::vector<BeamLine>& lines,
   const uint64_t n = static_cast<uint64_t>(opt.guide_paths) * pixels;
   const double kappa_p = vmf_kappa_for_mean_cosine(ctx.phase().mean_cosine());
   if (camera_guiding_on(opt, ctx)) {
-    out.camera_field = train_guide(ctx, lines, seed, n, GuideFitOptions{});
+    // guide_camera_passes > 0: pathtracer_method.cpp trains it from camera paths.
+    if (opt.guide_camera_passes == 0) out.camera_field = train_guide(ctx, lines, seed, n, GuideFitOptions{});
     out.camera = {&out.camera_field, opt.guide_fraction, kappa_p};
   }
   if (light_guiding_on(opt, ctx)) {

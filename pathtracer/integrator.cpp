@@ -214,7 +214,12 @@ void Integrator::vertex_strategies(const PathVertex& o, const CameraPath& cp, Sa
   }
 }
 
-Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool, uint64_t pixel) const {
+Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool, uint64_t pixel,
+                           std::vector<GuideSample>* record) const {
+  // Training marks: a direction sampled at x, the total before it, and q / (beta f).
+  struct Mark { Vec3 x, w; double before, scale; };
+  static thread_local std::vector<Mark> marks;
+  marks.clear();
   const PathTracerOptions& opt = ctx_.options;
   const Medium& m = ctx_.medium();
   Channels out;
@@ -330,6 +335,8 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
         cp.rec[o.depth].pdir = pdir;
         cp.rec[o.depth].phase = fdir;
       }
+      // All found from here on went along w, with the factor beta f / (q p).
+      if (record && fdir > 0) marks.push_back({o.x, w, out.total, o.q / (o.beta * fdir)});
     } else {
       // Cosine-weighted hemisphere about n (Malley's method).
       const double u1 = s.next(), u2 = s.next();
@@ -342,6 +349,13 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
     }
     ray = Ray{o.x, w};
   }
+  if (record)
+    for (const Mark& mk : marks) {
+      const double w = (out.total - mk.before) * mk.scale;  // radiance along w over its density
+      if (w > 0 && std::isfinite(w) && w < 1e30)
+        record->push_back({{float(mk.x.x), float(mk.x.y), float(mk.x.z)}, {float(mk.w.x), float(mk.w.y), float(mk.w.z)},
+                           float(w)});
+    }
   return out;
 }
 

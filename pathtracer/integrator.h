@@ -65,7 +65,11 @@ class Integrator {
   // One camera path for the primary ray (origin at the camera) of pixel
   // `pixel`. pool: the pass's light subpaths for the joins (join_pool.h);
   // without one each camera path traces its own, one per beam, from s.
-  Channels trace(const Ray& primary, Sampler& s, const struct JoinPool* pool = nullptr, uint64_t pixel = 0) const;
+  // record: if given, gets a camera-guide training sample (guide_field.h) per
+  // medium vertex whose direction led to light: the direction, weighted by the
+  // path's estimate of the radiance arriving along it over its density.
+  Channels trace(const Ray& primary, Sampler& s, const struct JoinPool* pool = nullptr, uint64_t pixel = 0,
+                 std::vector<GuideSample>* record = nullptr) const;
   // Traces the pass's pool: per_beam subpaths per beam (join_pool.cpp); for
   // light tracing too (full_length: as long as light tracing's, not only the joins').
   void trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, bool full_length, struct JoinPool& pool) const;

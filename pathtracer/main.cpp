@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
   app.add_option("--join-pool", opt.join_pool,
                  "Share the joins' light subpaths among a pass's camera paths (0: one per camera path, as pt-2)")
       ->capture_default_str();
+  app.add_option("--guide-camera-passes", opt.guide_camera_passes,
+                 "With camera guiding: train it from this many unguided passes of camera paths (0: from light subpaths)")
+      ->capture_default_str();
   app.add_option("--join-pool-size", opt.join_pool_size, "With --join-pool: subpaths per beam and pass in the pool")
       ->capture_default_str();
   app.add_option("--join-subpaths", opt.join_subpaths, "With --join-pool: light subpaths per beam joined to each camera vertex")

@@ -33,6 +33,11 @@ struct PathTracerOptions {
   Guiding guide_camera = Guiding::Off;  // cguide: camera paths toward the scattered radiance
   double guide_fraction = 0.5;  // the guide's share of a guided walk's directions, (0, 1)
   int guide_paths = 4;          // training paths per pixel (and beam) for each guide, once per run
+  // The camera guide's training: 0 = from light subpaths (guide_train.h);
+  // n > 0 = from n unguided passes of camera paths, each medium vertex's
+  // sampled direction weighted by the radiance the path found along it
+  // (Integrator::trace's record), the cells where camera vertices are.
+  int guide_camera_passes = 0;
   // The light subpaths of joins and light tracing: one pool per pass shared
   // by all camera paths (join_pool.h), or (false: pt-2's estimator) one per
   // camera path from its stream for the joins and light_paths per pixel of

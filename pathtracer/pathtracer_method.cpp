@@ -37,6 +37,8 @@ class PathTracerMethod final : public Method {
     if (opt_.light_paths < 1) throw InputError(fmt::format("light_paths = {}: must be >= 1", opt_.light_paths));
     if (!(opt_.guide_fraction > 0 && opt_.guide_fraction < 1))
       throw InputError(fmt::format("guide_fraction = {}: must be in (0, 1)", opt_.guide_fraction));
+    if (opt_.guide_camera_passes < 0 || opt_.guide_camera_passes > 64)
+      throw InputError(fmt::format("guide_camera_passes = {}: must be in 0 .. 64", opt_.guide_camera_passes));
     if (opt_.guide_paths < 1) throw InputError(fmt::format("guide_paths = {}: must be >= 1", opt_.guide_paths));
     if (opt_.join_pool_size < 1) throw InputError(fmt::format("join_pool_size = {}: must be >= 1", opt_.join_pool_size));
     if (opt_.join_subpaths < 1 || opt_.join_subpaths > 16)
@@ -68,6 +70,7 @@ class PathTracerMethod final : public Method {
     // Only when on: auto (off everywhere so far) and 0 make pt-4's images,
     // whose files keep resuming.
     if (opt_.join_candidates > 0) m["pt.join_candidates"] = std::to_string(opt_.join_candidates);
+    if (opt_.guide_camera_passes > 0) m["pt.guide_camera_passes"] = std::to_string(opt_.guide_camera_passes);
     return m;
   }
   PathTracerOptions opt_;
@@ -126,6 +129,30 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
   const double t_run = now_seconds();
   Guides guides;
   train_guides(ctx, lines, cam, settings.seed, npix, guides);
+  if (guides.camera.field && opt_.guide_camera_passes > 0) {
+    // Camera-side training (options.h guide_camera_passes): unguided passes of
+    // their own streams (pass numbers from 2^40 on), not part of the image;
+    // the samples in (pass, block) order, so the guide is a pure function of
+    // scene, options and seed.
+    const Integrator pre(ctx, lines, cam, n_splat, n_light, {}, guides.light);
+    const size_t block = 64, nblocks = (npix + block - 1) / block;
+    std::vector<std::vector<GuideSample>> rec(nblocks * opt_.guide_camera_passes);
+    JoinPool tpool;
+    for (int t = 0; t < opt_.guide_camera_passes; ++t) {
+      const uint64_t pass = (uint64_t{1} << 40) + static_cast<uint64_t>(t);
+      if (use_pool) pre.trace_join_pool(settings.seed, pass, pool_per_beam, opt_.light_tracing, tpool);
+      parallel_for(nblocks, [&](size_t bi) {
+        for (size_t p = bi * block; p < std::min(npix, (bi + 1) * block); ++p) {
+          Sampler s(settings.seed, p, pass);
+          const Ray ray = cam.generate_ray(double(p % cam.width()) + s.next(), double(p / cam.width()) + s.next());
+          pre.trace(ray, s, use_pool ? &tpool : nullptr, p, &rec[t * nblocks + bi]);
+        }
+      });
+    }
+    std::vector<GuideSample> all;
+    for (const auto& r : rec) all.insert(all.end(), r.begin(), r.end());
+    guides.camera_field = GuideField::fit(std::move(all), GuideFitOptions{});
+  }
   const double train_seconds = now_seconds() - t_run;
   const Integrator integrator(ctx, lines, cam, n_splat, n_light, guides.camera, guides.light);
   // Light-side work of a pass: single-scattering splats and light subpaths, per beam.

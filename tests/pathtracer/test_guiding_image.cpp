@@ -88,6 +88,15 @@ TEST_CASE("guided camera paths alone agree with unguided ones", "[pathtracer][gu
   const Image guided = ptt::render(sc, options("dist+eq", false, G::Off, G::On, 0), 4096, 42).out;
   check_guided(guided, false, true);
   for (const std::string ch : {"single", "multiple"}) agree(plain, guided, ch, "dist+eq vs dist+eq+cguide");
+  // Trained from camera paths (options.h guide_camera_passes), with light
+  // subpaths too: against the unguided camera paths.
+  PathTracerOptions cam = options("dist+eq+lt+join", true, G::Off, G::On, 0.01);
+  cam.guide_camera_passes = 2;
+  const Image ct = ptt::render(sc, cam, 2048, 43).out;
+  // 48 pixels x 2 passes give fewer samples than one cell holds: one guided cell.
+  CHECK(ct.meta.at("pt.guided") == "light no, camera yes");
+  CHECK(ct.meta.at("pt.guide_cells").find("camera 1 of 1") != std::string::npos);
+  for (const std::string ch : {"single", "multiple"}) agree(plain, ct, ch, "dist+eq vs camera-trained cguide");
 }
 
 TEST_CASE("guided runs: bit-identical for 1 and 2 threads and through resume", "[pathtracer][guiding][determinism]") {
@@ -116,4 +125,15 @@ TEST_CASE("guided runs: bit-identical for 1 and 2 threads and through resume", "
   other = o;
   other.join_thinning = 0;
   CHECK_THROWS_AS(ptt::render(sc, other, 24, 5, 2, &back), InputError);
+  // The camera guide trained from camera passes: the same for 1 and 2
+  // threads and through resume, and another guide than the light-trained one.
+  PathTracerOptions ct = o;
+  ct.guide_camera_passes = 2;
+  const RunResult c1 = ptt::render(sc, ct, 24, 5, 1), c2 = ptt::render(sc, ct, 24, 5, 2);
+  CHECK(c1.out.channel("total") == c2.out.channel("total"));
+  CHECK(c1.out.channel("total") != a.out.channel("total"));
+  const RunResult cpart = ptt::render(sc, ct, 10, 5);
+  const RunResult cres = ptt::render(sc, ct, 24, 5, 2, &cpart.out);
+  CHECK(cres.out.channel("total") == c1.out.channel("total"));
+  CHECK(cres.out.channel("total.var") == c1.out.channel("total.var"));
 }

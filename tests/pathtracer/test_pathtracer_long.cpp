@@ -48,12 +48,15 @@ TEST_CASE("fog and surfaces: baseline and full estimator agree per channel", "[p
   const Image a = ptt::render(sc, full, 4096, 1).out;
   const Image b = ptt::render(sc, base, 16384, 2).out;
   for (const std::string ch : {"total", "medium", "surface", "single", "multiple"}) agree(a, b, ch, "full vs dist");
-  // Resampled joins (join_resample.h; auto leaves them off for this phase function).
+  // Resampled joins (join_resample.h; off by auto) against the full
+  // estimator without them (another seed): not against the baseline, whose
+  // error bars are as fragile as said above (pixel 6 of its multiple
+  // scattering: 0.00087 where seeds 3-6 of the others give 0.00111-0.00123).
   PathTracerOptions ris = full;
   ris.join_candidates = 8;
   const Image c = ptt::render(sc, ris, 4096, 3).out;
   for (const std::string ch : {"total", "medium", "surface", "single", "multiple"})
-    agree(c, b, ch, "full with resampled joins vs dist");
+    agree(c, a, ch, "full with resampled joins vs full");
 }
 
 TEST_CASE("narrow beams: the estimate does not drift as B_l goes to 0", "[pathtracer][long]") {

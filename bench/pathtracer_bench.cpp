@@ -115,6 +115,7 @@ struct Config {
   pt::PathTracerOptions::Guiding light = pt::PathTracerOptions::Guiding::Auto, camera = pt::PathTracerOptions::Guiding::Off;
   int candidates = -1;  // resampled joins (join_resample.h): -1 auto, 0 off
   int subpaths = pt::PathTracerOptions{}.join_subpaths;
+  int camera_passes = 0;  // the camera guide's training passes (options.h guide_camera_passes)
 };
 
 void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed, SideBySide& out) {
@@ -126,6 +127,7 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
   o.guide_camera = c.camera;
   o.join_candidates = c.candidates;
   o.join_subpaths = c.subpaths;
+  o.guide_camera_passes = c.camera_passes;
   RunSettings rs;
   rs.seed = seed;
   rs.time_limit = seconds;
@@ -152,6 +154,8 @@ void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& 
   if (ablation) {
     configs.push_back({"pt-2 auto", false, 0.0, G::Off, G::Off, 0});
     configs.push_back({"auto+cguide", true, thin, G::Auto, G::On, -1});
+    configs.push_back({"auto+cguide from 2 camera passes", true, thin, G::Auto, G::On, -1,
+                       pt::PathTracerOptions{}.join_subpaths, 2});
     configs.push_back({"auto+resampled joins (8)", true, thin, G::Auto, G::Off, 8});
     configs.push_back({"auto+resampled joins (16)", true, thin, G::Auto, G::Off, 16});
   }

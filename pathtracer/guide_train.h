@@ -1,7 +1,8 @@
 #pragma once
 // Training of the camera walk's guide (guide_field.h) from light subpaths of
 // their own random streams (guide_train.cpp): a pure function of scene,
-// options, seed and the path count.
+// options, seed and the path count. (options.h guide_camera_passes > 0:
+// from camera paths instead, in pathtracer_method.cpp.)
 #include <cstdint>
 #include <vector>
 

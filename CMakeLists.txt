@@ -44,7 +44,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(tinyobjloader REQUIRED)
-find_package(Catch2 REQUIRED)
+# Catch2 2.x (Debian's catch2 package up to bookworm): the tests use the v2
+# single header; a v3 install is refused here rather than failing to compile.
+find_package(Catch2 2 REQUIRED)
 
 # Code version: recorded in every output and in the reference cache keys.
 execute_process(COMMAND git describe --always --dirty --tags

@@ -6,10 +6,14 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 
+# libopencv-core-dev: nothing here uses OpenCV, but Debian's OpenImageIO CMake
+# config names /usr/include/opencv4 in its include folders, so find_package
+# fails without it. libopenexr-dev: OpenImageIO's config looks for OpenEXR.
+# clang and libclang-rt are installed by scripts/fuzz.sh, which alone needs them.
 pkgs=(cmake ninja-build g++ git pkg-config
       libembree-dev libopenimageio-dev libopencv-core-dev openimageio-tools libopenexr-dev
       libeigen3-dev catch2 libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev
-      libtinyobjloader-dev libbenchmark-dev clang libclang-rt-14-dev)
+      libtinyobjloader-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

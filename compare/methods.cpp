@@ -67,8 +67,11 @@ void add_default_methods(MethodRegistry& r) {
          [] { return std::shared_ptr<const Method>(bs::pt::make_pathtracer_method()); }, 10000000});
 #endif
 #ifdef BS_CMP_PHOTON_COUNT
+  // A row scores the psi channel alone (compare/metrics.h), so the other
+  // tallies (orders, direct, moments: about 17% of the run) are left out.
   r.add({"psi", "photon_count", "photons", "", 1000000, {"camera", "narrowbeam"},
-         [] { return std::shared_ptr<const Method>(bs::pc::make_photon_count_method()); }, 100000000000});
+         [] { return std::shared_ptr<const Method>(bs::pc::make_photon_count_method(bs::pc::Tallies::parse("psi"))); },
+         100000000000});
 #endif
 #ifdef BS_CMP_NARROWBEAM
   for (const char* m : {"single", "direct", "proposed"}) {

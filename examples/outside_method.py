@@ -38,13 +38,15 @@ def render(scene: dict, scene_path: str, budget: int):
 
     The shipped body runs a second program, so it takes the times that
     program measured of its own render: timing the subprocess would count its
-    start-up (about 0.2 s), 10-500x the render itself."""
+    start-up (about 0.2 s), 10-500x the render itself. It asks for the
+    fastest of 5 renders after a warm-up, as compare times its own fast
+    methods; a renderer of your own in this process can do the same."""
     build = pathlib.Path(os.environ.get("BS_BUILD_DIR", REPO / "build"))
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "nb.exr")
         steps = ["--set", f"narrowbeam.steps={budget}"] if budget > 0 else []
         subprocess.run([str(build / "narrowbeam" / "narrowbeam"), "render", scene_path, "--method", "proposed",
-                        "--out", out, "--quiet", *steps], check=True)
+                        "--out", out, "--quiet", "--timing-repeats", "5", *steps], check=True)
         nb = read_exr(out)
         return nb.channel("medium"), float(nb.meta["wall_time_s"]), float(nb.meta["preprocess_s"])
 

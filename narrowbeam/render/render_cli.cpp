@@ -3,7 +3,11 @@
 // the renderer's options) and a PNG preview of "medium" beside it, the two
 // written and verified before either replaces an old file. A non-finite value
 // in the image writes FILE.nonfinite.exr instead and exits 3
-// (core/output_check.h).
+// (core/output_check.h). --timing-repeats N renders N more times after the
+// first (a warm-up: page faults, thread pool, caches) and records the fastest
+// as wall_time_s, the protocol compare applies to its own fast methods
+// (compare/executor.cpp), so that a program calling this tool once per job
+// is timed like the built-in method and not by a cold first render.
 #include <fmt/format.h>
 
 #include <memory>
@@ -25,6 +29,7 @@ struct RenderArgs {
   std::string method = "proposed";
   std::string png;  // "" = out with .png; "none" = no preview
   uint64_t samples = 0;
+  int timing_repeats = 0;
 };
 std::string png_path(const std::string& out) {
   const size_t dot = out.rfind('.');
@@ -40,6 +45,10 @@ Subcommand add_render_command(CLI::App& app) {
   add_common_options(*sub, args->common, "render.exr");
   sub->add_option("--method", args->method, "single | direct | proposed")->capture_default_str();
   sub->add_option("--samples", args->samples, "Steps per view ray for proposed (overrides narrowbeam.steps; 0 = scene)");
+  sub->add_option("--timing-repeats", args->timing_repeats,
+                  "Render this many more times after a warm-up and record the fastest run's time")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   sub->add_option("--png", args->png, "PNG preview path (default: --out with .png; 'none' for no preview)");
   Subcommand s;
   s.app = sub;
@@ -63,6 +72,15 @@ Subcommand add_render_command(CLI::App& app) {
     rs.quiet = o.quiet;
     rs.samples = args->samples;
     RunResult r = method->run(scene, rs);
+    rs.quiet = true;
+    int timed = 0;  // the first run was the warm-up; the time is the fastest repeat's
+    for (int k = 0; k < args->timing_repeats && !r.interrupted && !interrupted(); ++k) {
+      const RunResult q = method->run(scene, rs);  // deterministic: the same image each time
+      if (q.interrupted) break;
+      if (timed++ == 0 || q.run_seconds + q.preprocess_seconds < r.run_seconds + r.preprocess_seconds)
+        r.run_seconds = q.run_seconds, r.preprocess_seconds = q.preprocess_seconds;
+    }
+    if (timed > 0) r.out.meta["timing"] = fmt::format("min of {} after a warm-up", timed);
     for (auto& [k, v] : common_metadata(scene, o, "narrowbeam render")) r.out.meta.insert_or_assign(k, v);
     r.out.meta["method"] = method->name();
     r.out.meta["method_version"] = method->version();

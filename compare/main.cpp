@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
   bool quiet = false, partial = false, report = false, allow_commands = false;
   RegressOptions ropt;
   auto add_exec = [&](CLI::App* c) {
-    c->add_option("--cache", cache, "Result cache folder, shared by sweeps (env BEAMSHAFT_CACHE)")->capture_default_str();
+    c->add_option("--cache", cache, "Result cache folder, shared by sweeps; relative paths are from the current directory (env BEAMSHAFT_CACHE)")->capture_default_str();
     c->add_option("--threads", threads, "Worker threads in total (0 = all cores)")->check(CLI::Range(0, 4096));
     c->add_option("--jobs", jobs, "Jobs run at once, each with threads/jobs workers")->check(CLI::Range(1, 4096))->capture_default_str();
     c->add_flag("--quiet", quiet, "No progress output");
@@ -166,12 +166,12 @@ int main(int argc, char** argv) {
   };
   CLI::App* run = app.add_subcommand("run", "Plan the sweep, run the jobs the cache lacks, collect the results");
   run->add_option("sweep", sweep_path, "Sweep file (JSON)")->required();
-  run->add_option("--out", out, "Output folder (default: out/<sweep name>)");
+  run->add_option("--out", out, "Output folder (default: out/<sweep name> under the current directory)");
   run->add_flag("--report", report, "Build the HTML report afterwards (python -m reports, from the project's .venv)");
   add_exec(run);
   CLI::App* plan = app.add_subcommand("plan", "Write the sweep's job list with cache keys and cache status");
   plan->add_option("sweep", sweep_path, "Sweep file (JSON)")->required();
-  plan->add_option("--out", out, "Plan file (default: out/<sweep name>/plan.json)");
+  plan->add_option("--out", out, "Plan file (default: out/<sweep name>/plan.json under the current directory)");
   plan->add_option("--cache", cache, "Cache folder whose status is recorded")->capture_default_str();
   CLI::App* job = app.add_subcommand("run-job", "Run one job of a plan into the cache (no-op if it is there)");
   job->add_option("plan", plan_path, "Plan file from `compare plan`")->required();
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
   add_exec(job);
   CLI::App* col = app.add_subcommand("collect", "Build the output folder from the cache alone");
   col->add_option("plan", plan_path, "Plan file, or a sweep file (planned again)")->required();
-  col->add_option("--out", out, "Output folder (default: out/<sweep name>)");
+  col->add_option("--out", out, "Output folder (default: out/<sweep name> under the current directory)");
   col->add_option("--cache", cache, "Cache folder")->capture_default_str();
   col->add_flag("--partial", partial, "Leave out rows whose results are missing instead of failing");
   CLI::App* reg = app.add_subcommand("regress", "Run the regression sweep cold and compare with the stored baselines");

@@ -4,7 +4,7 @@ add_library(bs_core
   parallel.cpp progress.cpp interrupt.cpp json_fields.cpp scene.cpp cli.cpp output_check.cpp)
 target_include_directories(bs_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(bs_core PUBLIC embree OpenImageIO::OpenImageIO OpenEXR::OpenEXR TBB::tbb
-  nlohmann_json::nlohmann_json CLI11::CLI11 fmt::fmt tinyobjloader::tinyobjloader Eigen3::Eigen)
+  nlohmann_json::nlohmann_json CLI11::CLI11 fmt::fmt tinyobjloader::tinyobjloader)
 
 # bs_scene: validate a scene, print the effective scene and derived values.
 add_executable(bs_scene tools/scene_main.cpp)

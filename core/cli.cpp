@@ -17,9 +17,14 @@ void one_line_errors(CLI::App& app, const std::string& tool) {
 }
 
 int parse_cli(CLI::App& app, int argc, char** argv, const std::string& tool) {
+  // The code version is the one every output and cache key records, so a user
+  // can match a binary to the files it wrote.
+  app.set_version_flag("--version", tool + " (beamshaft) " + kCodeVersion);
   try {
     app.parse(argc, argv);
     return -1;
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

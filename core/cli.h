@@ -26,7 +26,7 @@ struct CommonOptions {
 // Makes CLI11 report a usage error as one line ("<what> (run with --help)").
 void one_line_errors(CLI::App& app, const std::string& tool);
 // Parses argv. Returns -1 to go on, or the exit code to return at once:
-// 0 after --help, kExitBadInput after a usage error (printed as one line).
+// 0 after --help or --version (added here for every tool), kExitBadInput after a usage error (printed as one line).
 int parse_cli(CLI::App& app, int argc, char** argv, const std::string& tool);
 // Adds the shared options to app (or a subcommand).
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out);

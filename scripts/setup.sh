@@ -12,18 +12,11 @@ cd "$here"
 # clang and libclang-rt are installed by scripts/fuzz.sh, which alone needs them.
 pkgs=(cmake ninja-build g++ git pkg-config
       libembree-dev libopenimageio-dev libopencv-core-dev openimageio-tools libopenexr-dev
-      libeigen3-dev catch2 libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev
+      catch2 libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev
       libtinyobjloader-dev)
-missing=()
-for p in "${pkgs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "setup: installing ${missing[*]}"
-  if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+# shellcheck source=packages.sh
+source "$here/scripts/packages.sh"
+install_missing setup "${pkgs[@]}"
 
 venv="$here/.venv"
 if [ ! -x "$venv/bin/python" ]; then

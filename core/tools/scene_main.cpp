@@ -53,14 +53,7 @@ int main(int argc, char** argv) {
   app.add_option("scene", path, "Scene file (JSON, docs/scene-format.md)")->required();
   app.add_option("--set", sets, "Override a scene field: --set medium.albedo=0.8 (repeatable)");
   app.add_flag("--scene-only", scene_only, "Print only the effective scene (a re-loadable scene file)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "bs_scene: error: {} (run with --help)\n", e.what());
-    return bs::kExitBadInput;
-  }
+  if (const int rc = bs::parse_cli(app, argc, argv, "bs_scene"); rc >= 0) return rc;
   return bs::run_tool("bs_scene", [&] {
     const bs::Scene s = bs::load_scene(path, sets);
     const json out = scene_only ? s.effective : json{{"scene", s.effective}, {"derived", derived_values(s)}};

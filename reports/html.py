@@ -13,7 +13,7 @@ import datetime
 import json
 import os
 
-from .builder import Figure, Report, config_label
+from .model import Figure, Report, config_label
 from .loader import KIND_NAME, best_budget_rows, fmt_interval, interval_below, method_sort_key
 from .tables import SORT_SCRIPT, e, num, pivot_tables, results_table
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import html
 
-from .builder import Report, config_label
+from .model import Report, config_label
 from .loader import KIND_NAME, best_budget_rows, fmt_interval, method_sort_key
 
 # Click a column header to sort by it (again: the other way). Static page, no library: a key is the cell's

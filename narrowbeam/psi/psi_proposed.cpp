@@ -8,6 +8,7 @@
 
 #include "core/quadrature.h"
 #include "psi_model.h"
+#include "theory/heuristic.h"
 
 namespace bs::nb {
 namespace {

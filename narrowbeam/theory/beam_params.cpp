@@ -1,6 +1,7 @@
 // Beam parameters along the axis (paper Eqs. 22, 24, 40-54 with the fixes of
 // docs/paper-notes.md). Both paths share the per-step rule of step_moments.h.
 #include "beam_params.h"
+#include "heuristic.h"
 
 #include <fmt/format.h>
 

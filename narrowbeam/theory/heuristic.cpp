@@ -1,7 +1,9 @@
 // The heuristic distribution function (Eqs. 25, 27 and 55, corrected in docs/paper-notes.md).
 #include <cmath>
 
-#include "beam_params.h"
+#include "heuristic.h"
+
+#include "core/math.h"
 #include "core/quadrature.h"
 
 namespace bs::nb {

@@ -8,6 +8,7 @@
 #include "core/quadrature.h"
 #include "core/scene.h"
 #include "theory/beam_params.h"
+#include "theory/heuristic.h"
 
 namespace {
 

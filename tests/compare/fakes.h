@@ -14,9 +14,12 @@
 #include <map>
 #include <unistd.h>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "compare/methods.h"
 #include "core/interrupt.h"
@@ -174,13 +177,23 @@ inline std::vector<std::string> listing_dirs(const std::string& dir) {
   return out;
 }
 
-// A fresh empty folder under the system temp dir.
+// A fresh empty folder under the system temp dir, made by mkdtemp: /tmp is
+// shared, so a predictable name could be a link someone else planted.
+// Removed when the test program exits.
 inline std::string temp_dir(const std::string& tag) {
   namespace fs = std::filesystem;
-  const fs::path p = fs::temp_directory_path() / ("bs-cmp-" + tag + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
+  struct Made {
+    std::vector<std::string> dirs;
+    ~Made() {
+      std::error_code ec;
+      for (const auto& d : dirs) fs::remove_all(d, ec);
+    }
+  };
+  static Made made;
+  std::string tmpl = (fs::temp_directory_path() / ("bs-cmp-" + tag + "-XXXXXX")).string();
+  if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + tmpl);
+  made.dirs.push_back(tmpl);
+  return tmpl;
 }
 
 }  // namespace bs::cmp::test

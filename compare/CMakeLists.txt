@@ -10,10 +10,11 @@
 #   make_reference.*  compare reference: one scene's reference in chunks
 #   regress.*   the accuracy regression suite against tests/baselines/
 #   score.*     an outside renderer's EXR against a reference (compare score)
+#   flip.*      FLIP and HDR-FLIP, the perceptual image difference (Andersson et al.)
 #   methods.cpp the only file that knows the concrete methods
 #   external_method.*  a method outside beamshaft, run as a program per job
 add_library(bs_compare hash.cpp sweep.cpp plan.cpp reference_chunks.cpp cache.cpp executor.cpp metrics.cpp collect.cpp
-  output_folder.cpp make_reference.cpp regress.cpp score.cpp diff.cpp external_method.cpp methods.cpp)
+  output_folder.cpp make_reference.cpp regress.cpp score.cpp diff.cpp external_method.cpp methods.cpp flip.cpp)
 target_link_libraries(bs_compare PUBLIC bs_core)
 target_compile_definitions(bs_compare PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # Link whichever method libraries exist, so compare builds while they are unfinished

@@ -239,8 +239,9 @@ void filter_column(const float* plane, int w, int h, int y, const std::vector<fl
 struct RowPass {
   std::vector<float> a, rg, by1, by2;  // rows filtered by the CSFs
   std::vector<float> dg, ddg, g;       // achromatic rows by the feature kernels
-  void resize(size_t n) {
-    for (auto* v : {&a, &rg, &by1, &by2, &dg, &ddg, &g}) v->resize(n);
+  void resize(size_t n, bool grey) {  // grey needs no chromatic planes
+    for (auto* v : {&a, &dg, &ddg, &g}) v->resize(n);
+    for (auto* v : {&rg, &by1, &by2}) v->resize(grey ? 0 : n);
   }
 };
 
@@ -310,12 +311,13 @@ void column_pass(const ColorSpace& cs, const Kernels& k, const RowPass& in, bool
 
 // LDR-FLIP of two linear RGB images in [0,1], planar; a grey image passes
 // one plane three times.
-void ldr_map(const Kernels& k, const float* const ref[3], const float* const test[3], int w, int h, float* map) {
+// pr and pt are scratch, kept by the caller across the exposures of HDR-FLIP.
+void ldr_map(const Kernels& k, const float* const ref[3], const float* const test[3], int w, int h, RowPass& pr,
+             RowPass& pt, float* map) {
   const ColorSpace& cs = color_space();
   const size_t n = static_cast<size_t>(w) * h;
   const bool grey = ref[0] == ref[1] && ref[0] == ref[2] && test[0] == test[1] && test[0] == test[2];
-  RowPass pr, pt;
-  pr.resize(n), pt.resize(n);
+  pr.resize(n, grey), pt.resize(n, grey);
   parallel_for(static_cast<size_t>(h), [&](size_t y) {
     row_pass(cs, k, ref, grey, w, static_cast<int>(y), pr);
     row_pass(cs, k, test, grey, w, static_cast<int>(y), pt);
@@ -356,7 +358,8 @@ void check_common(const float* ref, const float* test, int w, int h, int channel
 }
 
 // Interleaved input -> planes, refusing what FLIP has no meaning for.
-Planes to_planes(const float* img, const char* which, int w, int h, int channels, float max_value) {
+Planes to_planes(const float* img, const char* which, int w, int h, int channels, bool ldr) {
+  const float max_value = ldr ? 1.0f : std::numeric_limits<float>::infinity();
   Planes p;
   p.count = channels;
   const size_t n = static_cast<size_t>(w) * h;
@@ -367,7 +370,7 @@ Planes to_planes(const float* img, const char* which, int w, int h, int channels
       if (!std::isfinite(v) || v < 0 || v > max_value)
         throw InputError(std::string("flip: ") + which + " pixel (" + std::to_string(i % w) + ", " + std::to_string(i / w) +
                          ") channel " + std::to_string(c) + " is " + std::to_string(v) +
-                         (max_value < 2 ? " (allowed: finite, in [0,1] for LDR)" : " (allowed: finite, >= 0)"));
+                         (ldr ? " (allowed: in [0,1] for LDR-FLIP)" : " (allowed: finite, >= 0)"));
       p.c[c][i] = v;
     }
   return p;
@@ -415,8 +418,8 @@ void automatic_exposures(const Planes& ref, float& start, float& stop) {
 FlipResult flip_ldr(const float* reference, const float* test, int width, int height, int channels,
                     const FlipOptions& options) {
   check_common(reference, test, width, height, channels, options);
-  Planes r = to_planes(reference, "reference", width, height, channels, 1.0f);
-  Planes t = to_planes(test, "test", width, height, channels, 1.0f);
+  Planes r = to_planes(reference, "reference", width, height, channels, true);
+  Planes t = to_planes(test, "test", width, height, channels, true);
   if (options.srgb_encoded)
     for (Planes* p : {&r, &t})
       for (int c = 0; c < p->count; ++c)
@@ -426,7 +429,8 @@ FlipResult flip_ldr(const float* reference, const float* test, int width, int he
   const Kernels k = make_kernels(options.pixels_per_degree);
   const float* rp[3] = {r.at(0), r.at(1), r.at(2)};
   const float* tp[3] = {t.at(0), t.at(1), t.at(2)};
-  ldr_map(k, rp, tp, width, height, res.map.data());
+  RowPass pr, pt;
+  ldr_map(k, rp, tp, width, height, pr, pt, res.map.data());
   double sum = 0;
   for (const float v : res.map) sum += v;
   res.mean = sum / static_cast<double>(res.map.size());
@@ -436,9 +440,8 @@ FlipResult flip_ldr(const float* reference, const float* test, int width, int he
 FlipResult flip_hdr(const float* reference, const float* test, int width, int height, int channels,
                     const FlipOptions& options) {
   check_common(reference, test, width, height, channels, options);
-  const float inf = std::numeric_limits<float>::infinity();
-  const Planes r = to_planes(reference, "reference", width, height, channels, inf);
-  const Planes t = to_planes(test, "test", width, height, channels, inf);
+  const Planes r = to_planes(reference, "reference", width, height, channels, false);
+  const Planes t = to_planes(test, "test", width, height, channels, false);
   for (const auto& e : {options.start_exposure, options.stop_exposure})
     if (e && !std::isfinite(*e)) throw InputError("flip: exposure " + std::to_string(*e) + " (allowed: finite)");
   float start = 0, stop = 0;
@@ -462,6 +465,7 @@ FlipResult flip_hdr(const float* reference, const float* test, int width, int he
   const float step = (stop - start) / static_cast<float>(count - 1);
   Planes rl = r, tl = t;  // tone-mapped copies, reused for every exposure
   std::vector<float> exposure_map(n);
+  RowPass pr, pt;
   for (int i = 0; i < count; ++i) {
     const float scale = std::pow(2.0f, start + static_cast<float>(i) * step);
     for (auto [src, dst] : {std::pair{&r, &rl}, std::pair{&t, &tl}})
@@ -472,7 +476,7 @@ FlipResult flip_hdr(const float* reference, const float* test, int width, int he
         }
     const float* rp[3] = {rl.at(0), rl.at(1), rl.at(2)};
     const float* tp[3] = {tl.at(0), tl.at(1), tl.at(2)};
-    ldr_map(k, rp, tp, width, height, exposure_map.data());
+    ldr_map(k, rp, tp, width, height, pr, pt, exposure_map.data());
     for (size_t j = 0; j < n; ++j) res.map[j] = std::max(res.map[j], exposure_map[j]);
   }
   double sum = 0;

@@ -39,6 +39,8 @@ struct FlipOptions {
   // HDR only. Unset: computed from the reference as in the HDR-FLIP paper,
   // c_start = log2(x_0.85 / Y_max), c_stop = log2(x_0.85 / Y_median), where
   // the tone mapper maps x_0.85 to 0.85 and Y is the reference's luminance.
+  // A reference more than half black has Y_median = 0 (c_stop infinite);
+  // there the median of its non-zero pixels is used.
   std::optional<double> start_exposure, stop_exposure;  // stops; start <= stop
   int exposures = 0;  // HDR only: 0 = max(2, ceil(stop - start)), else >= 2
   bool srgb_encoded = false;  // LDR only: inputs are sRGB-encoded, decoded first
@@ -56,8 +58,7 @@ struct FlipResult {
 // channels is 1 or 3, width and height >= 1, both images the same size.
 // Throws InputError (core/error.h) for a bad size or option, for a
 // non-finite or negative value (naming the image and pixel), for an LDR value
-// above 1, and for an automatic exposure range that does not exist (an
-// all-zero reference; see flip.cpp for a reference mostly zero).
+// above 1, and for an automatic exposure range of an all-black reference.
 FlipResult flip_hdr(const float* reference, const float* test, int width, int height, int channels,
                     const FlipOptions& options = {});
 FlipResult flip_ldr(const float* reference, const float* test, int width, int height, int channels,

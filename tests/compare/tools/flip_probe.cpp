@@ -3,9 +3,11 @@
 //              [--exposures N] [--map OUT.exr] [--threads N]
 // CHANNELS is one channel name (grey: R = G = B) or three, comma-separated
 // ("R,G,B"). Prints one JSON object: mean, exposure range, width, height and
-// the seconds flip_* took. --map writes the per-pixel map as channel "flip".
+// the wall and CPU seconds flip_* took (--threads 1 for one core's time).
+// --map writes the per-pixel map as channel "flip".
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <optional>
 #include <sstream>
 
@@ -75,8 +77,10 @@ int main(int argc, char** argv) {
     o.srgb_encoded = srgb;
     const int c = static_cast<int>(names.size());
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     const bs::cmp::FlipResult res = ldr ? bs::cmp::flip_ldr(r.data(), t.data(), ref.width, ref.height, c, o)
                                         : bs::cmp::flip_hdr(r.data(), t.data(), ref.width, ref.height, c, o);
+    const double cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;  // all threads
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!map_path.empty()) {
       bs::Image m(ref.width, ref.height);
@@ -84,8 +88,8 @@ int main(int argc, char** argv) {
       bs::write_exr(map_path, m);
     }
     std::printf("{\"mean\": %.9g, \"start_exposure\": %.9g, \"stop_exposure\": %.9g, \"exposures\": %d, "
-                "\"width\": %d, \"height\": %d, \"seconds\": %.6f}\n",
-                res.mean, res.start_exposure, res.stop_exposure, res.exposures, ref.width, ref.height, seconds);
+                "\"width\": %d, \"height\": %d, \"seconds\": %.6f, \"cpu_seconds\": %.6f}\n",
+                res.mean, res.start_exposure, res.stop_exposure, res.exposures, ref.width, ref.height, seconds, cpu_seconds);
     return 0;
   });
 }

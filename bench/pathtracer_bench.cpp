@@ -28,9 +28,11 @@
 // mean^2), and the image sum with its standard error from the per-pass sums
 // (film.h; the sums must agree within their errors). On a loaded machine
 // compare the ratios, not absolute figures; "floor x sqrt(CPU s)" also
-// corrects for the CPU time each run actually got.
+// corrects for the CPU time each run actually got. --tail-depth D [--tail F]:
+// the second configuration is auto with the camera walk's tail roulette
+// (options.h rr_tail_depth / rr_tail) instead of resampled joins.
 //
-//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation] [--as-given]]
+//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation] [--as-given] [--tail-depth D --tail F]]
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -116,6 +118,8 @@ struct Config {
   int candidates = -1;  // resampled joins (join_resample.h): -1 auto, 0 off
   int subpaths = pt::PathTracerOptions{}.join_subpaths;
   int camera_passes = 0;  // the camera guide's training passes (options.h guide_camera_passes)
+  int tail_depth = 0;     // options.h rr_tail_depth (0: off)
+  double tail = 0.5;      // options.h rr_tail
 };
 
 void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed, SideBySide& out) {
@@ -128,6 +132,8 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
   o.join_candidates = c.candidates;
   o.join_subpaths = c.subpaths;
   o.guide_camera_passes = c.camera_passes;
+  o.rr_tail_depth = c.tail_depth;
+  o.rr_tail = c.tail;
   RunSettings rs;
   rs.seed = seed;
   rs.time_limit = seconds;
@@ -144,13 +150,18 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
 }
 
 void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation,
-                   bool as_given) {
+                   bool as_given, int tail_depth, double tail) {
   using G = pt::PathTracerOptions::Guiding;
   const double thin = pt::PathTracerOptions{}.join_thinning;
   // Today's auto against auto with resampled joins (join_resample.h: 2 joins
   // per beam drawn from 4 candidate subpaths' vertices).
   std::vector<Config> configs = {{"auto", true, thin, G::Auto, G::Off, -1},
                                  {"auto+resampled joins (4)", true, thin, G::Auto, G::Off, 4}};
+  if (tail_depth > 0) {  // --tail: auto against auto with the camera walk's tail roulette instead
+    configs[1] = {fmt::format("auto+tail roulette ({}, {:g})", tail_depth, tail), true, thin, G::Auto, G::Off, -1};
+    configs[1].tail_depth = tail_depth;
+    configs[1].tail = tail;
+  }
   if (ablation) {
     configs.push_back({"pt-2 auto", false, 0.0, G::Off, G::Off, 0});
     configs.push_back({"auto+cguide", true, thin, G::Auto, G::On, -1});
@@ -211,6 +222,12 @@ int main(int argc, char** argv) {
   app.add_flag("--ablation", ablation, "With --guiding: also the new parts one at a time");
   bool as_given = false;
   app.add_flag("--as-given", as_given, "With --guiding: the scene as given only, not its variants");
+  int tail_depth = 0;
+  double tail = 0.5;
+  app.add_option("--tail-depth", tail_depth,
+                 "With --guiding: compare auto with auto + the camera walk's tail roulette from this depth on "
+                 "(options.h rr_tail_depth) instead of resampled joins");
+  app.add_option("--tail", tail, "With --tail-depth: the tail's survival factor")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (guiding) {
     if (app.count("--width") == 0) width = 160;
@@ -222,7 +239,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> sets = {fmt::format("camera.width={}", width), fmt::format("camera.height={}", height)};
       sets.insert(sets.end(), extra.begin(), extra.end());
       return load_scene(scene_path, sets);
-    }, seconds, ablation, as_given);
+    }, seconds, ablation, as_given, tail_depth, tail);
     return 0;
   }
   ThreadLimit limit(threads);

@@ -315,6 +315,7 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
       o.gd.init(guide_.find(o.x), guide_.share, -o.wo, guide_.kappa_p);
     const double expected = o.beta * (o.kind == PathVertex::Kind::Surface ? o.albedo : 1.0);
     o.q = o.depth < opt.rr_depth ? 1.0 : std::clamp(expected, 0.05, 1.0);
+    if (opt.rr_tail_depth > 0 && o.depth >= opt.rr_tail_depth) o.q *= opt.rr_tail;  // options.h: the tail's roulette
     vertex_strategies(o, cp, s, out, first_medium);
     if (joins_ && cp.active && o.depth <= kMaxJoinVertices) {
       if (pool)

@@ -37,6 +37,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-depth", opt.max_depth, "Maximum scattering events per path (1 = single scattering)")
       ->capture_default_str();
   app.add_option("--rr-depth", opt.rr_depth, "Russian roulette from this many events on")->capture_default_str();
+  app.add_option("--rr-tail-depth", opt.rr_tail_depth,
+                 "From this many events on the camera walk's survival is also multiplied by --rr-tail (0 = off)")
+      ->capture_default_str();
+  app.add_option("--rr-tail", opt.rr_tail, "With --rr-tail-depth: the tail's survival factor, (0, 1]")
+      ->capture_default_str();
   app.add_option("--line-splats", opt.line_splats, "Light-traced samples per pixel, pass and beam (strategy line)")
       ->capture_default_str();
   app.add_option("--light-paths", opt.light_paths, "Light subpaths per pixel, pass and beam (strategy lt)")

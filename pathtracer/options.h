@@ -22,6 +22,14 @@ struct PathTracerOptions {
   double narrow_B_l = 1e-3;
   int max_depth = 1024;      // scattering events (medium or surface) per path; 1 = single scattering
   int rr_depth = 4;          // Russian roulette from this many events on
+  // Russian roulette on the camera walk's tail: from this many events on its
+  // survival probability is also multiplied by rr_tail (0 = off, pt-4). On
+  // side views of forward scatterers the camera vertices past ~16 events make
+  // under 2% of the image and its variance but ~40% of the camera walk's
+  // vertices (each one joined and connected); roulette keeps them unbiased
+  // (path_mis.h leaves roulette out of every density).
+  int rr_tail_depth = 0;
+  double rr_tail = 0.5;      // in (0, 1]
   int line_splats = 1;       // light-traced samples per pixel, pass and beam splatted to the camera (splat.h)
   int light_paths = 1;       // light subpaths per pixel, pass and beam (strategy lt)
   // Guiding (guide_train.h, guided_direction.h): a walk's directions drawn

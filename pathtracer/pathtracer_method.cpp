@@ -33,6 +33,10 @@ class PathTracerMethod final : public Method {
   explicit PathTracerMethod(PathTracerOptions o) : opt_(std::move(o)) {
     if (opt_.max_depth < 1) throw InputError(fmt::format("max_depth = {}: must be >= 1", opt_.max_depth));
     if (opt_.rr_depth < 0) throw InputError(fmt::format("rr_depth = {}: must be >= 0", opt_.rr_depth));
+    if (opt_.rr_tail_depth < 0)
+      throw InputError(fmt::format("rr_tail_depth = {}: must be >= 0 (0 = off)", opt_.rr_tail_depth));
+    if (!(opt_.rr_tail > 0 && opt_.rr_tail <= 1))
+      throw InputError(fmt::format("rr_tail = {}: must be in (0, 1]", opt_.rr_tail));
     if (opt_.line_splats < 1) throw InputError(fmt::format("line_splats = {}: must be >= 1", opt_.line_splats));
     if (opt_.light_paths < 1) throw InputError(fmt::format("light_paths = {}: must be >= 1", opt_.light_paths));
     if (!(opt_.guide_fraction > 0 && opt_.guide_fraction < 1))
@@ -71,6 +75,7 @@ class PathTracerMethod final : public Method {
     // whose files keep resuming.
     if (opt_.join_candidates > 0) m["pt.join_candidates"] = std::to_string(opt_.join_candidates);
     if (opt_.guide_camera_passes > 0) m["pt.guide_camera_passes"] = std::to_string(opt_.guide_camera_passes);
+    if (opt_.rr_tail_depth > 0) m["pt.rr_tail"] = fmt::format("from {} events on, x {:g}", opt_.rr_tail_depth, opt_.rr_tail);
     return m;
   }
   PathTracerOptions opt_;

@@ -1,10 +1,11 @@
 #pragma once
-// Multi-channel float images and (z, r) grids, written as OpenEXR with
-// metadata through OpenImageIO. Channel data are row-major, row 0 at the top
-// (for Psi grids: row = z bin, column = r bin). Files are encoded in memory
-// and written through core/fileio.h (checked writes to a temporary, renamed
-// when verified), so a final name never holds a partial file, and a full disk
-// is an error that leaves the old file.
+// Multi-channel float images and (z, r) grids, written as OpenEXR (through
+// OpenEXR's own library, core/image_exr.h has the file layout) with metadata,
+// and 8-bit PNG previews (libpng). Channel data are row-major, row 0 at the
+// top (for Psi grids: row = z bin, column = r bin). Files are encoded in
+// memory and written through core/fileio.h (checked writes to a temporary,
+// renamed when verified), so a final name never holds a partial file, and a
+// full disk is an error that leaves the old file.
 #include <deque>
 #include <map>
 #include <string>
@@ -19,7 +20,9 @@ struct Image {
   // One plane per channel, width*height. A deque, so the reference that
   // add_channel returns stays valid when more channels are added.
   std::deque<std::vector<float>> data;
-  std::map<std::string, std::string> meta;   // written as string attributes "beamshaft:<key>"
+  // Written as string attributes "beamshaft:<key>"; an empty value is not
+  // written (as OpenImageIO did before), so it does not read back.
+  std::map<std::string, std::string> meta;
 
   Image() = default;
   Image(int w, int h) : width(w), height(h) {}
@@ -30,8 +33,10 @@ struct Image {
   const std::vector<float>& channel(const std::string& name) const;  // throws if absent
 };
 
-// Writes EXR (float32, ZIP compression). Throws std::runtime_error on failure
-// (InputError for a destination that is not a regular file).
+// Writes EXR (float32, uncompressed; image channels in part 0 "image", resume
+// state "<tool>.state.*" in part 1 "state", a "Y" copy of "medium" for
+// viewers: core/image_exr.h). Throws std::runtime_error on failure (InputError
+// for a destination that is not a regular file).
 void write_exr(const std::string& path, const Image& img);
 // The bytes write_exr writes (path only names the file in messages), for
 // outputs written together through fileio.h's OutputSet.
@@ -42,11 +47,15 @@ std::string_view byte_view(const std::vector<unsigned char>& bytes);
 inline constexpr long long kMaxExrSide = 20000;
 inline constexpr long long kMaxExrChannels = 4096;
 inline constexpr long long kMaxExrScanlineValues = 1LL << 20;  // width x channels
-// Reads every channel and the beamshaft metadata; throws InputError naming the
-// file on a missing, corrupt or oversized file, or one that is not a regular
-// file (a FIFO, /dev/zero: refused before OpenImageIO opens it).
+// Reads every channel of every part (merged into one Image; the writer's "Y"
+// copy is dropped, so an image reads back exactly as it was written) and the
+// beamshaft metadata. Single-part files of older versions read as before.
+// Channels come layer by layer ("a", "b", then "a.var", ...), as OpenImageIO
+// listed them. Throws InputError naming the file on a missing, corrupt,
+// truncated or oversized file, or one that is not a regular file (a FIFO,
+// /dev/zero: refused before a byte is read).
 Image read_exr(const std::string& path);
-// 8-bit sRGB preview of one channel, exposure chosen so that the 99th
+// 8-bit grey sRGB PNG preview of one channel, exposure chosen so that the 99th
 // percentile maps to 0.9 (grey); never used for numbers.
 void write_png_preview(const std::string& path, const Image& img, const std::string& channel);
 std::vector<unsigned char> encode_png_preview(const Image& img, const std::string& channel, const std::string& path);

@@ -6,12 +6,11 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 
-# libopencv-core-dev: nothing here uses OpenCV, but Debian's OpenImageIO CMake
-# config names /usr/include/opencv4 in its include folders, so find_package
-# fails without it. libopenexr-dev: OpenImageIO's config looks for OpenEXR.
+# Images: libopenexr-dev (EXR) and libpng-dev (previews), a few shared
+# libraries; OpenImageIO (~250 with Debian's build) is no longer used.
 # clang and libclang-rt are installed by scripts/fuzz.sh, which alone needs them.
 pkgs=(cmake ninja-build g++ git pkg-config
-      libembree-dev libopenimageio-dev libopencv-core-dev openimageio-tools libopenexr-dev
+      libembree-dev libopenexr-dev libpng-dev
       catch2 libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev
       libtinyobjloader-dev)
 # shellcheck source=packages.sh

@@ -93,7 +93,8 @@ std::string exr_claiming(const test::TempDir& dir, int w, int h) {
 TEST_CASE("EXR read refuses oversized headers before allocating, and corrupt pixels cleanly", "[image]") {
   test::TempDir dir("exrhuge");
   // The fuzzer's find: 6684678 x 9 pixels made OpenImageIO ask for 13.7 GB.
-  // Too wide is refused from the header alone.
+  // Too wide is refused from the header alone (by OpenEXR's own size limit,
+  // set to kMaxExrSide, or by read_exr's scanline bound).
   for (auto [w, h] : {std::pair{6684678, 9}, std::pair{20001, 1}, std::pair{1 << 19, 4}}) {
     INFO(w << " x " << h);
     try {
@@ -101,7 +102,9 @@ TEST_CASE("EXR read refuses oversized headers before allocating, and corrupt pix
       FAIL("no error");
     } catch (const InputError& e) {
       INFO(e.what());
-      CHECK(std::string(e.what()).find("unusable size") != std::string::npos);
+      const std::string msg = e.what();
+      CHECK(msg.find(dir.file("claim.exr")) != std::string::npos);
+      CHECK((msg.find("unusable size") != std::string::npos || msg.find("exceeds the maximum") != std::string::npos));
     }
   }
   // More rows than the file holds chunks for: OpenEXR (at open, for the chunk

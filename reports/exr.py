@@ -3,6 +3,11 @@
 Layout (docs/compare-output.md, core/image.h): float32 channels, row-major,
 row 0 at the top. Psi grids: width = nr (column j = r bin), height = nz
 (row i = z bin). Metadata are string attributes "beamshaft:<key>".
+Multi-part files (core/image_exr.h): InputFile reads part 0 "image", which
+holds every channel and the metadata but the resume state ("pt.state.*",
+"pc.state.*" in part 1, which reports never need), and "Y", the writer's copy
+of "medium" for viewers, marked by the attribute LUMINANCE_MARK and dropped
+here as in the C++ reader.
 """
 from __future__ import annotations
 
@@ -14,6 +19,7 @@ import numpy as np
 from .errors import ReportError
 
 META_PREFIX = "beamshaft:"
+LUMINANCE_MARK = "beamshaftLuminanceOf"
 
 
 @dataclass
@@ -61,6 +67,8 @@ def read_exr(path: str) -> ExrData:
             ft = Imath.PixelType(Imath.PixelType.FLOAT)
             channels = {}
             for name in header["channels"]:
+                if name == "Y" and LUMINANCE_MARK in header:
+                    continue
                 raw = f.channel(name, ft)
                 a = np.frombuffer(raw, dtype=np.float32)
                 if a.size != width * height:

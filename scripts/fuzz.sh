@@ -3,7 +3,7 @@
 # readers, each for BS_FUZZ_SECONDS (default 20) from tests/fuzz/corpus/.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$here/scripts/setup.sh"
+"$here/scripts/setup.sh" --deps  # packages only: the fuzz build is its own (build-fuzz)
 # clang and its sanitizer/libFuzzer runtime: only fuzzing needs them, so they
 # are installed here (as root, or with sudo), and only when missing.
 fuzz_pkgs=(clang libclang-rt-14-dev)

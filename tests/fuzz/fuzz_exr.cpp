@@ -1,25 +1,18 @@
-// libFuzzer target: the EXR reader used by --resume, on arbitrary bytes.
-#include <unistd.h>
-
+// libFuzzer target: the EXR reader used by --resume (core/image_exr.h's
+// decode_exr, what read_exr runs on a file's bytes), on arbitrary bytes.
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <string>
+#include <string_view>
 
 #include "core/error.h"
-#include "core/image.h"
+#include "core/image_exr.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string path = "/tmp/bs_fuzz_exr_" + std::to_string(::getpid()) + ".exr";
-  FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return 0;
-  std::fwrite(data, 1, size, f);
-  std::fclose(f);
   try {
-    const bs::Image img = bs::read_exr(path);
+    const bs::Image img = bs::decode_exr(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.exr");
     (void)img;
   } catch (const bs::InputError&) {
   }
-  std::remove(path.c_str());
   return 0;
 }

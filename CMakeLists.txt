@@ -13,6 +13,14 @@ option(BEAMSHAFT_NATIVE "Compile with -march=native (not portable)" OFF)
 option(BEAMSHAFT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, warnings as errors" OFF)
 option(BEAMSHAFT_WERROR "Treat warnings as errors" OFF)
 option(BEAMSHAFT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+# The Python module (python/): built when nanobind is found for the venv's
+# Python; BEAMSHAFT_PYTHON_ONLY (pip install ., pyproject.toml) leaves out the
+# tests and benchmarks and requires the module.
+option(BEAMSHAFT_PYTHON "Build the Python module beamshaft._core if nanobind is available" ON)
+option(BEAMSHAFT_PYTHON_ONLY "Configure for the Python package only (no tests, benchmarks)" OFF)
+if(BEAMSHAFT_PYTHON AND NOT DEFINED Python_EXECUTABLE AND EXISTS ${CMAKE_SOURCE_DIR}/.venv/bin/python)
+  set(Python_EXECUTABLE ${CMAKE_SOURCE_DIR}/.venv/bin/python)
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
 if(BEAMSHAFT_NATIVE)
@@ -45,7 +53,9 @@ find_package(fmt REQUIRED)
 find_package(tinyobjloader REQUIRED)
 # Catch2 2.x (Debian's catch2 package up to bookworm): the tests use the v2
 # single header; a v3 install is refused here rather than failing to compile.
-find_package(Catch2 2 REQUIRED)
+if(NOT BEAMSHAFT_PYTHON_ONLY)
+  find_package(Catch2 2 REQUIRED)
+endif()
 
 # Code version: recorded in every output and in the reference cache keys.
 execute_process(COMMAND git describe --always --dirty --tags
@@ -61,7 +71,13 @@ add_subdirectory(pathtracer)
 add_subdirectory(photon_count)
 add_subdirectory(narrowbeam)
 add_subdirectory(compare)
-add_subdirectory(bench)
-
-enable_testing()
-add_subdirectory(tests)
+# Not in the sanitizer or fuzzing builds: an instrumented module cannot be
+# loaded by an uninstrumented interpreter (tests/python then skip it).
+if(BEAMSHAFT_PYTHON_ONLY OR (BEAMSHAFT_PYTHON AND NOT BEAMSHAFT_SANITIZE AND NOT BEAMSHAFT_FUZZ))
+  add_subdirectory(python)
+endif()
+if(NOT BEAMSHAFT_PYTHON_ONLY)
+  add_subdirectory(bench)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

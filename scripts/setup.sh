@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One set-up step for a fresh machine: Debian packages (as root, only those
-# missing), the Python venv with pinned packages, and the Release build.
+# missing), the Python venv (requirements.txt, pinned by constraints.txt), and the Release build.
 # Safe to run any number of times. With --deps, stops before the build.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -23,9 +23,10 @@ if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
 stamp="$venv/.requirements.sha"
-want="$(sha256sum requirements.txt | cut -d' ' -f1)"
+# Ranges in requirements.txt, the exact versions from constraints.txt.
+want="$(cat requirements.txt constraints.txt | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-  "$venv/bin/pip" install -q --disable-pip-version-check -r requirements.txt
+  "$venv/bin/pip" install -q --disable-pip-version-check -r requirements.txt -c constraints.txt
   echo "$want" > "$stamp"
 fi
 

@@ -172,8 +172,9 @@ def run(scene: Union[Scene, PathLike, Mapping], method: str, *, kind: Optional[s
     method: "pathtracer" (image), "photon_count" (psi), or "single",
     "direct", "proposed" with kind "image" (the renderers) or "psi" (the Psi
     models). samples: the budget in the method's unit (spp, photons, steps
-    per view ray; 0 = the tool's default); ignored by the Psi models, whose
-    budget is the scene's narrowbeam.axis_samples. options: the tool's own
+    per view ray, or for the Psi models axis samples, written to the scene's
+    narrowbeam.axis_samples as compare does; 0 = the tool's default / the
+    scene's value). options: the tool's own
     options — pathtracer: strategies, max_depth, rr_depth, line_splats,
     light_paths, guide_light, guide_camera, guide_fraction, guide_paths;
     photon_count: tally ("psi,orders,direct,moments" or "all").
@@ -184,6 +185,10 @@ def run(scene: Union[Scene, PathLike, Mapping], method: str, *, kind: Optional[s
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     kind = _kind_of(method, kind)
+    units = {(k, n): u for k, n, u in _core.methods()}
+    if samples and units.get((kind, method)) == "axis_samples":  # compare/methods.cpp: the budget is a scene field
+        scene = scene.with_overrides([f"narrowbeam.axis_samples={int(samples)}"])
+        samples = 0
     opts = json.dumps(dict(options)) if options else ""
     r = _core.run(scene._native, kind, method, int(seed), int(threads), int(samples), float(time_limit), opts,
                   _progress_sink(progress))

@@ -115,6 +115,13 @@ def test_overrides_reach_the_parser():
         bs.load_scene(SCENE_FILE, set=["medium.albedo"])  # no '='
 
 
+def test_psi_model_budget_is_the_axis_samples():
+    scene = bs.load_scene(SCENE_FILE, set=SMALL)
+    r = bs.run(scene, "single", kind="psi", samples=128, progress=False)
+    assert json.loads(r.meta["scene"])["narrowbeam"]["axis_samples"] == 128
+    assert r.meta["axis_samples"] == "128"
+
+
 def test_exr_round_trip(tmp_path):
     rng = np.random.default_rng(7)
     channels = {"medium": rng.random((5, 7), dtype=np.float32), "medium.var": rng.random((5, 7)).astype(np.float32)}

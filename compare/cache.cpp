@@ -55,7 +55,7 @@ std::string content_hash(const Image& img) {
     bytes.append(reinterpret_cast<const char*>(plane.data()), plane.size() * sizeof(float));
   }
   for (const auto& [k, v] : img.meta) {
-    // An empty value is not stored by the EXR writer (OpenImageIO drops empty
+    // An empty value is not stored by the EXR writer (core/image_exr.cpp drops empty
     // string attributes), so it cannot count.
     if (k == "content_hash" || v.empty()) continue;
     bytes += k;

@@ -27,7 +27,7 @@ const std::vector<std::string>& result_columns() {
       "wall_time_s", "preprocess_s", "reference",     "reference_time_s", "output",   "reference_output",
       "seed",        "method_noise", "rel_rms_se",    "elements",   "samples_done", "rel_bias",
       "rel_bias_se", "error",        "error_lo",      "error_hi",   "resolved",       "timing_repeats",
-      "timing",      "rel_mse",      "rel_mse_bias"};
+      "timing",      "rel_mse",      "rel_mse_bias",  "flip"};
   return c;
 }
 
@@ -86,8 +86,9 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
   const Region region = make_region(row.kind, ro.width, ro.height, plan.metrics, psi_dr_of(ro));
   const auto* xv = xo.channel_index(ch + ".var") >= 0 ? &xo.channel(ch + ".var") : nullptr;
   const auto* rv = ro.channel_index(ch + ".var") >= 0 ? &ro.channel(ch + ".var") : nullptr;
-  const Metrics m = compute_metrics(xo.channel(ch), xv, ro.channel(ch), rv, region, plan.metrics,
-                                    {variance_dof_of(xo), variance_dof_of(ro)});
+  Metrics m = compute_metrics(xo.channel(ch), xv, ro.channel(ch), rv, region, plan.metrics,
+                              {variance_dof_of(xo), variance_dof_of(ro)});
+  if (row.kind == "image") m.flip = image_flip(xo.channel(ch), ro.channel(ch), ro.width, ro.height);
   const std::string dir = "configs/" + row.config_id + "/";
   json r = {{"config_id", row.config_id},
             {"params", row.params},

@@ -138,6 +138,7 @@ void print_score(const Score& r, const ScoreOptions& o) {
   fmt::print("  noise floor     {:.4g} (the reference's own; an exact method would score this rel. RMS)\n", m.noise_floor);
   fmt::print("  max / p95 rel.  {:.4g} / {:.4g}\n", m.max_rel, m.p95_rel);
   fmt::print("  relMSE          {:.4g} (noise out: {:.4g})\n", m.rel_mse, m.rel_mse_bias);
+  if (r.kind == "image") fmt::print("  HDR-FLIP        {:.4g} (mean; the reference's noise not taken out)\n", m.flip);
   if (r.cand_has_var) fmt::print("  candidate noise {:.4g}\n", m.method_noise);
   if (std::isfinite(o.time_s)) fmt::print("  time            {:.4g} s\n", o.time_s);
   for (const auto& w : r.warnings) fmt::print(stderr, "compare: warning: {}\n", w);

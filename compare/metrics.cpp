@@ -228,12 +228,29 @@ nlohmann::json metrics_json(const Metrics& m, bool method_has_var) {
           {"rel_bias_se", num(m.rel_bias_se)},
           {"rel_mse", num(m.rel_mse)},
           {"rel_mse_bias", num(m.rel_mse_bias)},
+          {"flip", num(m.flip)},
           {"max_rel", num(m.max_rel)},
           {"p95_rel", num(m.p95_rel)},
           {"noise_floor", num(m.noise_floor)},
           {"above_noise", m.above_noise},
           {"method_noise", method_has_var ? num(m.method_noise) : nlohmann::json(nullptr)},
           {"elements", m.elements}};
+}
+
+std::optional<FlipResult> image_flip_map(const std::vector<float>& x, const std::vector<float>& ref, int width,
+                                         int height) {
+  if (x.size() != ref.size() || x.size() != static_cast<size_t>(width) * static_cast<size_t>(height))
+    throw std::invalid_argument("image_flip: sizes differ");
+  // flip_hdr refuses these with an InputError; a row reports them as null instead.
+  for (size_t i = 0; i < x.size(); ++i)
+    if (!(std::isfinite(x[i]) && x[i] >= 0 && std::isfinite(ref[i]) && ref[i] >= 0)) return std::nullopt;
+  if (std::none_of(ref.begin(), ref.end(), [](float v) { return v > 0; })) return std::nullopt;  // nothing to expose
+  return flip_hdr(ref.data(), x.data(), width, height, 1);
+}
+
+double image_flip(const std::vector<float>& x, const std::vector<float>& ref, int width, int height) {
+  const auto f = image_flip_map(x, ref, width, height);
+  return f ? f->mean : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace bs::cmp

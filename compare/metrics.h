@@ -68,13 +68,22 @@
 //                 numerator (unbiased there; the denominator is the reference's,
 //                 as the literature takes it). Can be slightly negative for an
 //                 exact method against a noisy reference.
+//   flip        = mean HDR-FLIP (compare/flip.h) of the candidate image against the
+//                 reference, every pixel, the papers' default viewing (67 pixels per
+//                 degree), grey as R = G = B; images only. It has no noise correction
+//                 (a noisy reference raises it too): compare it between rows scored
+//                 against one reference. NaN (null) for Psi rows, for non-finite or
+//                 negative values and for an all-black reference.
 // A non-finite x_i makes rel_rms, rel_bias, max_rel and p95_rel NaN (null in JSON) and
 // above_noise true: a broken output is never reported as accurate.
 #include <cstdint>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/image.h"
+#include "flip.h"
 #include "core/scene.h"
 #include "sweep.h"
 
@@ -101,6 +110,7 @@ struct Metrics {
   double rel_rms = 0, max_rel = 0, p95_rel = 0, noise_floor = 0, method_noise = 0, rel_rms_se = 0;
   double rel_bias = 0, rel_bias_se = 0;
   double rel_mse = 0, rel_mse_bias = 0;
+  double flip = std::numeric_limits<double>::quiet_NaN();  // images only; see above
   double eps_floor = 0;  // floor_fraction * max |ref| over the region: max_rel's smallest denominator
   double error = 0, error_lo = 0, error_hi = 0;  // error = rel_bias; [lo, hi] its 95% interval
   bool above_noise = false;
@@ -123,6 +133,13 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
 // v_s - 2 rho c + rho^2 v_t (see above), clipped to rho >= 0; hi = +inf
 // when T is not clearly positive. Exposed for the tests.
 std::pair<double, double> fieller_interval(double S, double T, double v_s, double c, double v_t, double z = 1.959963984540054);
+
+// HDR-FLIP of x against ref (width x height grey images): the map and its
+// mean, or nothing where FLIP is not defined (see flip above); image_flip is
+// its mean or NaN.
+std::optional<FlipResult> image_flip_map(const std::vector<float>& x, const std::vector<float>& ref, int width,
+                                         int height);
+double image_flip(const std::vector<float>& x, const std::vector<float>& ref, int width, int height);
 
 // Two-sided z threshold for a family-wise alpha over n comparisons (Sidak).
 double sidak_z(double alpha, size_t n);

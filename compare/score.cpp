@@ -67,6 +67,11 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
   const std::vector<float>* xv = s.cand_has_var ? &cand.channel(cvar) : nullptr;
   const std::vector<float>* rv = s.ref_has_var ? &ref.channel(rvar) : nullptr;
   s.m = compute_metrics(x, xv, r, rv, s.region, o.metrics, {variance_dof_of(cand), variance_dof_of(ref)});
+  std::optional<FlipResult> flip;
+  if (s.kind == "image") {
+    flip = image_flip_map(x, r, ref.width, ref.height);
+    if (flip) s.m.flip = flip->mean;
+  }
 
   s.maps = Image(ref.width, ref.height);
   s.maps.add_channel("error");
@@ -86,6 +91,7 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
     rel[i] = s.region.mask[i] && denom > 0 ? static_cast<float>(std::abs(d) / denom) : 0.0f;
     z[i] = v > 0 ? static_cast<float>(d / std::sqrt(v)) : 0.0f;
   }
+  if (flip) s.maps.add_channel("flip") = std::move(flip->map);  // the HDR-FLIP map, in [0, 1]
   s.maps.meta["kind"] = s.kind;
   s.maps.meta["region"] = s.region.description;
   s.maps.meta["score"] = score_json(s, o).dump();

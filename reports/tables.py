@@ -81,7 +81,7 @@ def _head(cols) -> str:
 
 def results_table(rep: Report) -> str:
     cols = ["#", "configuration", "kind", "method", "budget", "error [95% interval]", "resolved", "rel. RMS",
-            "± s.e.", "noise floor", "RMS / noise", "max rel.", "p95 rel.", "relMSE", "relMSE, noise out", "method noise", "run time [s]",
+            "± s.e.", "noise floor", "RMS / noise", "max rel.", "p95 rel.", "relMSE", "relMSE, noise out", "HDR-FLIP", "method noise", "run time [s]",
             "timed repeats", "how timed", "pre-process [s]", "seed", "region", "reference", "ref. time [s]", "output"]
     out = ['<table id="results" class="sortable">' + _head(cols) + "<tbody>"]
     for r in rep.ds.rows:
@@ -100,6 +100,7 @@ def results_table(rep: Report) -> str:
             + num("noise_floor", r.noise_floor) + num("ratio", ratio, "{:.3g}")
             + num("max_rel", r.max_rel) + num("p95_rel", r.p95_rel)
             + num("rel_mse", _f(r.extra.get("rel_mse")), "{:.3g}") + num("rel_mse_bias", _f(r.extra.get("rel_mse_bias")), "{:.3g}")
+            + num("flip", _f(r.extra.get("flip")), "{:.3g}")
             + num("method_noise", _f(r.extra.get("method_noise")))
             + num("wall_time_s", r.wall_time_s) + num("timing_repeats", r.timing_repeats, "{:d}")
             + f"<td>{e(r.timing or '–')}</td>" + num("preprocess_s", r.preprocess_s)

@@ -1,11 +1,13 @@
 // The results table against the fakes' known answers, and the output folder.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "compare/collect.h"
 #include "compare/executor.h"
+#include "compare/flip.h"
 #include "core/error.h"
 #include "core/fileio.h"
 #include "fakes.h"
@@ -26,6 +28,7 @@ TEST_CASE("collect: rows carry the known errors of the fakes", "[compare][collec
   const CollectReport c = collect(p, Cache(cache), out, json{{"command", "test"}}, false);
   REQUIRE(c.rows == 40);
   const json& rows = c.table.at("rows");
+  int flip_rows = 0;
   for (const auto& r : rows) {
     INFO(r.dump());
     for (const auto& col : result_columns()) CHECK(r.contains(col));
@@ -53,7 +56,27 @@ TEST_CASE("collect: rows carry the known errors of the fakes", "[compare][collec
       CHECK(r.at("seed") == 2);
     }
     if (r.at("kind") == "psi") CHECK(r.at("region") == "psi bins r >= 0.16 (axis spike excluded: psi_axis_radius 0.1)");
+    if (r.at("kind") == "psi") {
+      CHECK(r.at("flip").is_null());
+    } else {  // the row's FLIP is HDR-FLIP of the two files it names, computed here from them
+      const bs::Image xo = bs::read_exr((fs::path(out) / r.at("output").get<std::string>()).string());
+      const bs::Image ro = bs::read_exr((fs::path(out) / r.at("reference_output").get<std::string>()).string());
+      const auto& xm = xo.channel("medium");
+      const auto& rm = ro.channel("medium");
+      // The fakes add Gaussian noise, so some images hold negative values, where FLIP is undefined (null).
+      const bool defined = std::all_of(xm.begin(), xm.end(), [](float v) { return v >= 0; }) &&
+                           std::all_of(rm.begin(), rm.end(), [](float v) { return v >= 0; });
+      CHECK(r.at("flip").is_null() == !defined);
+      if (defined) {
+        ++flip_rows;
+        const double fm = flip_hdr(rm.data(), xm.data(), ro.width, ro.height, 1).mean;
+        CHECK(r.at("flip").get<double>() == fm);
+        CHECK(fm > 0);
+        CHECK(fm < 1);
+      }
+    }
   }
+  CHECK(flip_rows > 0);
   // The folder of docs/compare-output.md.
   for (const char* fn : {"sweep.json", "provenance.json", "results.csv", "results.json"})
     CHECK(fs::is_regular_file(fs::path(out) / fn));

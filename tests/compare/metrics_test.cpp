@@ -127,3 +127,31 @@ TEST_CASE("metrics: relMSE is the mean per-element relative squared error, with 
   CHECK(n.rel_mse_bias == Approx(n.rel_mse).epsilon(1e-12));
   CHECK(compute_metrics(ref, nullptr, ref, nullptr, g, m).rel_mse == 0);
 }
+
+TEST_CASE("metrics: image FLIP is 0 for equal images, grows with the error, and is undefined where HDR-FLIP is",
+          "[compare][metrics][flip]") {
+  const int w = 24, h = 16;
+  std::vector<float> ref(w * h), near = ref, far = ref;
+  for (int i = 0; i < w * h; ++i) {
+    ref[i] = 0.1f + static_cast<float>(i % w) / w;  // a ramp across the image
+    near[i] = ref[i] * (i % 2 ? 1.05f : 0.95f);
+    far[i] = ref[i] * (i % 2 ? 1.5f : 0.5f);
+  }
+  CHECK(image_flip(ref, ref, w, h) == 0);
+  const double fn = image_flip(near, ref, w, h), ff = image_flip(far, ref, w, h);
+  CHECK(fn > 0);
+  CHECK(ff > fn);
+  CHECK(ff <= 1);
+  CHECK(fn == flip_hdr(ref.data(), near.data(), w, h, 1).mean);
+  std::vector<float> neg = near, black(w * h, 0.0f);
+  neg[5] = -1e-3f;
+  CHECK(std::isnan(image_flip(neg, ref, w, h)));  // negative radiance: no FLIP (flip_hdr refuses it)
+  CHECK(std::isnan(image_flip(near, black, w, h)));  // no exposure range
+  neg[5] = std::nanf("");
+  CHECK(std::isnan(image_flip(neg, ref, w, h)));
+  CHECK_FALSE(image_flip_map(neg, ref, w, h).has_value());
+  const auto m = image_flip_map(far, ref, w, h);
+  REQUIRE(m.has_value());
+  CHECK(m->map.size() == static_cast<size_t>(w * h));
+  CHECK_THROWS(image_flip(near, ref, w, h - 1));
+}

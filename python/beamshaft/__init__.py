@@ -216,7 +216,7 @@ def _planes(channels: Mapping) -> tuple:
 
 
 def write_exr(path: PathLike, image: Union[Output, Mapping], meta: Optional[Mapping] = None) -> None:
-    """Writes an EXR as the tools do (float32, ZIP, metadata as beamshaft:<key>;
+    """Writes an EXR as the tools do (float32, core/image.h's layout, metadata as beamshaft:<key>;
     written to a temporary and renamed when verified). image: an Output or a
     dict of channel name -> 2-d array."""
     channels = image.channels if isinstance(image, Output) else image

@@ -7,8 +7,8 @@ import os
 import pathlib
 import resource
 import stat
-import struct
 import subprocess
+import sys
 
 import pytest
 
@@ -268,23 +268,24 @@ def test_nonfinite_output_is_an_error(tmp_path):
     non-finite: exit 3, one line naming the count and the channel, the old output
     untouched, the image kept as OUT.nonfinite.exr."""
     exe = need("pathtracer")
-    OpenEXR = pytest.importorskip("OpenEXR")
+    # The resume state is in the EXR's second part, which the OpenEXR 3.2 Python
+    # binding cannot read: the file is edited through the beamshaft module's
+    # read_exr/write_exr (core/image.h, the tools' own reader and writer).
+    sys.path.insert(0, str(pathlib.Path(exe).parent.parent / "python"))
+    bs = pytest.importorskip("beamshaft", reason="beamshaft module not built in BS_BUILD_DIR/python")
     scene = scene_with(tmp_path, lambda s: s["camera"].update({"width": 8, "height": 6}))
     first = tmp_path / "first.exr"
     common = [str(exe), str(scene), "--seed", "3", "--quiet"]
     assert subprocess.run(common + ["--spp", "2", "--out", str(first)], capture_output=True, timeout=120).returncode == 0
-    f = OpenEXR.InputFile(str(first))
-    header = f.header()
-    planes = {c: bytearray(f.channel(c, _float_type())) for c in header["channels"]}
-    f.close()
+    img = bs.read_exr(first)
     # The first moment of pixel 0 of 'medium' as the double 0x7FF8000000000000 (a
     # quiet NaN), in the film's three 21-bit floats: 0x7FF8000000000000 >> 42 = 2096640.
     for k, v in ((0, 2096640.0), (1, 0.0), (2, 0.0)):
-        planes[f"pt.state.medium.s1.{k}"][0:4] = struct.pack("<f", v)
+        plane = img.channels[f"pt.state.medium.s1.{k}"].copy()
+        plane[0, 0] = v
+        img.channels[f"pt.state.medium.s1.{k}"] = plane
     corrupt = tmp_path / "corrupt.exr"
-    o = OpenEXR.OutputFile(str(corrupt), header)
-    o.writePixels({c: bytes(b) for c, b in planes.items()})
-    o.close()
+    bs.write_exr(corrupt, img)
     out = tmp_path / "render.exr"
     out.write_bytes(b"precious")
     p = subprocess.run(common + ["--spp", "4", "--resume", str(corrupt), "--out", str(out)], capture_output=True,
@@ -295,9 +296,4 @@ def test_nonfinite_output_is_an_error(tmp_path):
     assert "non-finite" in lines[0] and "'medium'" in lines[0], lines[0]
     assert out.read_bytes() == b"precious"
     assert (tmp_path / "render.nonfinite.exr").is_file()
-
-
-def _float_type():
-    import Imath
-    return Imath.PixelType(Imath.PixelType.FLOAT)
     assert not (tmp_path / "render.png").exists()

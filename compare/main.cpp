@@ -211,7 +211,7 @@ int main(int argc, char** argv) {
   sc->add_option("--resolve-width", so.metrics.resolve_width, "resolved: the error's 95% half-width <= max(this, fraction x error)")->check(CLI::PositiveNumber)->capture_default_str();
   sc->add_option("--resolve-fraction", so.metrics.resolve_fraction, "the relative part of resolved")->check(CLI::Range(0.0, 10.0))->capture_default_str();
   sc->add_option("--json", json_out, "Also write the score as JSON to this file");
-  sc->add_option("--map", map_out, "Also write error maps (error, rel_error, z, scored) as EXR");
+  sc->add_option("--map", map_out, "Also write error maps (error, rel_error, z, scored, flip) as EXR, and a PNG beside it (reference | candidate | error, with colour bars)");
   sc->add_option("--max-rel-rms", max_rel_rms, "Exit 1 if rel_rms exceeds this (or is not finite): a gate for your own CI")->check(CLI::NonNegativeNumber);
   CLI::App* df = app.add_subcommand("diff", "Two output folders row by row: each error's change and whether it exceeds both runs' noise (exit 1 if any row got significantly worse)");
   std::string diff_a, diff_b, diff_json_out;
@@ -348,9 +348,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (app.got_subcommand(sc)) {
-      for (const std::string& f : {json_out, map_out})
+      const std::string map_png = map_out.empty() ? "" : std::filesystem::path(map_out).replace_extension(".png").string();
+      if (!map_out.empty() && map_png == map_out)
+        throw bs::InputError(fmt::format("--map {}: name the EXR (its PNG is written beside it)", map_out));
+      for (const std::string& f : {json_out, map_out, map_png})
         if (!f.empty()) bs::check_writable(f);
-      const Score r = score_outputs(bs::read_exr(ref_path), bs::read_exr(cand_path), so);
+      const bs::Image ref = bs::read_exr(ref_path), cand = bs::read_exr(cand_path);
+      const Score r = score_outputs(ref, cand, so);
       print_score(r, so);
       if (!json_out.empty()) {
         json j = score_json(r, so);
@@ -359,7 +363,12 @@ int main(int argc, char** argv) {
         j["code_version"] = bs::kCodeVersion;
         bs::atomic_write_text(json_out, j.dump(2) + "\n");
       }
-      if (!map_out.empty()) bs::write_exr(map_out, r.maps);
+      if (!map_out.empty()) {
+        bs::OutputSet maps;
+        maps.add(map_out, bs::byte_view(bs::encode_exr(r.maps, map_out)));
+        maps.add(map_png, bs::byte_view(encode_score_png(ref, cand, r, map_png)));
+        maps.commit();
+      }
       if (max_rel_rms >= 0 && !(r.m.rel_rms <= max_rel_rms)) {
         fmt::print(stderr, "compare: rel_rms {} exceeds --max-rel-rms {}\n", r.m.rel_rms, max_rel_rms);
         return 1;

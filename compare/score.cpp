@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/image_png.h"
+#include "core/preview.h"
 #include "methods.h"
 
 namespace bs::cmp {
@@ -96,6 +98,17 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
   s.maps.meta["region"] = s.region.description;
   s.maps.meta["score"] = score_json(s, o).dump();
   return s;
+}
+
+std::vector<unsigned char> encode_score_png(const Image& ref, const Image& cand, const Score& s, const std::string& path) {
+  const std::vector<float>& r = ref.channel(s.ref_channel);
+  const Scale values = log_scale_of(r);
+  const Scale errors = signed_scale_of(s.maps.channel("error"), s.maps.channel("scored"));
+  const int w = ref.width, h = ref.height;
+  const Rgb8 panels = side_by_side({with_colour_bar(false_colour(r, w, h, values), values),
+                                    with_colour_bar(false_colour(cand.channel(s.cand_channel), w, h, values), values),
+                                    with_colour_bar(false_colour(s.maps.channel("error"), w, h, errors), errors)});
+  return encode_png_rgb8(panels.width, panels.height, panels.px.data(), path);
 }
 
 json score_json(const Score& s, const ScoreOptions& o) {

@@ -41,6 +41,12 @@ struct Score {
 // Throws InputError for a mismatch (size, missing channel, unknown kind).
 Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o);
 
+// The PNG written beside --map's EXR, for looking at: reference | candidate
+// (cubehelix on one log scale, the reference's) | error (blue below, red
+// above the reference, +-99th percentile of |error| over the scored region),
+// each panel with its colour bar (core/preview.h).
+std::vector<unsigned char> encode_score_png(const Image& ref, const Image& cand, const Score& s, const std::string& path);
+
 // The score as JSON: the result-row metrics plus kind, channels, region,
 // elements, time and warnings. Non-finite numbers are null.
 nlohmann::json score_json(const Score& s, const ScoreOptions& o);

@@ -1,6 +1,6 @@
 add_library(bs_core
   quadrature.cpp gaussian_lobe.cpp phase.cpp phase_isotropic.cpp phase_hg.cpp phase_gaussian.cpp
-  beam.cpp density.cpp table_index.cpp obj_reader.cpp medium.cpp camera.cpp geometry.cpp image.cpp image_exr.cpp image_png.cpp fileio.cpp
+  beam.cpp density.cpp table_index.cpp obj_reader.cpp medium.cpp camera.cpp geometry.cpp image.cpp image_exr.cpp image_png.cpp preview.cpp fileio.cpp
   parallel.cpp progress.cpp interrupt.cpp json_fields.cpp scene.cpp cli.cpp output_check.cpp)
 target_include_directories(bs_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(bs_core PUBLIC embree OpenEXR::OpenEXR PNG::PNG TBB::tbb

@@ -38,6 +38,15 @@ int parse_cli(CLI::App& app, int argc, char** argv, const std::string& tool) {
   }
 }
 
+void add_preview_options(CLI::App& app, PreviewOptions& o) {
+  app.add_option_function<std::string>(
+         "--png-style", [&o](const std::string& v) { o.false_colour = v == "false-colour"; },
+         "PNG preview: grey (sRGB, 99th percentile at 0.9) or false-colour (cubehelix, log scale over 3 decades)")
+      ->check(CLI::IsMember({"grey", "false-colour"}))
+      ->default_str("grey");
+  app.add_flag("--png-colour-bar", o.colour_bar, "Draw a colour bar with its values beside the PNG preview");
+}
+
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out) {
   o.out = default_out;
   app.add_option("scene", o.scene_path, "Scene file (JSON, docs/scene-format.md)")->required();

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "image.h"
 #include "scene.h"
 
 namespace bs {
@@ -30,6 +31,8 @@ void one_line_errors(CLI::App& app, const std::string& tool);
 int parse_cli(CLI::App& app, int argc, char** argv, const std::string& tool);
 // Adds the shared options to app (or a subcommand).
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_out);
+// Adds --png-style grey|false-colour and --png-colour-bar (image.h's PreviewOptions).
+void add_preview_options(CLI::App& app, PreviewOptions& o);
 // Loads the scene with overrides (the tool itself handles --dump-scene).
 Scene load_common(const CommonOptions& o);
 // Runs body and maps exceptions to one line and an exit code.

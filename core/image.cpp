@@ -11,6 +11,7 @@
 #include "error.h"
 #include "fileio.h"
 #include "image_png.h"
+#include "preview.h"
 #include "scene.h"
 
 namespace bs {
@@ -45,8 +46,15 @@ void write_exr(const std::string& path, const Image& img) {
   atomic_write_bytes(path, byte_view(encode_exr(img, path)));
 }
 
-std::vector<unsigned char> encode_png_preview(const Image& img, const std::string& channel, const std::string& path) {
+std::vector<unsigned char> encode_png_preview(const Image& img, const std::string& channel, const std::string& path,
+                                              const PreviewOptions& o) {
   const auto& v = img.channel(channel);
+  if (o.false_colour || o.colour_bar) {
+    const Scale s = o.false_colour ? log_scale_of(v) : grey_scale_of(v);
+    Rgb8 rgb = false_colour(v, img.width, img.height, s);
+    if (o.colour_bar) rgb = with_colour_bar(rgb, s);
+    return encode_png_rgb8(rgb.width, rgb.height, rgb.px.data(), path);
+  }
   std::vector<float> sorted;
   for (float x : v)
     if (std::isfinite(x) && x > 0) sorted.push_back(x);
@@ -66,8 +74,9 @@ std::vector<unsigned char> encode_png_preview(const Image& img, const std::strin
   return encode_png_gray8(img.width, img.height, px.data(), path);
 }
 
-void write_png_preview(const std::string& path, const Image& img, const std::string& channel) {
-  atomic_write_bytes(path, byte_view(encode_png_preview(img, channel, path)));
+void write_png_preview(const std::string& path, const Image& img, const std::string& channel,
+                       const PreviewOptions& o) {
+  atomic_write_bytes(path, byte_view(encode_png_preview(img, channel, path, o)));
 }
 
 }  // namespace bs

@@ -55,9 +55,16 @@ inline constexpr long long kMaxExrScanlineValues = 1LL << 20;  // width x channe
 // truncated or oversized file, or one that is not a regular file (a FIFO,
 // /dev/zero: refused before a byte is read).
 Image read_exr(const std::string& path);
-// 8-bit grey sRGB PNG preview of one channel, exposure chosen so that the 99th
-// percentile maps to 0.9 (grey); never used for numbers.
-void write_png_preview(const std::string& path, const Image& img, const std::string& channel);
-std::vector<unsigned char> encode_png_preview(const Image& img, const std::string& channel, const std::string& path);
+// How a preview draws its channel (core/preview.h). Default: 8-bit grey sRGB,
+// exposure chosen so that the 99th percentile maps to 0.9.
+struct PreviewOptions {
+  bool false_colour = false;  // cubehelix over 3 decades below the same white point (log scale)
+  bool colour_bar = false;    // a bar with its values on the right (RGB PNG)
+};
+// PNG preview of one channel; never used for numbers.
+void write_png_preview(const std::string& path, const Image& img, const std::string& channel,
+                       const PreviewOptions& o = {});
+std::vector<unsigned char> encode_png_preview(const Image& img, const std::string& channel, const std::string& path,
+                                              const PreviewOptions& o = {});
 
 }  // namespace bs

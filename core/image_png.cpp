@@ -31,7 +31,8 @@ void on_error(png_structp png, png_const_charp msg) {
 void on_warning(png_structp, png_const_charp) {}
 
 // Returns false with sink->error set on failure.
-bool encode(int width, int height, const unsigned char* pixels, PngSink* sink) {
+// channels: 1 (grey) or 3 (RGB), 8 bits each.
+bool encode(int width, int height, int channels, const unsigned char* pixels, PngSink* sink) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, sink, on_error, on_warning);
   if (!png) {
     std::snprintf(sink->error, sizeof sink->error, "out of memory");
@@ -47,12 +48,12 @@ bool encode(int width, int height, const unsigned char* pixels, PngSink* sink) {
   // Level 3: a preview is rewritten with every output; higher levels cost
   // several times the time for a few percent.
   png_set_compression_level(png, 3);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8, PNG_COLOR_TYPE_GRAY,
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8, channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y)
-    png_write_row(png, const_cast<png_bytep>(pixels + static_cast<size_t>(y) * static_cast<size_t>(width)));
+    png_write_row(png, const_cast<png_bytep>(pixels + static_cast<size_t>(y) * static_cast<size_t>(width) * channels));
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
   return true;
@@ -60,16 +61,30 @@ bool encode(int width, int height, const unsigned char* pixels, PngSink* sink) {
 
 }  // namespace
 
-std::vector<unsigned char> encode_png_gray8(int width, int height, const unsigned char* pixels,
-                                            const std::string& path) {
+namespace {
+
+std::vector<unsigned char> encode_png(int width, int height, int channels, const unsigned char* pixels,
+                                      const std::string& path) {
   if (width <= 0 || height <= 0)
     throw std::runtime_error(fmt::format("cannot write '{}': empty image ({} x {})", path, width, height));
   std::vector<unsigned char> bytes;
-  bytes.reserve(static_cast<size_t>(width) * static_cast<size_t>(height) / 2 + 1024);
+  bytes.reserve(static_cast<size_t>(width) * static_cast<size_t>(height) * channels / 2 + 1024);
   PngSink sink{&bytes, {}};
-  if (!encode(width, height, pixels, &sink))
+  if (!encode(width, height, channels, pixels, &sink))
     throw std::runtime_error(fmt::format("cannot write '{}': {}", path, sink.error));
   return bytes;
+}
+
+}  // namespace
+
+std::vector<unsigned char> encode_png_gray8(int width, int height, const unsigned char* pixels,
+                                            const std::string& path) {
+  return encode_png(width, height, 1, pixels, path);
+}
+
+std::vector<unsigned char> encode_png_rgb8(int width, int height, const unsigned char* pixels,
+                                           const std::string& path) {
+  return encode_png(width, height, 3, pixels, path);
 }
 
 }  // namespace bs

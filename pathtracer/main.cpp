@@ -73,6 +73,8 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
       ->capture_default_str();
   app.add_option("--png", png, "PNG preview path (default: --out with .png)");
+  bs::PreviewOptions preview;
+  bs::add_preview_options(app, preview);
   if (const int rc = bs::parse_cli(app, argc, argv, "pathtracer"); rc >= 0) return rc;
   return bs::run_tool("pathtracer", [&]() -> int {
     bs::pt::set_strategies(opt, strategies);
@@ -112,7 +114,7 @@ int main(int argc, char** argv) {
     const bs::Image img = finish(std::move(r.out));
     bs::OutputSet outputs;
     outputs.add(common.out, bs::byte_view(bs::encode_exr(img, common.out)));
-    outputs.add(png, bs::byte_view(bs::encode_png_preview(img, "total", png)));
+    outputs.add(png, bs::byte_view(bs::encode_png_preview(img, "total", png, preview)));
     outputs.commit();
     if (!common.quiet)
       fmt::print(stderr, "pathtracer: {} paths per pixel in {:.2f} s -> {}{}\n", r.samples_done, r.run_seconds,

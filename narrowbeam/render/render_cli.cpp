@@ -28,6 +28,7 @@ struct RenderArgs {
   CommonOptions common;
   std::string method = "proposed";
   std::string png;  // "" = out with .png; "none" = no preview
+  PreviewOptions preview;
   uint64_t samples = 0;
   int timing_repeats = 0;
 };
@@ -50,6 +51,7 @@ Subcommand add_render_command(CLI::App& app) {
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   sub->add_option("--png", args->png, "PNG preview path (default: --out with .png; 'none' for no preview)");
+  add_preview_options(*sub, args->preview);
   Subcommand s;
   s.app = sub;
   s.run = [args]() -> int {
@@ -90,7 +92,7 @@ Subcommand add_render_command(CLI::App& app) {
     require_finite_output(r.out, o.out);
     OutputSet outputs;
     outputs.add(o.out, byte_view(encode_exr(r.out, o.out)));
-    if (!png.empty()) outputs.add(png, byte_view(encode_png_preview(r.out, "medium", png)));
+    if (!png.empty()) outputs.add(png, byte_view(encode_png_preview(r.out, "medium", png, args->preview)));
     outputs.commit();
     if (!o.quiet)
       fmt::print(stderr, "narrowbeam render: {} -> {} (pre-process {:.3f} s, render {:.3f} s)\n", method->name(), o.out,

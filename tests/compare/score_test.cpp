@@ -1,10 +1,13 @@
 // compare score: an outside output against a reference, by hand on tiny images.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 
 #include "compare/score.h"
 #include "core/error.h"
+#include "core/preview.h"
+#include "support/png_read.h"
 
 using namespace bs;
 using namespace bs::cmp;
@@ -116,4 +119,40 @@ TEST_CASE("score: mismatches are refused with what differs, warnings for what ma
   CHECK(s.m.noise_floor == 0);
   REQUIRE(s.warnings.size() == 1);
   CHECK(s.warnings[0].find("noise floor counts as 0") != std::string::npos);
+}
+
+TEST_CASE("score: the map's PNG shows reference, candidate and error on their scales", "[compare][score]") {
+  const Image ref = reference("medium");
+  // Pixel 5 too bright, pixel 0 too dark, the rest exact.
+  const Image cand = candidate("Y", {0.5f, 2, 3, 4, 5, 7});
+  ScoreOptions o;
+  o.channel = "Y";
+  const Score s = score_outputs(ref, cand, o);
+  const test::DecodedPng png = test::decode_png(encode_score_png(ref, cand, s, "map.png"));
+  REQUIRE(png.channels == 3);
+  // Three panels of 3 x 2 pixels left to right, each as wide as the image
+  // with its bar, 6 pixels apart.
+  const Scale values = log_scale_of(ref.channel("medium"));
+  const int panel_w = with_colour_bar(false_colour(ref.channel("medium"), 3, 2, values), values).width;
+  const auto pixel = [&](int panel, int x, int y) {
+    const unsigned char* p = &png.px[3 * (static_cast<size_t>(y) * png.width + panel * (panel_w + 6) + x)];
+    return std::array<int, 3>{p[0], p[1], p[2]};
+  };
+  const auto colour = [](Colour c) {
+    return std::array<int, 3>{static_cast<int>(std::lround(255 * std::clamp(c.r, 0.0, 1.0))),
+                              static_cast<int>(std::lround(255 * std::clamp(c.g, 0.0, 1.0))),
+                              static_cast<int>(std::lround(255 * std::clamp(c.b, 0.0, 1.0)))};
+  };
+  for (int i = 0; i < 6; ++i) {
+    const int x = i % 3, y = i / 3;
+    INFO("pixel " << i);
+    CHECK(pixel(0, x, y) == colour(values.colour(values.t_of(ref.channel("medium")[i]))));
+    CHECK(pixel(1, x, y) == colour(values.colour(values.t_of(cand.channel("Y")[i]))));
+  }
+  // The error panel: grey where exact, red where too bright, blue where too dark.
+  const std::array<int, 3> grey = colour(diverging(0.5));
+  for (int i = 1; i < 5; ++i) CHECK(pixel(2, i % 3, i / 3) == grey);
+  const auto hot = pixel(2, 2, 1), cold = pixel(2, 0, 0);
+  CHECK(hot[0] > hot[2]);
+  CHECK(cold[2] > cold[0]);
 }

@@ -13,11 +13,22 @@ static std::string type_name(const json& v) {
   return "an object";
 }
 
-Fields::Fields(const json& j, std::string source, std::string path)
-    : j_(j), source_(std::move(source)), path_(std::move(path)) {
+Fields::Fields(const json& j, std::string source, std::string path, json* record, Record mode)
+    : j_(j), record_(record), mode_(mode), source_(std::move(source)), path_(std::move(path)) {
   if (!j_.is_object())
     throw InputError(fmt::format("{}: {}: expected an object, got {}", source_, path_.empty() ? "<top>" : path_,
                                  type_name(j_)));
+  if (record_ && !record_->is_object()) *record_ = json::object();
+}
+
+void Fields::note(const std::string& key, json value) const {
+  if (!record_) return;
+  const auto it = j_.find(key);
+  (*record_)[key] = mode_ == Record::as_written && it != j_.end() ? *it : std::move(value);
+}
+
+void Fields::record_as(const std::string& key, json value) const {
+  if (record_) (*record_)[key] = std::move(value);
 }
 
 void Fields::fail(const std::string& key, const std::string& what) const {
@@ -30,18 +41,25 @@ const json& Fields::get(const std::string& key) const {
   return j_.at(key);
 }
 
-const json& Fields::raw(const std::string& key) const { return get(key); }
+const json& Fields::raw(const std::string& key) const {
+  const json& v = get(key);
+  note(key, v);
+  return v;
+}
 
 double Fields::number(const std::string& key) const {
   const json& v = get(key);
   if (!v.is_number()) fail(key, "expected a number, got " + type_name(v));
   const double d = v.get<double>();
   if (!std::isfinite(d)) fail(key, "must be finite");
+  note(key, d);
   return d;
 }
 double Fields::number(const std::string& key, double fallback) const {
   used_.insert(key);
-  return has(key) ? number(key) : fallback;
+  if (has(key)) return number(key);
+  note(key, fallback);
+  return fallback;
 }
 
 long long Fields::integer(const std::string& key, long long lo, long long hi) const {
@@ -51,19 +69,26 @@ long long Fields::integer(const std::string& key, long long lo, long long hi) co
   if (d != std::floor(d)) fail(key, fmt::format("expected an integer, got {}", d));
   if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
     fail(key, fmt::format("must be in [{}, {}], got {}", lo, hi, d));
+  note(key, static_cast<long long>(d));
   return static_cast<long long>(d);
 }
 long long Fields::integer(const std::string& key, long long lo, long long hi, long long fallback) const {
   used_.insert(key);
-  return has(key) ? integer(key, lo, hi) : fallback;
+  if (has(key)) return integer(key, lo, hi);
+  note(key, fallback);
+  return fallback;
 }
 
 bool Fields::boolean(const std::string& key, bool fallback) const {
   used_.insert(key);
-  if (!has(key)) return fallback;
-  const json& v = get(key);
-  if (!v.is_boolean()) fail(key, "expected true or false, got " + type_name(v));
-  return v.get<bool>();
+  bool b = fallback;
+  if (has(key)) {
+    const json& v = get(key);
+    if (!v.is_boolean()) fail(key, "expected true or false, got " + type_name(v));
+    b = v.get<bool>();
+  }
+  note(key, b);
+  return b;
 }
 
 std::string Fields::string(const std::string& key) const {
@@ -77,11 +102,14 @@ std::string Fields::string(const std::string& key) const {
   for (unsigned char c : s)
     if ((c < 0x20 && !(text && (c == '\n' || c == '\t'))) || c == 0x7f)
       fail(key, fmt::format("contains a control character (code {}); names, paths and commands may not", int(c)));
+  note(key, s);
   return s;
 }
 std::string Fields::string(const std::string& key, const std::string& fallback) const {
   used_.insert(key);
-  return has(key) ? string(key) : fallback;
+  if (has(key)) return string(key);
+  if (!fallback.empty()) note(key, fallback);
+  return fallback;
 }
 
 std::string Fields::choice(const std::string& key, const std::vector<std::string>& allowed,
@@ -104,6 +132,7 @@ std::vector<double> Fields::numbers(const std::string& key) const {
     if (!std::isfinite(d)) fail(key, "entries must be finite");
     out.push_back(d);
   }
+  note(key, out);
   return out;
 }
 
@@ -118,14 +147,32 @@ Vec3 Fields::vec3(const std::string& key) const {
 }
 Vec3 Fields::vec3(const std::string& key, const Vec3& fallback) const {
   used_.insert(key);
-  return has(key) ? vec3(key) : fallback;
+  if (has(key)) return vec3(key);
+  note(key, std::vector<double>{fallback.x, fallback.y, fallback.z});
+  return fallback;
 }
 
-Fields Fields::object(const std::string& key) const { return Fields(get(key), source_, path(key)); }
+Fields Fields::object(const std::string& key) const {
+  const json& v = get(key);
+  return Fields(v, source_, path(key), record_ ? &(*record_)[key] : nullptr, mode_);
+}
+
+Fields Fields::object_or_empty(const std::string& key, Record mode) const {
+  static const json empty = json::object();
+  used_.insert(key);
+  return Fields(has(key) ? get(key) : empty, source_, path(key), record_ ? &(*record_)[key] : nullptr, mode);
+}
+
+Fields Fields::item(const std::string& key, size_t i) const {
+  const json& a = array(key);
+  if (record_) (*record_)[key][i] = json::object();
+  return Fields(a.at(i), source_, fmt::format("{}.{}", path(key), i), record_ ? &(*record_)[key][i] : nullptr, mode_);
+}
 
 const json& Fields::array(const std::string& key) const {
   const json& v = get(key);
   if (!v.is_array()) fail(key, "expected an array, got " + type_name(v));
+  if (record_ && !record_->contains(key)) (*record_)[key] = v;
   return v;
 }
 

@@ -87,7 +87,7 @@ Medium parse_medium(const Fields& f) {
     m.sigma_s = m.sigma_t * a;
     m.sigma_a = m.sigma_t * (1 - a);
   }
-  if (f.has("density")) m.density = parse_density(f.object("density"));
+  m.density = parse_density(f.object_or_empty("density", Record::as_written));  // absent: constant 1
   if (f.has("slab")) {
     Fields s = f.object("slab");
     m.density.h_min = s.number("z0");
@@ -184,6 +184,9 @@ ShapeSpec parse_shape(const Fields& f, const std::string& base_dir) {
     std::error_code ec;
     if (!fs::exists(s.file, ec)) f.fail("file", fmt::format("OBJ file '{}' does not exist", s.file));
     if (!fs::is_regular_file(s.file, ec)) f.fail("file", fmt::format("OBJ file '{}' is not a regular file", s.file));
+    // Recorded absolute, so that the record re-loads from any folder.
+    const fs::path abs = fs::absolute(s.file, ec);
+    f.record_as("file", (ec ? fs::path(s.file) : abs.lexically_normal()).string());
     s.translate = f.vec3("translate", {0, 0, 0});
     s.scale = f.number("scale", 1.0);
     require_range(f, "scale", s.scale, 0, 1e9, true);
@@ -199,16 +202,22 @@ ShapeSpec parse_shape(const Fields& f, const std::string& base_dir) {
   return s;
 }
 
-PsiGrid parse_psi(const Fields& f, size_t n_beams) {
+// present: a psi block was given, and then its sizes are required; without
+// one, PsiGrid's defaults are the grid.
+PsiGrid parse_psi(const Fields& f, size_t n_beams, bool present) {
   PsiGrid g;
-  g.beam = static_cast<int>(f.integer("beam", 0, 1 << 20, 0));
+  const auto number = [&](const char* key, double d) { return present ? f.number(key) : f.number(key, d); };
+  const auto count = [&](const char* key, int d) {
+    return static_cast<int>(present ? f.integer(key, 1, kMaxGridSide) : f.integer(key, 1, kMaxGridSide, d));
+  };
+  g.beam = static_cast<int>(f.integer("beam", 0, 1 << 20, g.beam));
   if (static_cast<size_t>(g.beam) >= n_beams) f.fail("beam", fmt::format("no beam with index {}", g.beam));
-  g.z_max = f.number("z_max");
+  g.z_max = number("z_max", g.z_max);
   require_range(f, "z_max", g.z_max, 0, 1e9, true);
-  g.nz = static_cast<int>(f.integer("nz", 1, kMaxGridSide));
-  g.r_max = f.number("r_max");
+  g.nz = count("nz", g.nz);
+  g.r_max = number("r_max", g.r_max);
   require_range(f, "r_max", g.r_max, 0, 1e9, true);
-  g.nr = static_cast<int>(f.integer("nr", 1, kMaxGridSide));
+  g.nr = count("nr", g.nr);
   if (static_cast<long long>(g.nz) * g.nr > kMaxGridBins) f.fail("nr", fmt::format("nz x nr must be at most {}", kMaxGridBins));
   f.finish();
   return g;
@@ -251,38 +260,6 @@ void normalise_medium_form(json& med, const std::string& key, const std::string&
     med.erase("sigma_a");
     med["sigma_t"] = ss + sa_;
     med["albedo"] = ss + sa_ > 0 ? ss / (ss + sa_) : 0.0;
-  }
-}
-
-// Writes every default that parsing used into the raw scene, so that the
-// recorded scene says everything (a later change of a default cannot change
-// what an old record means). The form the user chose (sigma_t/albedo or
-// sigma_s/sigma_a, B or width_deg) is kept. OBJ paths become absolute so that
-// the record re-loads from any folder.
-void fill_defaults(json& j, const Scene& s) {
-  json& med = j["medium"];
-  const DensityProfile& p = s.medium.density;
-  if (!med.contains("density")) med["density"] = json::object();
-  json& d = med["density"];
-  if (!d.contains("type")) d["type"] = "constant";
-  if (!d.contains("axis")) d["axis"] = {p.axis.x, p.axis.y, p.axis.z};
-  if (p.kind == DensityProfile::Kind::Constant && !d.contains("rho")) d["rho"] = p.rho0;
-  if (p.kind == DensityProfile::Kind::Exponential && !d.contains("h_ref")) d["h_ref"] = p.h_ref;
-  for (size_t i = 0; i < s.beams.size(); ++i)
-    if (!j["beams"][i].contains("power")) j["beams"][i]["power"] = s.beams[i].power();
-  if (s.camera && !j["camera"].contains("up")) j["camera"]["up"] = {0.0, 1.0, 0.0};
-  for (size_t i = 0; i < s.shapes.size(); ++i) {
-    json& g = j["geometry"][i];
-    const ShapeSpec& sh = s.shapes[i];
-    if (!g.contains("albedo")) g["albedo"] = sh.albedo;
-    if (sh.kind == ShapeSpec::Kind::Plane && !g.contains("half_size")) g["half_size"] = sh.half_size;
-    if (sh.kind == ShapeSpec::Kind::Mesh) {
-      std::error_code ec;
-      const fs::path abs = fs::absolute(sh.file, ec);
-      g["file"] = (ec ? fs::path(sh.file) : abs.lexically_normal()).string();
-      if (!g.contains("translate")) g["translate"] = {sh.translate.x, sh.translate.y, sh.translate.z};
-      if (!g.contains("scale")) g["scale"] = sh.scale;
-    }
   }
 }
 
@@ -333,34 +310,27 @@ Scene parse_scene(json j, const std::string& source, const std::string& base_dir
   Scene s;
   s.source = source;
   s.base_dir = base_dir;
-  const Fields top(j, source, "");
+  // Reading records: every value read, defaults included, is the effective
+  // scene (core/json_fields.h). The method blocks record what was read, typed.
+  json record;
+  const Fields top(j, source, "", &record);
   top.string("name", "");
   top.string("description", "");
   s.medium = parse_medium(top.object("medium"));
   s.phase = parse_phase(top.object("phase"));
   const json& beams = top.array("beams");
-  if (beams.empty() || beams.size() > 64) top.fail("beams", "needs 1 to 64 beams");
-  for (size_t i = 0; i < beams.size(); ++i)
-    s.beams.push_back(parse_beam(Fields(beams[i], source, fmt::format("beams.{}", i))));
+  if (beams.empty() || beams.size() > kMaxBeams) top.fail("beams", fmt::format("needs 1 to {} beams", kMaxBeams));
+  for (size_t i = 0; i < beams.size(); ++i) s.beams.push_back(parse_beam(top.item("beams", i)));
   if (top.has("camera")) s.camera = parse_camera(top.object("camera"));
   if (top.has("geometry")) {
     const json& g = top.array("geometry");
     if (g.size() > 10000) top.fail("geometry", "at most 10000 shapes");
-    for (size_t i = 0; i < g.size(); ++i)
-      s.shapes.push_back(parse_shape(Fields(g[i], source, fmt::format("geometry.{}", i)), base_dir));
+    for (size_t i = 0; i < g.size(); ++i) s.shapes.push_back(parse_shape(top.item("geometry", i), base_dir));
   }
-  if (top.has("psi")) s.psi = parse_psi(top.object("psi"), s.beams.size());
-  if (top.has("narrowbeam")) s.narrowbeam = parse_narrowbeam(top.object("narrowbeam"));
+  s.psi = parse_psi(top.object_or_empty("psi", Record::as_read), s.beams.size(), top.has("psi"));
+  s.narrowbeam = parse_narrowbeam(top.object_or_empty("narrowbeam", Record::as_read));
   top.finish();
-  // Fill in defaults so that the recorded scene says everything that was used.
-  const PsiGrid& g = s.psi;
-  j["psi"] = {{"beam", g.beam}, {"z_max", g.z_max}, {"nz", g.nz}, {"r_max", g.r_max}, {"nr", g.nr}};
-  const NarrowBeamOptions& o = s.narrowbeam;
-  j["narrowbeam"] = {{"m2_variant", o.m2_variant}, {"axis_samples", o.axis_samples}, {"axis_length", o.axis_length},
-                     {"psi_threshold", o.psi_threshold}, {"tube", o.tube}, {"ms_phase", o.ms_phase},
-                     {"march", o.march}, {"steps", o.steps}};
-  fill_defaults(j, s);
-  s.effective = j;
+  s.effective = std::move(record);
   return s;
 }
 

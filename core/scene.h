@@ -72,6 +72,8 @@ inline constexpr long long kMaxImageSide = 16384;
 inline constexpr long long kMaxImagePixels = 1LL << 26;
 inline constexpr long long kMaxGridSide = 20000;
 inline constexpr long long kMaxGridBins = 20000000;
+// Beams per scene: the path tracer keeps per-beam samplers in fixed arrays of this size.
+inline constexpr size_t kMaxBeams = 64;
 
 // Reads a scene file, applies `overrides` ("a.b.0.c=value", value as JSON or a
 // bare string) and validates. Throws InputError with "file: field: problem".

@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
       ->capture_default_str();
-  app.add_option("--png", png, "PNG preview path (default: --out with .png)");
+  app.add_option("--png", png, "PNG preview path (default: --out with .png; 'none' for no preview)");
   bs::PreviewOptions preview;
   bs::add_preview_options(app, preview);
   if (const int rc = bs::parse_cli(app, argc, argv, "pathtracer"); rc >= 0) return rc;
@@ -87,8 +87,9 @@ int main(int argc, char** argv) {
     }
     scene.require_camera();
     bs::check_writable(common.out);
-    if (png.empty()) png = std::filesystem::path(common.out).replace_extension(".png").string();
-    bs::check_writable(png);
+    if (png == "none") png.clear();
+    else if (png.empty()) png = std::filesystem::path(common.out).replace_extension(".png").string();
+    if (!png.empty()) bs::check_writable(png);
     bs::Image previous;
     if (!resume.empty()) previous = bs::read_exr(resume);
     const auto meta = bs::common_metadata(scene, common, "pathtracer");
@@ -114,7 +115,7 @@ int main(int argc, char** argv) {
     const bs::Image img = finish(std::move(r.out));
     bs::OutputSet outputs;
     outputs.add(common.out, bs::byte_view(bs::encode_exr(img, common.out)));
-    outputs.add(png, bs::byte_view(bs::encode_png_preview(img, "total", png, preview)));
+    if (!png.empty()) outputs.add(png, bs::byte_view(bs::encode_png_preview(img, "total", png, preview)));
     outputs.commit();
     if (!common.quiet)
       fmt::print(stderr, "pathtracer: {} paths per pixel in {:.2f} s -> {}{}\n", r.samples_done, r.run_seconds,

@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/image_exr.h"
+#include "exr_refusal.h"
 #include "tmpdir.h"
 
 using namespace bs;
@@ -230,13 +231,7 @@ TEST_CASE("EXR: truncated and corrupt files fail with the file's name, never a c
                       whole.size() - 1}) {
     INFO("kept " << keep << " of " << whole.size() << " bytes");
     dir.write("cut.exr", whole.substr(0, keep));
-    try {
-      (void)read_exr(f);
-      FAIL("no error");
-    } catch (const InputError& e) {
-      INFO(e.what());
-      CHECK(std::string(e.what()).find(f) != std::string::npos);
-    }
+    test::check_read_refused(f);
   }
   // One byte at a time flipped, over the whole file: an error naming the
   // file, or (a flip in pixel data or an attribute's text) a successful read;

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/fileio.h"
 #include "core/image.h"
+#include "exr_refusal.h"
 #include "tmpdir.h"
 
 using namespace bs;
@@ -112,13 +113,7 @@ TEST_CASE("EXR read refuses oversized headers before allocating, and corrupt pix
   for (auto [w, h] : {std::pair{9, 6684678}, std::pair{20000, 20000}, std::pair{6, 40}}) {
     INFO(w << " x " << h);
     const std::string f = exr_claiming(dir, w, h);
-    try {
-      (void)read_exr(f);
-      FAIL("no error");
-    } catch (const InputError& e) {
-      INFO(e.what());
-      CHECK(std::string(e.what()).find(f) != std::string::npos);
-    }
+    test::check_read_refused(f);
   }
   // The unpatched claim still reads back.
   const Image ok = read_exr(exr_claiming(dir, 6, 4));

@@ -121,6 +121,19 @@ double ref_total(const Profile& p, const Ray& r) {
 const std::vector<double> kH0 = {-2.5, -0.7, -1.0, 0.2, 0.5000005, 1.0, 2.5};
 const std::vector<double> kMu = {1, -1, 0.6, -0.6, 0.05, -0.05, 1e-12, -1e-12, 0};
 
+// f(profile, medium of sigma_t 1.3 with its density, ray, h0, mu) for every
+// profile and every ray of kH0 x kMu.
+template <class F>
+void for_each_ray(F f) {
+  for (const auto& p : profiles()) {
+    Medium m;
+    m.sigma_t = 1.3;
+    m.density = p.d;
+    for (double h0 : kH0)
+      for (double mu : kMu) f(p, m, make_ray(h0, mu), h0, mu);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("rho_at_h matches the reference density", "[medium]") {
@@ -159,54 +172,40 @@ TEST_CASE("optical depth in closed form equals quadrature for every profile and 
 }
 
 TEST_CASE("optical depth to infinity: finite where the density ends, never NaN", "[medium]") {
-  for (const auto& p : profiles()) {
-    Medium m;
-    m.sigma_t = 1.3;
-    m.density = p.d;
-    for (double h0 : kH0)
-      for (double mu : kMu) {
-        const Ray r = make_ray(h0, mu);
-        INFO(p.name << " h0 " << h0 << " mu " << mu);
-        const double ref = ref_total(p, r);
-        const double col = m.column(r, 0, kInf);
-        CHECK_FALSE(std::isnan(col));
-        if (std::isfinite(ref)) CHECK(col == Approx(ref).epsilon(1e-9).margin(1e-13));
-        else CHECK(col == kInf);
-        CHECK(m.transmittance(r, 0, kInf) == Approx(std::exp(-1.3 * ref)).epsilon(1e-8).margin(1e-300));
-      }
-  }
+  for_each_ray([](const Profile& p, const Medium& m, const Ray& r, double h0, double mu) {
+    INFO(p.name << " h0 " << h0 << " mu " << mu);
+    const double ref = ref_total(p, r);
+    const double col = m.column(r, 0, kInf);
+    CHECK_FALSE(std::isnan(col));
+    if (std::isfinite(ref)) CHECK(col == Approx(ref).epsilon(1e-9).margin(1e-13));
+    else CHECK(col == kInf);
+    CHECK(m.transmittance(r, 0, kInf) == Approx(std::exp(-1.3 * ref)).epsilon(1e-8).margin(1e-300));
+  });
 }
 
 TEST_CASE("distance_for_optical_depth inverts the optical depth", "[medium]") {
-  for (const auto& p : profiles()) {
-    Medium m;
-    m.sigma_t = 1.3;
-    m.density = p.d;
-    for (double h0 : kH0)
-      for (double mu : kMu) {
-        const Ray r = make_ray(h0, mu);
-        const double total = 1.3 * ref_total(p, r);
-        for (double tau : {1e-9, 0.1, 1.0, 5.0, 50.0}) {
-          INFO(p.name << " h0 " << h0 << " mu " << mu << " tau " << tau << " total " << total);
-          const double t = m.distance_for_optical_depth(r, tau);
-          if (std::isfinite(t)) {
-            CHECK(t >= 0);
-            // t itself is only known to an ulp: at t ~ 1e12 (grazing) that is
-            // ~1e-4 in length, so allow the optical depth of a few ulps.
-            const double ha = dot(r.o, kAxis), hb = ha + dot(r.d, kAxis) * t;
-            double rho_max = std::max(p.rho(ha), p.rho(hb));
-            for (double hk : p.breaks)
-              if ((hk - ha) * (hk - hb) <= 0 || std::abs(hk - hb) < 1e-9) rho_max = std::max(rho_max, p.rho(hk));
-            const double margin = 1.3 * rho_max * 8 * std::numeric_limits<double>::epsilon() * std::max(t, 1.0);
-            CHECK(1.3 * ref_column(p, r, 0, t) == Approx(tau).epsilon(1e-8).margin(margin));
-            CHECK(tau <= total * (1 + 1e-9));
-          } else {
-            CHECK(total <= tau * (1 + 1e-9));
-          }
-        }
-        CHECK(m.distance_for_optical_depth(r, 0.0) == 0.0);
+  for_each_ray([](const Profile& p, const Medium& m, const Ray& r, double h0, double mu) {
+    const double total = 1.3 * ref_total(p, r);
+    for (double tau : {1e-9, 0.1, 1.0, 5.0, 50.0}) {
+      INFO(p.name << " h0 " << h0 << " mu " << mu << " tau " << tau << " total " << total);
+      const double t = m.distance_for_optical_depth(r, tau);
+      if (std::isfinite(t)) {
+        CHECK(t >= 0);
+        // t itself is only known to an ulp: at t ~ 1e12 (grazing) that is
+        // ~1e-4 in length, so allow the optical depth of a few ulps.
+        const double ha = dot(r.o, kAxis), hb = ha + dot(r.d, kAxis) * t;
+        double rho_max = std::max(p.rho(ha), p.rho(hb));
+        for (double hk : p.breaks)
+          if ((hk - ha) * (hk - hb) <= 0 || std::abs(hk - hb) < 1e-9) rho_max = std::max(rho_max, p.rho(hk));
+        const double margin = 1.3 * rho_max * 8 * std::numeric_limits<double>::epsilon() * std::max(t, 1.0);
+        CHECK(1.3 * ref_column(p, r, 0, t) == Approx(tau).epsilon(1e-8).margin(margin));
+        CHECK(tau <= total * (1 + 1e-9));
+      } else {
+        CHECK(total <= tau * (1 + 1e-9));
       }
-  }
+    }
+    CHECK(m.distance_for_optical_depth(r, 0.0) == 0.0);
+  });
 }
 
 TEST_CASE("free-flight samples follow 1 - exp(-tau(t)) and escape with probability exp(-tau_total)", "[medium][stat]") {

@@ -150,4 +150,17 @@ inline RunResult run_case(const Method& m, const Case& c, uint64_t samples, std:
   }
 }
 
+// run_case for a case the method must take: no refusal, every value finite.
+inline RunResult run_finite(const Method& m, const Case& c, uint64_t samples) {
+  std::string refused;
+  RunResult r = run_case(m, c, samples, &refused);
+  INFO("refused: " << refused);
+  REQUIRE(refused.empty());
+  std::string first;
+  const int bad = count_bad(r.out, &first);
+  INFO("first bad value: " << first);
+  CHECK(bad == 0);
+  return r;
+}
+
 }  // namespace bs::extreme

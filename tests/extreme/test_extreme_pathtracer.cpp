@@ -23,14 +23,7 @@ TEST_CASE("extreme: path tracer", "[extreme][pathtracer]") {
   const auto m = pt::make_pathtracer_method(o);
   const uint64_t passes = 4;
   INFO("pathtracer / " << c.name);
-  std::string refused;
-  const RunResult r = run_case(*m, c, passes, &refused);
-  INFO("refused: " << refused);
-  REQUIRE(refused.empty());
-  std::string first;
-  const int bad = count_bad(r.out, &first);
-  INFO("first bad value: " << first);
-  CHECK(bad == 0);
+  const RunResult r = run_finite(*m, c, passes);
   CHECK(r.samples_done == passes);
   check_image_limits(c, r.out, [&](const Case& other) {
     std::string why;

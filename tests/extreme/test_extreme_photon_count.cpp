@@ -26,14 +26,7 @@ TEST_CASE("extreme: photon counting", "[extreme][photon_count]") {
   const Case& c = cases[k];
   const auto m = pc::make_photon_count_method();
   INFO("photon_count / " << c.name);
-  std::string refused;
-  const RunResult r = run_case(*m, c, 2000, &refused);
-  INFO("refused: " << refused);
-  REQUIRE(refused.empty());
-  std::string first;
-  const int bad = count_bad(r.out, &first);
-  INFO("first bad value: " << first);
-  CHECK(bad == 0);
+  const RunResult r = run_finite(*m, c, 2000);
   check_psi_zero_limits(c, r.out);
   const nlohmann::json totals = nlohmann::json::parse(r.out.meta.at("totals"));
   const double residual = totals.at("energy_balance_residual").get<double>();

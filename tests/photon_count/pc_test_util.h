@@ -24,6 +24,23 @@ inline nlohmann::json pencil_beam() {
   return nlohmann::json::array({{{"position", {0, 0, 0}}, {"direction", {0, 0, 1}}, {"B_l", 0}, {"power", 1}}});
 }
 
+// The grid of a test scene: z_max and r_max in length units, nz x nr bins.
+struct Grid {
+  double z_max;
+  int nz;
+  double r_max;
+  int nr;
+};
+
+// The tests' usual scene: a unit pencil beam at the origin along +z in a
+// homogeneous unbounded medium.
+inline Scene pencil_scene(double sigma_t, double albedo, const nlohmann::json& phase, const Grid& g) {
+  return scene_from({{"medium", {{"sigma_t", sigma_t}, {"albedo", albedo}}},
+                     {"phase", phase},
+                     {"beams", pencil_beam()},
+                     {"psi", {{"z_max", g.z_max}, {"nz", g.nz}, {"r_max", g.r_max}, {"nr", g.nr}}}});
+}
+
 inline bool all_finite(const std::vector<double>& v) {
   for (double x : v)
     if (!std::isfinite(x)) return false;

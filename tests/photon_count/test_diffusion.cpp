@@ -31,10 +31,7 @@ constexpr double kRw = 30.0;  // world radius, mfp
 }  // namespace
 
 TEST_CASE("isotropic albedo-1 scattering far from the source against diffusion theory", "[photon_count][diffusion]") {
-  const Scene sc = pct::scene_from({{"medium", {{"sigma_t", 1.0}, {"albedo", 1.0}}},
-                                    {"phase", {{"type", "isotropic"}}},
-                                    {"beams", pct::pencil_beam()},
-                                    {"psi", {{"z_max", 16}, {"nz", 8}, {"r_max", 12}, {"nr", 6}}}});
+  const Scene sc = pct::pencil_scene(1.0, 1.0, {{"type", "isotropic"}}, {16, 8, 12, 6});
   PhotonCountSettings s;
   s.photons = 20000;
   s.seed = 3;

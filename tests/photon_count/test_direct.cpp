@@ -45,10 +45,7 @@ void check_pencil(const PhotonCountResult& r, const std::function<double(double)
 }  // namespace
 
 TEST_CASE("direct light of a pencil beam, homogeneous medium", "[photon_count][direct]") {
-  const Scene sc = pct::scene_from({{"medium", {{"sigma_t", 1.0}, {"albedo", 0.5}}},
-                                     {"phase", {{"type", "henyey_greenstein"}, {"g", 0.7}}},
-                                     {"beams", pct::pencil_beam()},
-                                     {"psi", {{"z_max", 4}, {"nz", 8}, {"r_max", 1}, {"nr", 4}}}});
+  const Scene sc = pct::pencil_scene(1.0, 0.5, {{"type", "henyey_greenstein"}, {"g", 0.7}}, {4, 8, 1, 4});
   PhotonCountSettings s;
   s.photons = 100000;
   s.seed = 5;

@@ -65,10 +65,7 @@ TEST_CASE("albedo 0: only the direct light, transmission exp(-tau) exactly", "[p
 }
 
 TEST_CASE("albedo 1 in an unbounded medium ends by unbiased roulette, finite everywhere", "[photon_count][energy]") {
-  const Scene sc = pct::scene_from({{"medium", {{"sigma_t", 1.0}, {"albedo", 1.0}}},
-                                     {"phase", {{"type", "isotropic"}}},
-                                     {"beams", pct::pencil_beam()},
-                                     {"psi", {{"z_max", 3}, {"nz", 6}, {"r_max", 2}, {"nr", 4}}}});
+  const Scene sc = pct::pencil_scene(1.0, 1.0, {{"type", "isotropic"}}, {3, 6, 2, 4});
   PhotonCountSettings s;
   s.photons = 5000;
   s.roulette_margin = 1.0;

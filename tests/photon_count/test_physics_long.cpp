@@ -21,10 +21,7 @@ using pct::check_z;
 // effects tenfold, below this run's standard error.
 TEST_CASE("long: Fermi-Eyges M0 and <r^2> with 4 million photons", "[photon_count][fermi-eyges][long]") {
   const double sigma_t = 1.0, albedo = 0.95, B = 1e-5, sigma_s = sigma_t * albedo;
-  const Scene sc = pct::scene_from({{"medium", {{"sigma_t", sigma_t}, {"albedo", albedo}}},
-                                    {"phase", {{"type", "gaussian"}, {"B", B}}},
-                                    {"beams", pct::pencil_beam()},
-                                    {"psi", {{"z_max", 8}, {"nz", 16}, {"r_max", 0.5}, {"nr", 10}}}});
+  const Scene sc = pct::pencil_scene(sigma_t, albedo, {{"type", "gaussian"}, {"B", B}}, {8, 16, 0.5, 10});
   PhotonCountSettings s;
   s.photons = 4000000;
   s.seed = 1234;
@@ -41,10 +38,7 @@ TEST_CASE("long: Fermi-Eyges M0 and <r^2> with 4 million photons", "[photon_coun
 
 TEST_CASE("long: mean cosine against Goudsmit-Saunderson with 1 million photons", "[photon_count][goudsmit-saunderson][long]") {
   const std::vector<double> s_at = {0.1, 0.5, 1, 2, 4, 8, 16};
-  const Scene sc = pct::scene_from({{"medium", {{"sigma_t", 1.0}, {"albedo", 1.0}}},
-                                    {"phase", {{"type", "henyey_greenstein"}, {"g", 0.9}}},
-                                    {"beams", pct::pencil_beam()},
-                                    {"psi", {{"z_max", 20}, {"nz", 10}, {"r_max", 20}, {"nr", 10}}}});
+  const Scene sc = pct::pencil_scene(1.0, 1.0, {{"type", "henyey_greenstein"}, {"g", 0.9}}, {20, 10, 20, 10});
   PhotonCountSettings s;
   s.photons = 1000000;
   s.cosine_at = s_at;
@@ -57,10 +51,7 @@ TEST_CASE("long: mean cosine against Goudsmit-Saunderson with 1 million photons"
 
 TEST_CASE("long: diffusion theory with 200000 photons, tolerance 2% + 4 se", "[photon_count][diffusion][long]") {
   const double Rw = 30.0;
-  const Scene sc = pct::scene_from({{"medium", {{"sigma_t", 1.0}, {"albedo", 1.0}}},
-                                    {"phase", {{"type", "isotropic"}}},
-                                    {"beams", pct::pencil_beam()},
-                                    {"psi", {{"z_max", 16}, {"nz", 8}, {"r_max", 12}, {"nr", 6}}}});
+  const Scene sc = pct::pencil_scene(1.0, 1.0, {{"type", "isotropic"}}, {16, 8, 12, 6});
   PhotonCountSettings s;
   s.photons = 200000;
   s.world_radius = Rw;

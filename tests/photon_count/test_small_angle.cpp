@@ -21,10 +21,7 @@ using pct::check_z;
 TEST_CASE("small-angle limit: M0 and <r^2> of the scattered light against Fermi-Eyges", "[photon_count][fermi-eyges]") {
   const double sigma_t = 1.0, albedo = 0.95, B = 1e-4;
   const double sigma_s = sigma_t * albedo;
-  const Scene sc = pct::scene_from({{"medium", {{"sigma_t", sigma_t}, {"albedo", albedo}}},
-                                    {"phase", {{"type", "gaussian"}, {"B", B}}},
-                                    {"beams", pct::pencil_beam()},
-                                    {"psi", {{"z_max", 8}, {"nz", 16}, {"r_max", 0.5}, {"nr", 10}}}});
+  const Scene sc = pct::pencil_scene(sigma_t, albedo, {{"type", "gaussian"}, {"B", B}}, {8, 16, 0.5, 10});
   PhotonCountSettings s;
   s.photons = 200000;
   s.seed = 21;
@@ -49,10 +46,7 @@ TEST_CASE("mean cosine against Goudsmit-Saunderson in an unbounded medium", "[ph
                                    {{{"type", "henyey_greenstein"}, {"g", -0.3}}, 0.5, 1.0},
                                    {{{"type", "gaussian"}, {"B", 0.05}}, 1.0, 0.95}};
   for (const Case& c : cases) {
-    const Scene sc = pct::scene_from({{"medium", {{"sigma_t", c.sigma_t}, {"albedo", c.albedo}}},
-                                      {"phase", c.phase},
-                                      {"beams", pct::pencil_beam()},
-                                      {"psi", {{"z_max", 10}, {"nz", 10}, {"r_max", 10}, {"nr", 10}}}});
+    const Scene sc = pct::pencil_scene(c.sigma_t, c.albedo, c.phase, {10, 10, 10, 10});
     PhotonCountSettings s;
     s.photons = 40000;
     s.cosine_at = s_at;

@@ -15,17 +15,11 @@ using namespace bs::pc;
 namespace {
 
 Scene stiff_scene() {
-  return pct::scene_from({{"medium", {{"sigma_t", 1e9}, {"albedo", 1.0}}},
-                          {"phase", {{"type", "henyey_greenstein"}, {"g", 0.5}}},
-                          {"beams", pct::pencil_beam()},
-                          {"psi", {{"z_max", 1}, {"nz", 4}, {"r_max", 0.5}, {"nr", 4}}}});
+  return pct::pencil_scene(1e9, 1.0, {{"type", "henyey_greenstein"}, {"g", 0.5}}, {1, 4, 0.5, 4});
 }
 
 Scene normal_scene() {
-  return pct::scene_from({{"medium", {{"sigma_t", 1.0}, {"albedo", 0.95}}},
-                          {"phase", {{"type", "henyey_greenstein"}, {"g", 0.8}}},
-                          {"beams", pct::pencil_beam()},
-                          {"psi", {{"z_max", 4}, {"nz", 8}, {"r_max", 1}, {"nr", 8}}}});
+  return pct::pencil_scene(1.0, 0.95, {{"type", "henyey_greenstein"}, {"g", 0.8}}, {4, 8, 1, 8});
 }
 
 constexpr uint64_t kNever = 1000000000000000ull;  // 1e15 collisions: years of work, i.e. no cap

@@ -13,6 +13,7 @@
 #   flip.*      FLIP and HDR-FLIP, the perceptual image difference (Andersson et al.)
 #   methods.cpp the only file that knows the concrete methods
 #   external_method.*  a method outside beamshaft, run as a program per job
+#   commands/   the compare tool's subcommands, one function each (main.cpp dispatches)
 add_library(bs_compare hash.cpp sweep.cpp plan.cpp reference_chunks.cpp cache.cpp executor.cpp metrics.cpp collect.cpp
   output_folder.cpp make_reference.cpp regress.cpp score.cpp diff.cpp external_method.cpp methods.cpp flip.cpp)
 target_link_libraries(bs_compare PUBLIC bs_core)
@@ -32,6 +33,6 @@ if(BEAMSHAFT_COMPARE_METHODS AND TARGET bs_narrowbeam)
   target_link_libraries(bs_compare PUBLIC bs_narrowbeam)
   target_compile_definitions(bs_compare PRIVATE BS_HAVE_NARROWBEAM=1)
 endif()
-add_executable(compare main.cpp)
+add_executable(compare main.cpp commands/common.cpp commands/sweep_commands.cpp commands/tool_commands.cpp)
 target_link_libraries(compare PRIVATE bs_compare)
 target_compile_definitions(compare PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,213 @@
+// compare run / plan / run-job / collect: a sweep from its file to its
+// output folder (docs/sweep-format.md, docs/distributed.md).
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "commands.h"
+#include "compare/collect.h"
+#include "compare/methods.h"
+#include "compare/output_folder.h"
+#include "core/error.h"
+#include "core/fileio.h"
+#include "core/parallel.h"
+
+namespace bs::cmp {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// A sweep file with the registry of its methods (the built-in ones and its
+// outside methods).
+struct LoadedSweep {
+  std::unique_ptr<MethodRegistry> reg;
+  Sweep sweep;
+};
+LoadedSweep load_sweep_and_methods(const std::string& path) {
+  const json j = read_json(path);
+  auto reg = registry_for(j, path, directory_of(path));
+  Sweep s = parse_sweep(j, path, directory_of(path), *reg);
+  return {std::move(reg), std::move(s)};
+}
+
+void print_removed(const CollectReport& cr, const std::string& out) {
+  if (cr.removed_configs)
+    fmt::print("compare: removed {} configuration folders of another sweep from {}\n", cr.removed_configs, out);
+}
+
+// python -m reports on the output folder (with --report), else how to.
+void build_report(const std::string& out, bool report) {
+  const std::string report_dir = (fs::path(out) / "report").string();
+  const std::string py = std::string(BS_SOURCE_DIR) + "/.venv/bin/python";
+  if (report) {
+    const std::string cmd = fmt::format("cd {} && {} -m reports {}", shell_quote(BS_SOURCE_DIR), shell_quote(py),
+                                        shell_quote(fs::absolute(out).string()));
+    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("report builder failed: " + cmd);
+    fmt::print("compare: report in {}/index.html\n", fs::absolute(report_dir).string());
+  } else {
+    fmt::print("compare: build the report with: (cd {} && .venv/bin/python -m reports {}) -> {}/index.html\n",
+               BS_SOURCE_DIR, fs::absolute(out).string(), fs::absolute(report_dir).string());
+  }
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& app) {
+  struct Args {
+    std::string sweep, out;
+    bool report = false;
+    ExecFlags ex;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* run = app.add_subcommand("run", "Plan the sweep, run the jobs the cache lacks, collect the results");
+  run->add_option("sweep", a->sweep, "Sweep file (JSON)")->required();
+  run->add_option("--out", a->out, "Output folder (default: out/<sweep name> under the current directory)");
+  run->add_flag("--report", a->report, "Build the HTML report afterwards (python -m reports, from the project's .venv)");
+  a->ex.add_to(*run);
+  return {run, [a](const Invocation& inv) -> int {
+    const ThreadLimit limit(a->ex.threads);
+    const LoadedSweep ls = load_sweep_and_methods(a->sweep);
+    const Sweep& s = ls.sweep;
+    make_plan(s, expand(s), *ls.reg);  // every configuration valid before any work
+    require_allowed(outside_commands(s.as_run), a->ex.allow_commands, a->ex.quiet, a->sweep);
+    const std::string out = a->out.empty() ? "out/" + s.name : a->out;
+    const OutputFolder folder(out);  // held to the end: one writer per output folder
+    if (folder.stale_temporaries_removed() && !a->ex.quiet)
+      fmt::print(stderr, "compare: removed {} temporary files an interrupted run left in {}\n",
+                 folder.stale_temporaries_removed(), out);
+    check_writable((fs::path(out) / "results.json").string());
+    const Cache c(a->ex.cache);
+    const SweepRun sr = run_sweep(s, *ls.reg, c, a->ex.exec());
+    const ExecReport& r = sr.exec;
+    const bool complete = !r.interrupted && r.failed == 0;
+    const CollectReport cr = collect(sr.plan, c, out, provenance(inv, a->ex.cache, a->sweep, a->ex.threads), !complete);
+    fmt::print("compare: {} rows in {} and {}\n", cr.rows, cr.results_csv, cr.results_json);
+    print_removed(cr, out);
+    if (r.interrupted) {
+      fmt::print(stderr, "compare: interrupted with {} of {} jobs done ({} rows left out); run the same command "
+                         "again to continue\n", r.cached + r.ran, r.total, cr.missing);
+      return 130;
+    }
+    if (r.failed) {
+      for (const auto& f : r.failures) fmt::print(stderr, "compare: FAILED {}\n", f);
+      fmt::print(stderr, "compare: {} jobs failed; {} rows left out\n", r.failed, cr.missing);
+      return 1;
+    }
+    build_report(out, a->report);
+    return 0;
+  }};
+}
+
+Command add_plan_command(CLI::App& app) {
+  struct Args {
+    std::string sweep, out;
+    ExecFlags ex;  // only its cache
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* plan = app.add_subcommand("plan", "Write the sweep's job list with cache keys and cache status");
+  plan->add_option("sweep", a->sweep, "Sweep file (JSON)")->required();
+  plan->add_option("--out", a->out, "Plan file (default: out/<sweep name>/plan.json under the current directory)");
+  plan->add_option("--cache", a->ex.cache, "Cache folder whose status is recorded")->capture_default_str();
+  return {plan, [a](const Invocation&) -> int {
+    const std::string& cache = a->ex.cache;
+    const LoadedSweep ls = load_sweep_and_methods(a->sweep);
+    const Sweep& s = ls.sweep;
+    std::optional<Cache> pc;
+    if (fs::is_directory(cache)) pc.emplace(cache);
+    const Plan p = make_plan(s, expand(s), *ls.reg, pc ? &*pc : nullptr);
+    const std::string out = a->out.empty() ? "out/" + s.name + "/plan.json" : a->out;
+    if (!fs::path(out).parent_path().empty()) fs::create_directories(fs::path(out).parent_path());
+    json j = plan_to_json(p);
+    size_t missing = 0;
+    if (pc) {
+      for (size_t i = 0; i < p.jobs.size(); ++i) {
+        const bool have = pc->has(p.jobs[i]);
+        j["jobs"][i]["cached"] = have;
+        missing += !have;
+      }
+    } else {
+      missing = p.jobs.size();
+    }
+    j["cache_dir"] = fs::absolute(cache).string();
+    atomic_write_text(out, j.dump(2) + "\n");
+    fmt::print("compare: plan of {} jobs ({} not in the cache {}) and {} rows in {}\n", p.jobs.size(), missing, cache,
+               p.rows.size(), out);
+    if (p.pending_references)
+      fmt::print("compare: {} references wait for their pilot runs: run these jobs, then plan again\n",
+                 p.pending_references);
+    return 0;
+  }};
+}
+
+Command add_run_job_command(CLI::App& app) {
+  struct Args {
+    std::string plan, key;
+    long long index = -1;
+    ExecFlags ex;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* job = app.add_subcommand("run-job", "Run one job of a plan into the cache (no-op if it is there)");
+  job->add_option("plan", a->plan, "Plan file from `compare plan`")->required();
+  auto* ko = job->add_option("--key", a->key, "Job key");
+  auto* io = job->add_option("--index", a->index, "Job index in the plan (0-based, e.g. a Slurm array task id)");
+  ko->excludes(io);
+  a->ex.add_to(*job);
+  return {job, [a](const Invocation&) -> int {
+    const ThreadLimit limit(a->ex.threads);
+    const Plan p = plan_from_json(read_json(a->plan), a->plan);
+    const Job* jb = nullptr;
+    if (a->index >= 0) {
+      if (static_cast<size_t>(a->index) >= p.jobs.size())
+        throw InputError(fmt::format("--index {}: the plan has {} jobs", a->index, p.jobs.size()));
+      jb = &p.jobs[static_cast<size_t>(a->index)];
+    } else if (!a->key.empty()) {
+      try {
+        jb = &p.job(a->key);
+      } catch (const std::out_of_range&) {
+        throw InputError("--key " + a->key + ": no such job in the plan");
+      }
+    } else {
+      throw InputError("run-job: give --index or --key");
+    }
+    require_allowed(outside_commands(p.sweep, jb->method), a->ex.allow_commands, a->ex.quiet, a->plan);
+    const Cache c(a->ex.cache);
+    const auto methods = registry_for(p.sweep, a->plan, directory_of(a->plan));
+    const JobOutcome o = run_job(*jb, *methods, c, a->ex.threads, a->ex.quiet);
+    if (o.status == JobStatus::Failed) throw std::runtime_error(jb->label() + ": " + o.error);
+    if (o.status == JobStatus::Interrupted) return 130;
+    fmt::print("compare: {} {} -> {} ({:.1f} s)\n", o.status == JobStatus::Ran ? "ran" : "found", jb->label(),
+               c.path(jb->key), o.seconds);
+    return 0;
+  }};
+}
+
+Command add_collect_command(CLI::App& app) {
+  struct Args {
+    std::string plan, out;
+    bool partial = false;
+    ExecFlags ex;  // only its cache
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* col = app.add_subcommand("collect", "Build the output folder from the cache alone");
+  col->add_option("plan", a->plan, "Plan file, or a sweep file (planned again)")->required();
+  col->add_option("--out", a->out, "Output folder (default: out/<sweep name> under the current directory)");
+  col->add_option("--cache", a->ex.cache, "Cache folder")->capture_default_str();
+  col->add_flag("--partial", a->partial, "Leave out rows whose results are missing instead of failing");
+  return {col, [a](const Invocation& inv) -> int {
+    const Cache c(a->ex.cache);
+    const Plan p = load_plan_or_sweep(a->plan, c);
+    const std::string out = a->out.empty() ? "out/" + p.sweep.at("name").get<std::string>() : a->out;
+    const OutputFolder folder(out);
+    const CollectReport cr = collect(p, c, out, provenance(inv, a->ex.cache, a->plan, 0), a->partial);
+    fmt::print("compare: {} rows ({} missing) in {} and {}\n", cr.rows, cr.missing, cr.results_csv, cr.results_json);
+    print_removed(cr, out);
+    return 0;
+  }};
+}
+
+}  // namespace bs::cmp

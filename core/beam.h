@@ -4,6 +4,7 @@
 //   I(w) = power * exp(-theta^2 / (4 B_l)) / N(B_l)   [W/sr],  theta = angle(w, direction),
 // normalised so that its integral over the sphere is `power`. B_l = 0 is a
 // collimated pencil beam: all power leaves along `direction` (a delta in angle).
+#include <cmath>
 #include <optional>
 
 #include "gaussian_lobe.h"
@@ -26,6 +27,14 @@ class BeamLight {
   const Frame& frame() const { return frame_; }       // w = beam axis
   double B_l() const { return B_l_; }                 // angular width parameter, rad^2
   double power() const { return power_; }             // W
+  // The beam's angular extent, both in rad from the axis, B_l = 0 giving 0.
+  // cone_angle(c): the angle theta_c at which the intensity has fallen to
+  // e^-c of its on-axis value, exp(-theta_c^2 / (4 B_l)) = e^-c, so
+  // theta_c = sqrt(4 B_l c) (c >= 0, a natural log; not capped at pi: callers cap).
+  double cone_angle(double c) const { return std::sqrt(4.0 * B_l_ * c); }
+  // sigma_angle(): the lobe as a Gaussian in theta, exp(-theta^2 / (2 sigma^2)),
+  // sigma = sqrt(2 B_l) (the rms angle per transverse axis in the small-angle limit).
+  double sigma_angle() const { return std::sqrt(2.0 * B_l_); }
   bool is_delta() const { return !lobe_; }
   // Radiant intensity toward unit direction w, W/sr (0 for a pencil beam).
   double intensity(const Vec3& w) const;

@@ -221,7 +221,7 @@ double r_phi1_homogeneous(const Geometry& g, double z, double r) {
   const double D = std::hypot(z, r);
   if (!(D > 0) || !(g.sig_s > 0)) return 0.0;
   const double theta_x = std::atan2(r, z);
-  const double cap = std::min(kPi, std::sqrt(4 * b.B_l() * kLobeCut));
+  const double cap = std::min(kPi, b.cone_angle(kLobeCut));
   const double b_lo = std::max(0.0, theta_x - cap), b_hi = std::min(kPi, theta_x + cap);
   // Breakpoints: the lobe's ring peaks near beta = theta_x (width sigma_l per
   // axis); Lambda varies on the phase function's scale wp near beta = 0.
@@ -270,7 +270,7 @@ double r_phi1(const Geometry& g, const Vec3& x, double r) {
   if (!(D > 0)) return 0.0;
   const Vec3 xh = rel / D, ax = b.direction();
   const double theta_x = angle_between(xh, ax);
-  const double cap = std::min(kPi, std::sqrt(4 * b.B_l() * kLobeCut));
+  const double cap = std::min(kPi, b.cone_angle(kLobeCut));
   const double b_lo = std::max(0.0, theta_x - cap), b_hi = std::min(kPi, theta_x + cap);
   const bool pole_outside = theta_x > cap && theta_x + cap < kPi;
   const double chi_max = pole_outside ? std::asin(std::min(1.0, std::sin(cap) / std::sin(theta_x))) : kPi;

@@ -19,7 +19,7 @@ BoundaryTube::BoundaryTube(const BeamLight& beam, const BeamParams& params, cons
     if (lobe && z > 0) {
       const double arg = std::exp(-medium.sigma_t * params.zeta[i]) / (lobe->normalization() * psi_th * z * z);
       if (arg > 1) {
-        const double theta = std::min(std::sqrt(4.0 * beam.B_l() * std::log(arg)), 89.0 * kPi / 180.0);
+        const double theta = std::min(beam.cone_angle(std::log(arg)), 89.0 * kPi / 180.0);
         r = std::max(r, z * std::tan(theta));
       }
     }

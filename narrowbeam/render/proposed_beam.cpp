@@ -74,7 +74,7 @@ ProposedBeam::ProposedBeam(const Scene& scene, const Geometry& geometry, int bea
     kernel_.u_min = MsPhase::u_min();
   }
   if (!beam_.is_delta()) {
-    const double psi_c = std::sqrt(4.0 * beam_.B_l() * std::log(1e10));
+    const double psi_c = beam_.cone_angle(std::log(1e10));
     cos_cone_ = psi_c < kPi ? std::cos(psi_c) : -1.0;
   }
   vector_single_ = vector_ && cos_cone_ > 0 && single_.vector_constants(&single_kernel_);

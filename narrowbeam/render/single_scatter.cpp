@@ -10,7 +10,7 @@ namespace bs::nb {
 
 SingleScatter::SingleScatter(const Scene& scene, const Geometry& geometry, int beam)
     : scene_(scene), geometry_(geometry), beam_(scene.beams[beam]) {
-  sigma_b_ = std::sqrt(2.0 * beam_.B_l());
+  sigma_b_ = beam_.sigma_angle();
   sigma_p_ = std::sqrt(2.0 * std::max(scene.phase->equivalent_B(), 0.0));
   sigma_t_rho_ = scene.medium.sigma_t * scene.medium.density.rho0;
   sigma_s_rho_ = scene.medium.sigma_s * scene.medium.density.rho0;

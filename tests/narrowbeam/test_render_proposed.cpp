@@ -139,6 +139,25 @@ TEST_CASE("boundary tube: hull equals brute-force sampling of r <= R(z)", "[rend
   CHECK(hits > 100);
 }
 
+// The beam's angular extent (core/beam.h), which the cone of the single term,
+// the tube radii and Psi-single's lobe cap all take from one place: the
+// intensity there is e^-c (cone_angle) and e^-1/2 (sigma_angle) of the peak.
+TEST_CASE("beam: cone_angle and sigma_angle are where the lobe falls by e^-c and e^-1/2", "[render][beam]") {
+  for (double B : {1e-8, 1e-4, 0.005, 0.1}) {
+    const BeamLight b({0, 0, 0}, {0, 0, 1}, B, 2.0);
+    const double peak = b.intensity_theta(0);
+    for (double c : {0.5, 1.0, 25.0, std::log(1e10)}) {
+      const double th = b.cone_angle(c);
+      if (th >= kPi) continue;
+      CHECK(b.intensity_theta(th) / peak == Approx(std::exp(-c)).epsilon(1e-12));
+    }
+    CHECK(b.intensity_theta(b.sigma_angle()) / peak == Approx(std::exp(-0.5)).epsilon(1e-12));
+  }
+  const BeamLight pencil({0, 0, 0}, {0, 0, 1}, 0.0, 1.0);
+  CHECK(pencil.cone_angle(25.0) == 0.0);
+  CHECK(pencil.sigma_angle() == 0.0);
+}
+
 TEST_CASE("P_MS is normalised on the sphere for both readings", "[render][ms_phase]") {
   const Scene s = test::make(test::side_scene(4, 3));
   for (MsReading reading : {MsReading::Transport, MsReading::Literal}) {

@@ -14,7 +14,7 @@ TruncatedNormal make_theta(const Equiangular& eq, const Ray& r, const BeamLight&
   if (!eq.valid() || beam.is_delta()) return TruncatedNormal(0, 0, 0, 0);
   const Vec3& a = beam.direction();
   const double theta0 = std::atan2(dot(a, r.d), dot(a, eq.foot_dir()));
-  return TruncatedNormal(theta0, std::sqrt(2.0 * beam.B_l()), eq.theta_a(), eq.theta_b());
+  return TruncatedNormal(theta0, beam.sigma_angle(), eq.theta_a(), eq.theta_b());
 }
 }  // namespace
 

@@ -60,23 +60,6 @@ BeamExtent beam_extent(const Scene& scene, const Geometry& geometry, int beam, c
   return e;
 }
 
-bool clip_to_ball(const Ray& r, const Vec3& c, double R, double t_end, double* t0, double* t1) {
-  const Vec3 oc = r.o - c;
-  const double b = dot(oc, r.d);
-  const double q = dot(oc, oc) - R * R;
-  const double disc = b * b - q;
-  if (!(disc > 0)) return false;
-  const double s = std::sqrt(disc);
-  // Stable roots of t^2 + 2 b t + q = 0.
-  const double ta = b > 0 ? -b - s : -b + s;
-  const double tb = ta != 0 ? q / ta : -b;
-  const double lo = std::max(0.0, std::min(ta, tb)), hi = std::min(t_end, std::max(ta, tb));
-  if (!(hi > lo)) return false;
-  *t0 = lo;
-  *t1 = hi;
-  return true;
-}
-
 ViewRay view_ray(const Camera& cam, const Geometry& geo, int x, int y) {
   ViewRay v;
   v.ray = cam.generate_ray(x + 0.5, y + 0.5);

@@ -12,6 +12,8 @@
 //      - 100 (|camera - source| + 1 / sigma_t) as a last resort (vacuum).
 //  * axis: the pre-processed axis, min(reach, first surface along the axis):
 //    beams are cut at the first surface, as the paper does.
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -50,7 +52,23 @@ struct BeamExtent {
 BeamExtent beam_extent(const Scene& scene, const Geometry& geometry, int beam, const RenderOptions& o);
 
 // The part [t0, t1] of [0, t_end] of a ray inside the ball |x - c| <= R; false if empty.
-bool clip_to_ball(const Ray& r, const Vec3& c, double R, double t_end, double* t0, double* t1);
+// Inline: called twice per view ray (the reach ball, the tube's ball).
+inline bool clip_to_ball(const Ray& r, const Vec3& c, double R, double t_end, double* t0, double* t1) {
+  const Vec3 oc = r.o - c;
+  const double b = dot(oc, r.d);
+  const double q = dot(oc, oc) - R * R;
+  const double disc = b * b - q;
+  if (!(disc > 0)) return false;
+  const double s = std::sqrt(disc);
+  // Stable roots of t^2 + 2 b t + q = 0.
+  const double ta = b > 0 ? -b - s : -b + s;
+  const double tb = ta != 0 ? q / ta : -b;
+  const double lo = std::max(0.0, std::min(ta, tb)), hi = std::min(t_end, std::max(ta, tb));
+  if (!(hi > lo)) return false;
+  *t0 = lo;
+  *t1 = hi;
+  return true;
+}
 
 // Camera ray through the centre of pixel (x, y), ending at the first surface
 // (t_end = +inf when it escapes).

@@ -107,23 +107,47 @@ bool BoundaryTube::hull_local(const Vec3& o, const Vec3& d, double t_end, double
     };
     // Segments partition the ray by z, and z is monotone in t: the first
     // segment (in t order) with a hit holds the entry, the last the exit.
+    // A segment that starts (in t) at or after the ball's entry lo cannot
+    // lower lo, one that ends at or before the ball's exit hi cannot raise
+    // hi: both searches stop there (the ball, when it holds the ray's part
+    // near the source, leaves the segment loop with nothing to do). The
+    // result is the same hull.
     const bool up = d.z >= 0;
     const int first = up ? ka : kb, last = up ? kb : ka, step = up ? 1 : -1;
-    double in_lo, in_hi;
-    int k_hit = first - step;
-    for (int k = first; k != last + step; k += step)
+    // Segment k's t-range along the ray (unclipped), in t order.
+    const auto seg_t = [&](int k, double* s_lo, double* s_hi) {
+      if (!(std::abs(d.z) > 1e-15)) {
+        *s_lo = -kInf;
+        *s_hi = kInf;
+        return;
+      }
+      const double u0 = (k * dz_ - o.z) * inv_dz, u1 = ((k + 1) * dz_ - o.z) * inv_dz;
+      *s_lo = std::min(u0, u1);
+      *s_hi = std::max(u0, u1);
+    };
+    double in_lo, in_hi, s_lo, s_hi;
+    int k_stop = first - step;  // the second search stops before it
+    for (int k = first; k != last + step; k += step) {
+      seg_t(k, &s_lo, &s_hi);
+      if (std::max(s_lo, ta) >= lo) {  // no entry before the ball's from here on
+        k_stop = k - step;
+        break;
+      }
       if (segment(k, &in_lo, &in_hi)) {
         lo = std::min(lo, in_lo);
         hi = std::max(hi, in_hi);
-        k_hit = k;
+        k_stop = k;
         break;
       }
-    if (k_hit != first - step) {
-      for (int k = last; k != k_hit; k -= step)
-        if (segment(k, &in_lo, &in_hi)) {
-          hi = std::max(hi, in_hi);
-          break;
-        }
+      k_stop = k;
+    }
+    for (int k = last; k != k_stop; k -= step) {
+      seg_t(k, &s_lo, &s_hi);
+      if (std::min(s_hi, tb) <= hi) break;  // no exit after the ball's from here on
+      if (segment(k, &in_lo, &in_hi)) {
+        hi = std::max(hi, in_hi);
+        break;
+      }
     }
   }
 done:

@@ -80,9 +80,10 @@ void march_gauss(double t0, double t1, int n, F&& f) {
 // nodes of a panel are c + delta_i with delta_i = h x_i / 2 symmetric about
 // 0, so exp(u) = exp(c) exp(delta_i) needs one exp per panel and one per
 // pair of nodes (exp(-delta) = 1 / exp(delta)) instead of one per node.
+// The same from the ends u0 = asinh((t0 - tc) / a), u1 = asinh((t1 - tc) / a)
+// computed by the caller (the vector march takes them from asinh_avx2).
 template <class F>
-void march_gauss_asinh(const GaussRule& r, double t0, double t1, double tc, double a, F&& f) {
-  const double u0 = std::asinh((t0 - tc) / a), u1 = std::asinh((t1 - tc) / a);
+void march_gauss_asinh_u(const GaussRule& r, double u0, double u1, double tc, double a, F&& f) {
   const double h = (u1 - u0) / r.panels;
   double e_node[64];  // exp(delta_i)
   for (int i = 0; i < (r.m + 1) / 2; ++i) {
@@ -97,6 +98,11 @@ void march_gauss_asinh(const GaussRule& r, double t0, double t1, double tc, doub
       f(tc + 0.5 * a * (e - ie), 0.5 * a * (e + ie) * (0.5 * h * r.w[i]));
     }
   }
+}
+
+template <class F>
+void march_gauss_asinh(const GaussRule& r, double t0, double t1, double tc, double a, F&& f) {
+  march_gauss_asinh_u(r, std::asinh((t0 - tc) / a), std::asinh((t1 - tc) / a), tc, a, f);
 }
 
 template <class F>

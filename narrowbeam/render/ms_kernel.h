@@ -68,5 +68,8 @@ bool cpu_has_avx2_fma();
 void exp_avx2(const double* x, double* y, int n);
 void angle_atan2_avx2(const double* y, const double* x, double* out, int n);
 void tan_avx2(const double* x, double* y, int n);  // |x| < pi/2
+// asinh, |x| <= 2^1000, ~3 ulp: the march's per-ray set-up takes its three asinh
+// (the asinh variable's ends, the subtracted 1/r part) in one call.
+void asinh_avx2(const double* x, double* y, int n);
 
 }  // namespace bs::nb

@@ -49,6 +49,49 @@ inline __m256d exp_pd(__m256d x) {
   return _mm256_andnot_pd(tiny, _mm256_fmadd_pd(scale, p, scale));
 }
 
+// log1p(y) for y >= 0 (finite) as fdlibm reduces it: 1 + y = 2^k m with
+// m in [sqrt(1/2), sqrt(2)) from the exponent bits (the rounding of 1 + y
+// carried as c), log(m) = 2 atanh(s), s = (m - 1) / (m + 1), |s| <= 0.172, by
+// its odd series to s^19 (truncation < 3e-17 relative). y < sqrt(2) - 1 is
+// not reduced (s = y / (2 + y)). Max error ~2 ulp.
+inline __m256d log1p_pd(__m256d y) {
+  const __m256d small = _mm256_cmp_pd(y, set1(0.41421356237309504880), _CMP_LT_OQ);
+  const __m256d u = set1(1.0) + y;
+  const __m256d c = _mm256_andnot_pd(small, (y - (u - set1(1.0))) / u);
+  const __m256i bits = _mm256_castpd_si256(u);
+  __m256i hx = _mm256_add_epi64(_mm256_srli_epi64(bits, 32), _mm256_set1_epi64x(0x3ff00000 - 0x3fe6a09e));
+  const __m256i k = _mm256_sub_epi64(_mm256_srli_epi64(hx, 20), _mm256_set1_epi64x(0x3ff));  // 0 <= k <= 1024 here
+  hx = _mm256_add_epi64(_mm256_and_si256(hx, _mm256_set1_epi64x(0x000fffff)), _mm256_set1_epi64x(0x3fe6a09e));
+  const __m256d m = _mm256_castsi256_pd(
+      _mm256_or_si256(_mm256_slli_epi64(hx, 32), _mm256_and_si256(bits, _mm256_set1_epi64x(0xffffffffLL))));
+  // k as a double: k in the low mantissa bits of 2^52, minus 2^52.
+  const __m256d kd = _mm256_andnot_pd(
+      small, _mm256_castsi256_pd(_mm256_or_si256(k, _mm256_set1_epi64x(0x4330000000000000LL))) - set1(0x1p52));
+  const __m256d f = blend(m - set1(1.0), y, small);  // m - 1 exact (Sterbenz)
+  const __m256d s = f / (set1(2.0) + f), z = s * s;
+  // 1 + z/3 + ... + z^9/19 (Estrin: a short dependency chain).
+  const __m256d z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+  const __m256d p01 = _mm256_fmadd_pd(z, set1(1.0 / 3), set1(1.0)), p23 = _mm256_fmadd_pd(z, set1(1.0 / 7), set1(1.0 / 5));
+  const __m256d p45 = _mm256_fmadd_pd(z, set1(1.0 / 11), set1(1.0 / 9)), p67 = _mm256_fmadd_pd(z, set1(1.0 / 15), set1(1.0 / 13));
+  const __m256d p89 = _mm256_fmadd_pd(z, set1(1.0 / 19), set1(1.0 / 17));
+  const __m256d p = _mm256_fmadd_pd(z8, p89, _mm256_fmadd_pd(z4, _mm256_fmadd_pd(z2, p67, p45), _mm256_fmadd_pd(z2, p23, p01)));
+  // ln 2 in two parts (the high one ends in zero bits: k * high is exact).
+  const __m256d lo = _mm256_fmadd_pd(kd, set1(1.90821492927058770002e-10), c);
+  return _mm256_fmadd_pd(kd, set1(6.93147180369123816490e-01), _mm256_fmadd_pd(set1(2.0) * s, p, lo));
+}
+
+// asinh(x) for |x| <= 2^1000: asinh|x| = log1p(|x| + x^2 / (1 + sqrt(1 + x^2)))
+// (glibc's form), for |x| > 2^28 log(2 |x|) = log1p(2 |x| - 1) (the rest,
+// 1/(4 x^2), is below 2^-58 relative); |x| < 2^-28 is x. Max error ~3 ulp.
+inline __m256d asinh_pd(__m256d x) {
+  const __m256d sign = _mm256_and_pd(x, set1(-0.0)), a = _mm256_andnot_pd(set1(-0.0), x);
+  const __m256d big = _mm256_cmp_pd(a, set1(0x1p28), _CMP_GT_OQ);
+  const __m256d a2 = _mm256_andnot_pd(big, a * a);  // 0 for big a: no overflow
+  const __m256d y = blend(a + a2 / (set1(1.0) + _mm256_sqrt_pd(set1(1.0) + a2)), _mm256_fmsub_pd(set1(2.0), a, set1(1.0)), big);
+  const __m256d r = _mm256_or_pd(log1p_pd(y), sign);
+  return blend(r, x, _mm256_cmp_pd(a, set1(0x1p-28), _CMP_LT_OQ));
+}
+
 // atan(a), 0 <= a <= 1: Cephes' split at 0.66 and rational P/Q, as atan_unit (fast_math.h).
 inline __m256d atan_unit_pd(__m256d a) {
   const __m256d big = _mm256_cmp_pd(a, set1(0.66), _CMP_GT_OQ);
@@ -262,6 +305,10 @@ void single_nodes_avx2(const SingleKernelData& k, const double o[3], const doubl
 
 void tan_avx2(const double* x, double* y, int n) {
   for (int i = 0; i < n; i += 4) _mm256_storeu_pd(y + i, tan_pd(_mm256_loadu_pd(x + i)));
+}
+
+void asinh_avx2(const double* x, double* y, int n) {
+  for (int i = 0; i < n; i += 4) _mm256_storeu_pd(y + i, asinh_pd(_mm256_loadu_pd(x + i)));
 }
 
 void exp_avx2(const double* x, double* y, int n) {

@@ -299,7 +299,19 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
     const double x = (t - tc) * inv_D;
     sum += w * (K > 0 && x * x < 1 && r > 0 ? f - K * (1 - x * x) / r : f);
   };
+  // The closed-form part (below): x over [t0 - t_c, t1 - t_c] clipped to [-D, D].
+  const double x0 = std::max(t0 - tc, -D), x1 = std::min(t1 - tc, D);
+  const bool closed = K > 0 && x1 > x0;
+  const double q0 = closed ? std::sqrt(rc * rc + sin2 * x0 * x0) : 0.0;
+  const double q1 = closed ? std::sqrt(rc * rc + sin2 * x1 * x1) : 0.0;
+  double dA = 0;  // A(x1) - A(x0), see below
   if (vector_) {
+    // The three asinh of the set-up in one vector call: the march's ends and dA.
+    double as_in[4] = {(t0 - tc) / a, (t1 - tc) / a, closed ? sg * (x1 * q0 - x0 * q1) / (rc * rc) : 0.0, 0.0}, as_out[4];
+    asinh_avx2(as_in, as_out, 4);
+    for (int i = 0; i < 3; ++i)  // beyond asinh_avx2's range (an axis distance near 0): libm
+      if (!(std::abs(as_in[i]) <= 0x1p1000)) as_out[i] = std::asinh(as_in[i]);
+    dA = as_out[2] / sg;
     // Nodes in blocks of up to 64, evaluated four at a time, added in node order.
     constexpr int kBlock = 64;
     double tb[kBlock], wb[kBlock], fb[kBlock], rb[kBlock];
@@ -316,7 +328,7 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
       }
       nb = 0;
     };
-    march_gauss_asinh(rule_ms_, t0, t1, tc, a, [&](double t, double w) {
+    march_gauss_asinh_u(rule_ms_, as_out[0], as_out[1], tc, a, [&](double t, double w) {
       tb[nb] = t;
       wb[nb] = w;
       if (++nb == kBlock) flush();
@@ -328,18 +340,14 @@ ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
       const double f = ms_local(o + d * t, d, ray, t, true, &r);
       add_node(t, w, f, r);
     });
+    if (closed) dA = std::asinh(sg * (x1 * q0 - x0 * q1) / (rc * rc)) / sg;
   }
-  if (K > 0) {
+  if (closed) {
     // int (1 - x^2/D^2) / sqrt(c^2 + s^2 x^2) dx with c = r_min, over x in [t0 - t_c, t1 - t_c] clipped to [-D, D]:
     //   [A(x) - (x q(x) / (2 s^2) - c^2 A(x) / (2 s^2)) / D^2],  A = asinh(s x / c) / s,  q = sqrt(c^2 + s^2 x^2).
     // x0 <= 0 <= x1 (t_c is inside), so A(x1) - A(x0) = asinh(y1 S0 - y0 S1) / s (y = s x / c,
     // S = sqrt(1 + y^2) = q / c) has no cancellation and needs one asinh instead of two.
-    const double x0 = std::max(t0 - tc, -D), x1 = std::min(t1 - tc, D);
-    if (x1 > x0) {
-      const double q0 = std::sqrt(rc * rc + sin2 * x0 * x0), q1 = std::sqrt(rc * rc + sin2 * x1 * x1);
-      const double dA = std::asinh(sg * (x1 * q0 - x0 * q1) / (rc * rc)) / sg;
-      sum += K * (dA - ((x1 * q1 - x0 * q0) / (2 * sin2) - rc * rc * dA / (2 * sin2)) * (inv_D * inv_D));
-    }
+    sum += K * (dA - ((x1 * q1 - x0 * q0) / (2 * sin2) - rc * rc * dA / (2 * sin2)) * (inv_D * inv_D));
   }
   res.multiple = sum;
   return res;

@@ -91,6 +91,36 @@ TEST_CASE("vector kernel: exp, atan2 and tan agree with long-double libm to 1e-1
   CHECK(e[3] == 1.0);
 }
 
+TEST_CASE("vector kernel: asinh agrees with long-double libm to 1e-15 relative", "[render][vector][fast_math]") {
+  if (!have_kernel()) return;
+  // Both signs over 24 decades (the march's (t - t_c) / a and the closed-form
+  // part's argument), and at the seams: |x| = 2^-28, 2^28 and where
+  // |x| + x^2 / (1 + sqrt(1 + x^2)) = sqrt(2) - 1 (log1p's reduction starts).
+  constexpr int n = 1 << 16;
+  std::vector<double> x(n), out(n);
+  Sampler rng(5, 0);
+  const double seams[3] = {0x1p-28, 0x1p28, 0.35355339059327376};  // the last: asinh(x) = log(sqrt 2)
+  for (int i = 0; i < n; ++i) {
+    const double sgn = rng.next() < 0.5 ? -1.0 : 1.0;
+    x[i] = i % 4 ? sgn * std::pow(10.0, -12 + 24 * rng.next()) : sgn * seams[i / 4 % 3] * (1 + 1e-9 * (2 * rng.next() - 1));
+  }
+  asinh_avx2(x.data(), out.data(), n);
+  double e_asinh = 0;
+  for (int i = 0; i < n; ++i) {
+    const long double ref = std::asinh(static_cast<long double>(x[i]));
+    e_asinh = std::max(e_asinh, static_cast<double>(std::abs((out[i] - ref) / ref)));
+  }
+  INFO("max relative error: asinh " << e_asinh);
+  CHECK(e_asinh < 1e-15);
+  const double xs[4] = {0.0, -0.0, 1e-300, -0x1p1000};
+  double a[4];
+  asinh_avx2(xs, a, 4);
+  CHECK(a[0] == 0.0);
+  CHECK(std::signbit(a[1]));
+  CHECK(a[2] == 1e-300);
+  CHECK(a[3] == Approx(static_cast<double>(std::asinh(-0x1p1000L))).epsilon(1e-15));
+}
+
 TEST_CASE("vector kernel: the Psi and single terms per view ray equal the scalar march to 1e-12", "[render][vector]") {
   if (!have_kernel()) return;
   // Tube off: rays far from the axis reach the lanes the kernel hands back

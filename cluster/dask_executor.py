@@ -132,7 +132,7 @@ def run(info: PlanInfo, scheduler: str, cache: str, compare: str, out: str | Non
                     f"{scheduler} with {n} threads each")
 
         def missing() -> list[int]:
-            have = present(info, cache)
+            have = present(info, cache, compare)
             return [i for i, job in enumerate(info.jobs) if not have[i] and job["key"] not in rep.failures]
 
         for rnd in range(MAX_ROUNDS):

@@ -6,12 +6,11 @@ A sweep given instead of a plan is planned here with absolute paths, so that
 the plan's base_dir means the same on every worker, and the plan is stored
 under <cache>/plans/ (storage every worker sees) named by its content.
 
-Which jobs are missing: for a sweep, compare's own validated status (`compare
-plan --cache` loads every cached result, checks its key, raster and channels,
-and sets a bad file aside as <key>.exr.bad). For a plan given as a file, a
-result counts as present when its file exists; a present file that turns out
-bad is caught by compare when it is read (run-job and collect validate every
-load) and the executor runs it again (dask_executor.run).
+Which jobs are missing is compare's own judgement, never a file test here:
+`compare plan --cache` for a sweep and `compare status PLAN --cache` for a
+plan load every cached result, check its key, raster and channels, and set a
+bad file aside as <key>.exr.bad. Job labels in the logs are compare's words
+too (the plan's "label").
 
 Every plan, given or made here, is checked (check_plan) before any of it is
 used: a key becomes a file name in the cache and a Dask task key, a name a file
@@ -53,10 +52,6 @@ def find_compare(explicit: str | None = None) -> str:
     if explicit:
         raise ClusterError(f"--compare {explicit}: not an executable file")
     raise ClusterError("compare binary not found: build it (ninja -C build compare) or give --compare PATH")
-
-
-def result_path(cache: str, key: str) -> str:
-    return os.path.join(cache, key + ".exr")
 
 
 def read_json(path: str) -> dict:
@@ -109,7 +104,7 @@ def check_plan(plan: dict, path: str) -> dict:
             fail(f"job {j['key']}: configs", ids)
         for c in ids:
             check(f"job {j['key']}: config id", c, CONFIG_ID)
-        for f in ("role", "kind", "method", "budget_unit"):  # job_label's words, printed in logs
+        for f in ("role", "kind", "method", "budget_unit", "label"):  # printed in logs
             if f in j and not (isinstance(j[f], str) and j[f].isprintable()):
                 fail(f"job {j['key']}: {f}", j[f])
     for r in items("rows"):
@@ -144,7 +139,7 @@ class PlanInfo:
     path: str            # absolute path of the plan file (what workers read)
     plan: dict
     missing: list[int]   # plan indices of the jobs whose results are not in the cache
-    validated: bool      # missing comes from compare's validated status (a sweep planned now)
+    validated: bool      # a sweep planned now (so it can be planned again when pilots finish)
 
     @property
     def jobs(self) -> list[dict]:
@@ -173,8 +168,9 @@ def prepare(path: str, cache: str, compare: str, plan_out: str | None = None) ->
         if j.get("format") != PLAN_FORMAT:
             raise ClusterError(f"{path}: not a compare plan (format {j.get('format')!r}, expected {PLAN_FORMAT!r})")
         check_plan(j, path)
-        missing = [i for i, job in enumerate(j["jobs"]) if not os.path.isfile(result_path(cache, job["key"]))]
-        return PlanInfo(path, j, missing, validated=False)
+        info = PlanInfo(path, j, [], validated=False)
+        info.missing = [i for i, have in enumerate(present(info, cache, compare)) if not have]
+        return info
     plans_dir = os.path.dirname(os.path.abspath(plan_out)) if plan_out else os.path.join(cache, "plans")
     os.makedirs(plans_dir, exist_ok=True)
     tmp = os.path.join(plans_dir, f".planning-{os.getpid()}.json")
@@ -191,18 +187,22 @@ def prepare(path: str, cache: str, compare: str, plan_out: str | None = None) ->
     return PlanInfo(final, plan, missing, validated=True)
 
 
-def present(info: PlanInfo, cache: str) -> list[bool]:
-    return [os.path.isfile(result_path(cache, job["key"])) for job in info.jobs]
+def present(info: PlanInfo, cache: str, compare: str) -> list[bool]:
+    """Which jobs have a valid result in the cache, as compare itself judges it (`compare status`:
+    the result loads and matches its job, not merely a file of that name)."""
+    p = run_compare(compare, ["status", info.path, "--cache", cache], f"compare status {info.path}")
+    try:
+        cached = json.loads(p.stdout)["cached"]
+    except (ValueError, KeyError, TypeError) as e:
+        raise ClusterError(f"compare status {info.path}: unreadable answer ({e})") from None
+    if not isinstance(cached, list) or len(cached) != len(info.jobs) or not all(isinstance(c, bool) for c in cached):
+        raise ClusterError(f"compare status {info.path}: {len(info.jobs)} jobs, answer {cached!r:.80}")
+    return cached
 
 
 def job_label(job: dict) -> str:
-    """Same words as compare's Job::label()."""
-    s = f"{job['role']} {job['kind']} {job['method']}"
-    if job.get("budget"):
-        s += f" {job['budget_unit']}={job['budget']}"
-    if not job.get("deterministic"):
-        s += f" seed={job['seed']}"
-    return s
+    """compare's own words for a job (`compare plan` writes them), for logs."""
+    return job.get("label") or job["key"]
 
 
 def outside_commands(info) -> list[str]:

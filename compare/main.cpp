@@ -3,6 +3,7 @@
 //   compare plan SWEEP.json           write the job list with cache keys (for other executors)
 //   compare run-job PLAN.json --index I | --key K    run one job into the cache
 //   compare collect PLAN.json|SWEEP.json             results table from the cache alone
+//   compare status PLAN.json          which jobs have a valid result in the cache (JSON)
 //   compare regress [--update]        the accuracy regression suite against tests/baselines/
 //   compare score REF.exr MINE.exr    an outside renderer's output against a reference
 //   compare diff OUT_A OUT_B          two output folders row by row: what changed beyond the noise
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
   Invocation inv;
   for (int i = 0; i < argc; ++i) inv.command += (i ? " " : "") + std::string(argv[i]);
   const std::vector<Command> commands = {add_run_command(app),     add_plan_command(app),    add_run_job_command(app),
-                                         add_collect_command(app), add_regress_command(app), add_score_command(app),
+                                         add_collect_command(app), add_status_command(app), add_regress_command(app), add_score_command(app),
                                          add_diff_command(app),    add_reference_command(app)};
   if (const int rc = bs::parse_cli(app, argc, argv, "compare"); rc >= 0) return rc;
   return bs::run_tool("compare", [&]() -> int {

@@ -35,11 +35,12 @@ struct Command {
   std::function<int(const Invocation&)> run;  // called when app was given
 };
 
-// Sweeps: compare run / plan / run-job / collect (sweep_commands.cpp).
+// Sweeps: compare run / plan / run-job / collect / status (sweep_commands.cpp).
 Command add_run_command(CLI::App& app);
 Command add_plan_command(CLI::App& app);
 Command add_run_job_command(CLI::App& app);
 Command add_collect_command(CLI::App& app);
+Command add_status_command(CLI::App& app);
 // Tools: compare regress / score / diff / reference (tool_commands.cpp).
 Command add_regress_command(CLI::App& app);
 Command add_score_command(CLI::App& app);

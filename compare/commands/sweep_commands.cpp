@@ -133,6 +133,8 @@ Command add_plan_command(CLI::App& app) {
     } else {
       missing = p.jobs.size();
     }
+    // For other executors' logs (python -m cluster): compare's own words.
+    for (size_t i = 0; i < p.jobs.size(); ++i) j["jobs"][i]["label"] = p.jobs[i].label();
     j["cache_dir"] = fs::absolute(cache).string();
     atomic_write_text(out, j.dump(2) + "\n");
     fmt::print("compare: plan of {} jobs ({} not in the cache {}) and {} rows in {}\n", p.jobs.size(), missing, cache,
@@ -208,6 +210,30 @@ Command add_collect_command(CLI::App& app) {
     print_removed(cr, out);
     return 0;
   }};
+}
+
+Command add_status_command(CLI::App& app) {
+  struct Args {
+    std::string plan;
+    ExecFlags ex;  // only its cache
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* st = app.add_subcommand("status", "Which of a plan's jobs have a valid result in the cache, as JSON (for other executors)");
+  st->add_option("plan", a->plan, "Plan file from `compare plan`")->required();
+  st->add_option("--cache", a->ex.cache, "Cache folder")->capture_default_str();
+  return {st, [a](const Invocation&) -> int {
+            const Plan p = plan_from_json(read_json(a->plan), a->plan);
+            const Cache c(a->ex.cache);
+            json cached = json::array();
+            size_t missing = 0;
+            for (const Job& jb : p.jobs) {
+              const bool have = c.has(jb);  // loads and validates, as collect will
+              cached.push_back(have);
+              missing += !have;
+            }
+            fmt::print("{}\n", json{{"plan", a->plan}, {"cache", c.dir()}, {"cached", cached}, {"missing", missing}}.dump());
+            return 0;
+          }};
 }
 
 }  // namespace bs::cmp

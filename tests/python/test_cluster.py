@@ -19,14 +19,14 @@ import sys
 import threading
 import time
 
-import distributed  # pinned in requirements.txt: a missing install fails here, it does not skip
+import distributed  # required by requirements.txt (pinned in constraints.txt): a missing install fails here, it does not skip
 import psutil  # a dependency of distributed
 import pytest
 
 from conftest_tools import REPO
 
 sys.path.insert(0, str(REPO))
-from cluster import testing as ct  # noqa: E402
+import cluster_support as ct  # noqa: E402
 
 SHARE_SWEEP = REPO / "scenes" / "cluster_share.json"
 
@@ -119,7 +119,8 @@ def test_dask_table_equals_local_run(cluster, local, first_run, tmp_path):
 def test_corrupted_and_partial_results_are_recomputed(cluster, local, first_run, tmp_path):
     """A truncated file, random bytes, a valid file under another key's name and a leftover temporary
     file are never taken as results: compare's validation sets them aside and the executor reruns them.
-    The plan file is given (not the sweep), so the executor's own pre-filter sees only file presence."""
+    The plan file is given (not the sweep): `compare status` judges the cache up front, so all four
+    run in the first round (a file test would have taken three of them as present)."""
     cache = copy_cache(first_run, tmp_path)
     plan = plan_of(cache)
     keys = [j["key"] for j in plan["jobs"]]
@@ -139,7 +140,7 @@ def test_corrupted_and_partial_results_are_recomputed(cluster, local, first_run,
         assert (cache / f"{k}.exr.bad").is_file(), f"{k}: not set aside"
     rerun = {k for k, o in summary["outcomes"].items() if o["status"] == "ran"}
     assert rerun == {truncated, garbage, swapped, deleted}
-    assert summary["rounds"] == 2  # round 1: the missing one; round 2: what collect's validation set aside
+    assert summary["rounds"] == 1  # compare's validation found all four before the first round
 
 
 def test_bit_rot_in_pixel_data_is_detected(cluster, local, first_run, tmp_path):

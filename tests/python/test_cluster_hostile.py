@@ -19,7 +19,7 @@ import pytest
 from conftest_tools import REPO
 
 sys.path.insert(0, str(REPO))
-from cluster import testing as ct  # noqa: E402
+import cluster_support as ct  # noqa: E402
 from cluster.plans import PlanInfo, ClusterError  # noqa: E402
 from cluster import slurm  # noqa: E402
 
@@ -28,9 +28,12 @@ KEYS = ["0123456789abcdef0123456789abcdef", "fedcba9876543210fedcba9876543210"]
 CONFIG = "c0-0123abcd"
 
 # The stub compare: `plan SWEEP --out FILE ...` writes the plan in $STUB_PLAN to FILE (a compare that
-# let a field through); anything else appends its arguments, NUL-separated, to $STUB_CALLS.
+# let a field through); `status PLAN` answers that nothing is cached; anything else appends its arguments, NUL-separated, to $STUB_CALLS.
 STUB = """#!/bin/bash
 if [ "$1" = plan ]; then cp "$STUB_PLAN" "$4"; exit 0; fi
+if [ "$1" = status ]; then  # nothing cached
+  exec python3 -c 'import json, sys; print(json.dumps({"cached": [False] * len(json.load(open(sys.argv[1]))["jobs"])}))' "$2"
+fi
 printf '%s\\0' "$@" >> "$STUB_CALLS"
 echo "compare: ran stub"
 """

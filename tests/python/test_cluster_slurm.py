@@ -14,7 +14,7 @@ import pytest
 from conftest_tools import REPO
 
 sys.path.insert(0, str(REPO))
-from cluster import testing as ct  # noqa: E402
+import cluster_support as ct  # noqa: E402
 from cluster.slurm import array_spec  # noqa: E402
 
 

@@ -17,13 +17,13 @@ import subprocess
 import sys
 import time
 
-import distributed  # pinned in requirements.txt: a missing install fails here, it does not skip
+import distributed  # required by requirements.txt (pinned in constraints.txt): a missing install fails here, it does not skip
 import pytest
 
 from conftest_tools import REPO
 
 sys.path.insert(0, str(REPO))
-from cluster import testing as ct  # noqa: E402
+import cluster_support as ct  # noqa: E402
 
 LEAF_EXT = """basicConstraints = critical, CA:FALSE
 keyUsage = critical, digitalSignature, keyEncipherment

@@ -1,4 +1,4 @@
-"""Helpers shared by tests/python/test_cluster*.py and cluster/bench.py (not used by the executors)."""
+"""Helpers shared by tests/python/test_cluster*.py and bench/cluster_bench.py (not used by the executors)."""
 from __future__ import annotations
 
 import json
@@ -7,7 +7,7 @@ import pathlib
 import subprocess
 import sys
 
-REPO = pathlib.Path(__file__).resolve().parents[1]
+REPO = pathlib.Path(__file__).resolve().parents[2]
 SMALL_SWEEP = REPO / "scenes" / "cluster_small.json"
 # Columns that hold measured times, and how they were measured (how many timed repeats fit depends on
 # the load): they differ between any two runs, local or not.

@@ -1,6 +1,6 @@
 """Wall time of one sweep: the local default against Dask with 2 local workers and with 1.
 
-  python -m cluster.bench [--sweep scenes/cluster_bench16.json] [--repeat N] [--json FILE]
+  .venv/bin/python bench/cluster_bench.py [--sweep scenes/cluster_bench16.json] [--repeat N] [--json FILE]
 
 Every run starts from an empty cache, so each computes every job. Timed: the
 whole command as a user runs it (`compare run SWEEP` with all cores, or
@@ -20,7 +20,10 @@ import sys
 import tempfile
 import time
 
-from . import testing as ct
+import pathlib
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests" / "python"))
+import cluster_support as ct  # noqa: E402  (the tests' helpers: compare run and python -m cluster)
 
 
 def load() -> float:
@@ -49,7 +52,7 @@ def time_dask(sweep: str, d: str, n_workers: int) -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m cluster.bench", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="bench/cluster_bench.py", description=__doc__.splitlines()[0])
     ap.add_argument("--sweep", default=str(ct.REPO / "scenes" / "cluster_bench16.json"))
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--json", help="write the figures here")

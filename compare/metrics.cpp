@@ -193,7 +193,7 @@ Metrics compute_metrics(const std::vector<float>& x, const std::vector<float>* x
     const double sum_v2 = vr2 * (1 - kr) + 2 * vrvx + vx2 * (1 - kx);  // sum v_i^2
     const double sum_vr2 = vr2 * (1 - kr);                             // sum var_ref_i^2
     // Not clipped at 0: a clipped estimate leans high where the error is
-    // small, and the interval would over-cover (tests/compare/metrics_interval_test.cpp).
+    // small, and the interval would over-cover (tests/compare/test_metrics_interval.cpp).
     const double bias2v = s_dv + kr * vr2 + kx * vx2;                  // sum bias_i^2 v_i
     const double t2v = s_tv + kr * vr2;                                // sum truth_i^2 var_ref_i
     const double btv = s_btv - kr * vr2;                               // sum bias_i truth_i var_ref_i

@@ -55,7 +55,7 @@
 //                 unbounded above (error_hi = +inf, null in JSON) when T itself is
 //                 not clearly positive (the reference is mostly noise). Unlike
 //                 error +- 1.96 se it stays honest near 0 and where the noise is
-//                 the size of the error (tests/compare/metrics_interval_test.cpp
+//                 the size of the error (tests/compare/test_metrics_interval.cpp
 //                 holds its coverage by simulation).
 //   resolved    = error_hi - error_lo <= 2 max(resolve_width, resolve_fraction * error):
 //                 the interval is narrow enough to rank the method. The verdict

@@ -1,9 +1,11 @@
 #include "pathtracer/tracing_context.h"
 
+#include "pathtracer/gaussian_phase_fast.h"
+
 namespace bs::pt {
 
 TracingContext::TracingContext(const Scene& s, const Geometry& g, const PathTracerOptions& o)
-    : scene(s), geometry(g), options(o) {
+    : scene(s), geometry(g), options(o), fast_phase(make_fast_phase(*s.phase)) {
   const DensityProfile& d = s.medium.density;
   bool any_density = true;
   if (d.kind == DensityProfile::Kind::Constant) any_density = d.rho0 > 0;

@@ -3,6 +3,7 @@
 // function, beams and (optional) Embree geometry, with the small geometric
 // queries they share. With no geometry nothing here casts a ray; with a
 // homogeneous unbounded medium transmittance is one exp().
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -24,10 +25,13 @@ struct TracingContext {
   const PathTracerOptions& options;
   bool medium_present = false;      // sigma_s > 0 and some density somewhere: light can scatter
   bool extinction_present = false;  // sigma_t > 0 and some density: free flights can end
+  std::unique_ptr<const PhaseFunction> fast_phase;  // null: the scene's own
 
   TracingContext(const Scene& s, const Geometry& g, const PathTracerOptions& o);
   const Medium& medium() const { return scene.medium; }
-  const PhaseFunction& phase() const { return *scene.phase; }
+  // The scene's phase function, or the same evaluated without acos
+  // (gaussian_phase_fast.h) where the scene's is Gaussian.
+  const PhaseFunction& phase() const { return fast_phase ? *fast_phase : *scene.phase; }
   // Interval of ray parameters [t0, t1] within [0, tmax] where the medium can
   // be non-zero (the slab, if any); t1 <= t0 when there is none.
   std::pair<double, double> medium_interval(const Ray& r, double tmax) const;

@@ -31,8 +31,10 @@
 // corrects for the CPU time each run actually got. --tail-depth D [--tail F]:
 // the second configuration is auto with the camera walk's tail roulette
 // (options.h rr_tail_depth / rr_tail) instead of resampled joins.
+// --join-range R: the second configuration is auto with join_thinning.h's
+// distance factor beyond R mean free paths (options.h join_range).
 //
-//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation] [--as-given] [--tail-depth D --tail F]]
+//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation] [--as-given] [--tail-depth D --tail F] [--join-range R]]
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -120,6 +122,7 @@ struct Config {
   int camera_passes = 0;  // the camera guide's training passes (options.h guide_camera_passes)
   int tail_depth = 0;     // options.h rr_tail_depth (0: off)
   double tail = 0.5;      // options.h rr_tail
+  double join_range = 0;  // options.h join_range (0: off)
 };
 
 void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed, SideBySide& out) {
@@ -134,6 +137,7 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
   o.guide_camera_passes = c.camera_passes;
   o.rr_tail_depth = c.tail_depth;
   o.rr_tail = c.tail;
+  o.join_range = c.join_range;
   RunSettings rs;
   rs.seed = seed;
   rs.time_limit = seconds;
@@ -150,7 +154,7 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
 }
 
 void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation,
-                   bool as_given, int tail_depth, double tail) {
+                   bool as_given, int tail_depth, double tail, double join_range) {
   using G = pt::PathTracerOptions::Guiding;
   const double thin = pt::PathTracerOptions{}.join_thinning;
   // Today's auto against auto with resampled joins (join_resample.h: 2 joins
@@ -161,6 +165,10 @@ void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& 
     configs[1] = {fmt::format("auto+tail roulette ({}, {:g})", tail_depth, tail), true, thin, G::Auto, G::Off, -1};
     configs[1].tail_depth = tail_depth;
     configs[1].tail = tail;
+  }
+  if (join_range > 0) {  // --join-range: auto against auto with the joins' distance roulette
+    configs[1] = {fmt::format("auto+join range {:g}", join_range), true, thin, G::Auto, G::Off, -1};
+    configs[1].join_range = join_range;
   }
   if (ablation) {
     configs.push_back({"pt-2 auto", false, 0.0, G::Off, G::Off, 0});
@@ -228,6 +236,10 @@ int main(int argc, char** argv) {
                  "With --guiding: compare auto with auto + the camera walk's tail roulette from this depth on "
                  "(options.h rr_tail_depth) instead of resampled joins");
   app.add_option("--tail", tail, "With --tail-depth: the tail's survival factor")->capture_default_str();
+  double join_range = 0;
+  app.add_option("--join-range", join_range,
+                 "With --guiding: compare auto with auto + the joins' distance roulette beyond this many mean free "
+                 "paths (options.h join_range) instead of resampled joins");
   CLI11_PARSE(app, argc, argv);
   if (guiding) {
     if (app.count("--width") == 0) width = 160;
@@ -239,7 +251,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> sets = {fmt::format("camera.width={}", width), fmt::format("camera.height={}", height)};
       sets.insert(sets.end(), extra.begin(), extra.end());
       return load_scene(scene_path, sets);
-    }, seconds, ablation, as_given, tail_depth, tail);
+    }, seconds, ablation, as_given, tail_depth, tail, join_range);
     return 0;
   }
   ThreadLimit limit(threads);

@@ -40,20 +40,25 @@ void Integrator::join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub
       // traffic), then each subpath's share of the per_beam.
       double weight = 1.0 / per_beam;
       if (thin_.on()) {
-        float c1, c2;
+        float c1, c2, t, t2;
         if (sub.hot) {
           const float* h = sub.hot + 6 * (j - 1);
           const float dx = h[0] - cx[0], dy = h[1] - cx[1], dz = h[2] - cx[2];
-          const float t2 = dx * dx + dy * dy + dz * dz;
+          t2 = dx * dx + dy * dy + dz * dz;
           const float inv = t2 > 0 ? 1 / std::sqrt(t2) : 0.0f;  // 0: no roulette (c = 0 is kept or not alike)
           c1 = (dx * cw[0] + dy * cw[1] + dz * cw[2]) * inv;
           c2 = -(dx * h[3] + dy * h[4] + dz * h[5]) * inv;
+          t = t2 * inv;
         } else {
-          const Vec3 d = normalize(sub.v[j].y - o.x);
+          const Vec3 u = sub.v[j].y - o.x;
+          const Vec3 d = normalize(u);
           c1 = static_cast<float>(dot(d, -o.wo));
           c2 = static_cast<float>(dot(sub.v[j].din, -d));
+          t2 = static_cast<float>(dot(u, u));
+          t = std::sqrt(t2);
         }
-        const double r = thin_.roulette(c1, c2, s.next_u32() * 0x1p-32);
+        const double u = s.next_u32() * 0x1p-32;
+        const double r = thin_.range_on() ? thin_.roulette(c1, c2, t, t2, u) : thin_.roulette(c1, c2, u);
         if (r == 0) continue;
         weight *= r;
       }

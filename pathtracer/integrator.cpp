@@ -30,7 +30,11 @@ Integrator::Integrator(const TracingContext& ctx, const std::vector<BeamLine>& l
       light_guide_(light_guide),
       candidates_(joins_ && ctx.options.join_pool ? resampled_join_candidates(ctx.options, ctx) : 0),
       resample_(candidates_ > 0),
-      ris_tab_(ctx.phase(), resample_ ? 1.0 : 0.0) {}
+      ris_tab_(ctx.phase(), resample_ ? 1.0 : 0.0) {
+  const Medium& m = ctx.medium();
+  if (ctx.options.join_range > 0 && m.sigma_t > 0)
+    thin_.set_range(ctx.options.join_range / m.sigma_t, m.density.homogeneous() ? m.sigma_t * m.density.rho0 : 0.0);
+}
 
 double Integrator::segment_density(const PathVertex& o, const BeamLine& l, const Ray& r, double t0, double t1,
                                    double t, double dist_pdf, const SegmentSamplers* seg) const {

@@ -13,6 +13,16 @@
 // bits: no square root or logarithm), each bin holding the function's
 // maximum over it; c_1, c_2 the cosines of the two scattering angles; eps =
 // options.h join_thinning.
+//
+// Joins (bidir_connect.cpp) also carry T(t) / t^2 between their vertices, t
+// their distance: with options.h join_range = R > 0 a join is kept with
+//   q = min(1, ph(c_1) ph(c_2) / (eps ph_max^2)) g(t),
+//   g(t) = min(1, (t_R / t)^2 exp(-sigma (t - t_R))),  t_R = R / sigma_t,
+// sigma = sigma_t rho0 for a homogeneous medium (T = exp(-sigma t) exactly)
+// and 0 otherwise (T <= 1): a join is thinned further only where its bound
+// is below that of a join at t_R, and g <= 1 so q never exceeds the
+// phase-only q. The camera and light throughputs are left out: the walks'
+// own roulettes keep them near one.
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -41,7 +51,16 @@ class JoinThinning {
     peak_ = peak;
     inv_ = 1 / (eps_ * peak * peak);
   }
+  // The join distance factor g(t) (above): reference distance t_R (length)
+  // and the medium's extinction sigma (1/length; 0 where not homogeneous).
+  void set_range(double t_R, double sigma) {
+    range_ = eps_ > 0 && t_R > 0;
+    tr2_ = static_cast<float>(t_R * t_R);
+    tr_ = static_cast<float>(t_R);
+    sigma_ = static_cast<float>(sigma);
+  }
   bool on() const { return eps_ > 0; }
+  bool range_on() const { return range_; }
   // The table's bound of the phase value at cosine c (join_resample.h's scores).
   double bound(float c) const { return at(c); }
   // The probability of keeping a connection whose scattering angles have cosines c1, c2.
@@ -52,6 +71,16 @@ class JoinThinning {
     const double a = at(c1) * inv_;
     if (u >= a * peak_) return 0.0;
     const double q = a * at(c2);
+    if (q >= 1) return 1.0;
+    return u < q ? 1 / q : 0.0;
+  }
+  // The same with the distance factor g(t) of a join whose vertices are t
+  // apart (t2 = t^2, both from floats: the decision only, the weight is 1/q).
+  double roulette(float c1, float c2, float t, float t2, double u) const {
+    const double a = at(c1) * inv_;
+    if (u >= a * peak_) return 0.0;
+    double q = a * at(c2);
+    if (range_ && t > tr_) q *= std::min(1.0f, tr2_ / t2 * std::exp(-sigma_ * (t - tr_)));
     if (q >= 1) return 1.0;
     return u < q ? 1 / q : 0.0;
   }
@@ -67,6 +96,8 @@ class JoinThinning {
   }
   double at(float c) const { return tab_[std::min(bin(1.0f - c), static_cast<int>(tab_.size()) - 1)]; }
   double eps_, inv_ = 0, peak_ = 0;
+  bool range_ = false;
+  float tr_ = 0, tr2_ = 0, sigma_ = 0;  // t_R (length), t_R^2, sigma (1/length)
   std::vector<double> tab_;
 };
 

@@ -70,6 +70,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--join-thinning", opt.join_thinning, "Roulette on joins whose vertices face away (threshold; 0 = off)")
       ->capture_default_str();
+  app.add_option("--join-range", opt.join_range,
+                 "With --join-thinning: also thin joins by their distance beyond this many mean free paths (0 = off)")
+      ->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
       ->capture_default_str();
   app.add_option("--png", png, "PNG preview path (default: --out with .png; 'none' for no preview)");

@@ -64,6 +64,9 @@ struct PathTracerOptions {
   // light tracing) whose scattering angles are far from the phase peak:
   // join_thinning.h's eps, in [0, 1); 0 = off (pt-2).
   double join_thinning = 0.01;
+  // With join_thinning: joins also thinned by their distance (join_thinning.h
+  // g(t)) beyond this many mean free paths 1/sigma_t; 0 = off (pt-4), >= 0.
+  double join_range = 0;
   double checkpoint_seconds = 0;                  // progressive output period, 0 = none
   std::function<void(const Image&)> checkpoint;  // called with the partial result
   std::string strategy_name() const;              // e.g. "dist+eq+bp+line"

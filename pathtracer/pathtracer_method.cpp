@@ -51,6 +51,8 @@ class PathTracerMethod final : public Method {
       throw InputError(fmt::format("join_candidates = {}: must be -1 (auto) or in 0 .. 16", opt_.join_candidates));
     if (!(opt_.join_thinning >= 0 && opt_.join_thinning < 1))
       throw InputError(fmt::format("join_thinning = {}: must be in [0, 1)", opt_.join_thinning));
+    if (!(opt_.join_range >= 0 && std::isfinite(opt_.join_range)))
+      throw InputError(fmt::format("join_range = {}: must be finite and >= 0", opt_.join_range));
   }
   std::string name() const override { return "pathtracer"; }
   bool produces_psi() const override { return false; }
@@ -73,6 +75,7 @@ class PathTracerMethod final : public Method {
             {"pt.join_thinning", fmt::format("{:g}", opt_.join_thinning)}};
     // Only when on: auto (off everywhere so far) and 0 make pt-4's images,
     // whose files keep resuming.
+    if (opt_.join_range > 0) m["pt.join_range"] = fmt::format("{:g}", opt_.join_range);
     if (opt_.join_candidates > 0) m["pt.join_candidates"] = std::to_string(opt_.join_candidates);
     if (opt_.guide_camera_passes > 0) m["pt.guide_camera_passes"] = std::to_string(opt_.guide_camera_passes);
     if (opt_.rr_tail_depth > 0) m["pt.rr_tail"] = fmt::format("from {} events on, x {:g}", opt_.rr_tail_depth, opt_.rr_tail);

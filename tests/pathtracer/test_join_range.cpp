@@ -1,0 +1,105 @@
+// The joins' distance roulette (join_thinning.h g(t), options.h join_range):
+// a join is kept with probability q and weighed 1/q. Unbiased only if the
+// weight is the inverse of the probability that decided. Tests: (1) for a
+// grid of cosines and distances, in the homogeneous (exp) and the bounded
+// (1/t^2 only) form, the roulette's weight integrated over its uniform u is
+// 1 (exactly: it is a step in u, whose edge q is found by bisection; a weight
+// that were not 1/q, or a q that were not the decision's, would not be), and
+// q is never above the phase-only q; (2) images: the whole-path
+// MIS scene with joins only beside camera paths (dist+eq+join) under a strong
+// phase and distance roulette (eps 0.5, range 0.5 mean free paths: most
+// joins kept with q << 1) against camera paths alone (dist+eq, no roulette),
+// per pixel (Sidak-corrected z-test) and on the image sum, fixed seeds.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+
+#include "core/phase.h"
+#include "pathtracer/join_thinning.h"
+#include "pt_test_util.h"
+#include "support/stats.h"
+
+using namespace bs;
+using namespace bs::pt;
+
+TEST_CASE("join distance roulette: the weight integrates to one over u", "[pathtracer]") {
+  const auto ph = make_gaussian_phase(0.1);
+  for (double sigma : {0.0, 1.3}) {
+    JoinThinning th(*ph, 0.5);
+    th.set_range(0.4, sigma);
+    REQUIRE(th.range_on());
+    int thinned = 0;
+    for (float c1 : {1.0f, 0.9f, 0.5f, -0.2f})
+      for (float c2 : {1.0f, 0.95f, 0.3f})
+        for (float t : {0.1f, 0.4f, 0.6f, 1.5f, 4.0f}) {
+          // The roulette is a step in u: kept (weight w) for u < q, dropped
+          // above. q by bisection, then E_u[weight] = q w exactly.
+          auto kept_at = [&](double u) { return th.roulette(c1, c2, t, t * t, u) > 0; };
+          auto phase_kept_at = [&](double u) { return th.roulette(c1, c2, u) > 0; };
+          auto edge = [](auto&& kept) {
+            if (!kept(0.0)) return 0.0;
+            double lo = 0, hi = 1;
+            for (int k = 0; k < 200 && hi - lo > 0; ++k) {
+              const double mid = 0.5 * (lo + hi);
+              if (mid == lo || mid == hi) break;
+              (kept(mid) ? lo : hi) = mid;
+            }
+            return hi;
+          };
+          const double q = edge(kept_at), q_phase = edge(phase_kept_at);
+          const double w = th.roulette(c1, c2, t, t * t, 0.0);
+          INFO("sigma " << sigma << " c1 " << c1 << " c2 " << c2 << " t " << t << ": q " << q << ", weight " << w
+                        << ", phase-only q " << q_phase);
+          REQUIRE(q > 0);
+          CHECK(q <= q_phase);
+          if (q < q_phase) ++thinned;
+          // The same weight everywhere it is kept, and nothing kept above q.
+          for (double f : {0.25, 0.5, 0.999}) CHECK(th.roulette(c1, c2, t, t * t, f * q) == w);
+          if (q < 1) CHECK(!kept_at(std::min(1.0, q * 1.001 + 1e-300)));
+          CHECK(std::abs(q * w - 1) <= 1e-12);
+        }
+    CHECK(thinned > 10);  // the distance factor acted on most of the grid
+  }
+}
+
+namespace {
+
+PathTracerOptions options(const std::string& strategies, double thinning, double range) {
+  PathTracerOptions o;
+  set_strategies(o, strategies);
+  o.rr_depth = 1;
+  o.guide_light = PathTracerOptions::Guiding::Off;
+  o.guide_camera = PathTracerOptions::Guiding::Off;
+  o.join_thinning = thinning;
+  o.join_range = range;
+  return o;
+}
+
+std::pair<double, double> image_sum(const Image& img, const std::string& ch) {
+  double s = 0, se = 0;
+  std::sscanf(img.meta.at("pt.image_sum." + ch).c_str(), "%lf %lf", &s, &se);
+  return {s, se};
+}
+
+}  // namespace
+
+TEST_CASE("join distance roulette: images agree with camera paths alone", "[pathtracer][agreement]") {
+  const Scene sc = ptt::mis_slab_scene();
+  const Image ref = ptt::render(sc, options("dist+eq", 0, 0), 8192, 71).out;
+  const Image img = ptt::render(sc, options("dist+eq+join", 0.5, 0.5), 4096, 72).out;
+  CHECK(img.meta.count("pt.join_range") == 1);
+  CHECK(ref.meta.count("pt.join_range") == 0);  // off: pt-4's options
+  for (const std::string ch : {"single", "multiple"}) {
+    const auto z = bs::test::z_test(ptt::chan(img, ch), ptt::se_of(img, ch), ptt::chan(ref, ch), ptt::se_of(ref, ch),
+                                    1e-3, 1e-20);
+    INFO("[" << ch << "] per pixel: " << z.message);
+    CHECK(z.pass);
+    CHECK(z.tested > 40);
+    const auto [a, sa] = image_sum(img, ch);
+    const auto [b, sb] = image_sum(ref, ch);
+    const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
+    INFO("[" << ch << "] image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
+    CHECK(zs.pass);
+  }
+  CHECK_THROWS(ptt::render(sc, options("dist+eq+join", 0.5, -1), 1));
+}

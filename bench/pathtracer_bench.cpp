@@ -32,7 +32,7 @@
 // the second configuration is auto with the camera walk's tail roulette
 // (options.h rr_tail_depth / rr_tail) instead of resampled joins.
 // --join-range R: the second configuration is auto with join_thinning.h's
-// distance factor beyond R mean free paths (options.h join_range).
+// distance factor beyond R mean free paths (options.h join_range; 0 = off).
 //
 //   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation] [--as-given] [--tail-depth D --tail F] [--join-range R]]
 #include <fmt/format.h>
@@ -122,7 +122,7 @@ struct Config {
   int camera_passes = 0;  // the camera guide's training passes (options.h guide_camera_passes)
   int tail_depth = 0;     // options.h rr_tail_depth (0: off)
   double tail = 0.5;      // options.h rr_tail
-  double join_range = 0;  // options.h join_range (0: off)
+  double join_range = pt::PathTracerOptions{}.join_range;  // options.h join_range
 };
 
 void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed, SideBySide& out) {
@@ -166,7 +166,7 @@ void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& 
     configs[1].tail_depth = tail_depth;
     configs[1].tail = tail;
   }
-  if (join_range > 0) {  // --join-range: auto against auto with the joins' distance roulette
+  if (join_range >= 0) {  // --join-range: auto against auto with this distance roulette (0: off, pt-4's joins)
     configs[1] = {fmt::format("auto+join range {:g}", join_range), true, thin, G::Auto, G::Off, -1};
     configs[1].join_range = join_range;
   }
@@ -236,10 +236,10 @@ int main(int argc, char** argv) {
                  "With --guiding: compare auto with auto + the camera walk's tail roulette from this depth on "
                  "(options.h rr_tail_depth) instead of resampled joins");
   app.add_option("--tail", tail, "With --tail-depth: the tail's survival factor")->capture_default_str();
-  double join_range = 0;
+  double join_range = -1;  // not given
   app.add_option("--join-range", join_range,
-                 "With --guiding: compare auto with auto + the joins' distance roulette beyond this many mean free "
-                 "paths (options.h join_range) instead of resampled joins");
+                 "With --guiding: compare auto with auto whose joins' distance roulette starts at this many mean free "
+                 "paths (options.h join_range; 0 = off) instead of resampled joins");
   CLI11_PARSE(app, argc, argv);
   if (guiding) {
     if (app.count("--width") == 0) width = 160;

@@ -14,10 +14,11 @@
 //   y <= 1 (theta >= 2pi/3):  theta = pi - sqrt(y) H(y)
 //   between:                  theta = pi/2 - mu H(4 mu^2), mu = 1 - x/2 in (-1/2, 1/2)
 // Stated bound (tests/pathtracer/test_phase_fast.cpp measures it over the
-// whole range, mu = 1 and mu = -1 included): |theta^2 - exact| <= 1e-15
-// theta^2 (relative, as a function of the chords). The lobe's value
-// exp(-theta^2/(4B)) then differs from the exact one by a relative
-// theta^2/(4B) 1e-15 <= 7.5e-13 wherever it is not below the double range,
+// whole range, mu = 1 and mu = -1 included): |theta^2 - exact| <= 2e-15
+// theta^2 (relative, as a function of the chords; measured 9.7e-16, the
+// margin for other rounding, e.g. with or without fused multiply-adds). The
+// lobe's value exp(-theta^2/(4B)) then differs from the exact one by a
+// relative theta^2/(4B) 2e-15 <= 1.5e-12 wherever it is not below the double range,
 // so the sampler (exact) and eval/pdf agree to that: the triplet stays
 // consistent, as with acos, whose own rounding near mu = +-1 is worse.
 #include <memory>

@@ -66,7 +66,9 @@ struct PathTracerOptions {
   double join_thinning = 0.01;
   // With join_thinning: joins also thinned by their distance (join_thinning.h
   // g(t)) beyond this many mean free paths 1/sigma_t; 0 = off (pt-4), >= 0.
-  double join_range = 0;
+  // 2: measured on paper_like and its variants (README, pt-5), 0.99-1.45x the
+  // efficiency of off.
+  double join_range = 2;
   double checkpoint_seconds = 0;                  // progressive output period, 0 = none
   std::function<void(const Image&)> checkpoint;  // called with the partial result
   std::string strategy_name() const;              // e.g. "dist+eq+bp+line"

@@ -22,8 +22,9 @@ namespace bs::pt {
 // camera vertex, roulette on connections that face away (join_thinning.h),
 // light guiding only where it pays (guide_train.cpp): other numbers for the
 // same seed, so compare's cached pt-3 results are not reused.
-// pt-5: the Gaussian phase evaluated without acos (gaussian_phase_fast.h):
-// the same estimator, other rounding, so other bits for the same seed.
+// pt-5: the Gaussian phase evaluated without acos (gaussian_phase_fast.h),
+// other rounding; joins also thinned by their distance (join_range 2,
+// join_thinning.h): other numbers for the same seed.
 inline constexpr const char* kPathTracerVersion = "pt-5";
 
 std::unique_ptr<Method> make_pathtracer_method(const PathTracerOptions& options = {});

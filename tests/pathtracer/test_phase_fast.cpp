@@ -16,7 +16,7 @@ using namespace bs::pt;
 
 namespace {
 
-constexpr double kBound = 1e-15;  // gaussian_phase_fast.h's stated relative bound on theta^2
+constexpr double kBound = 2e-15;  // gaussian_phase_fast.h's stated relative bound on theta^2
 
 // Exact theta^2 in long double from the chord x = |a - b|^2 of unit vectors
 // (y = 4 - x exactly in this reference), each side from its well-conditioned end.
@@ -83,7 +83,7 @@ TEST_CASE("fast Gaussian phase: samples against its own eval (chi-square), eval 
       if (e > 1e-250) worst = std::max(worst, std::abs(p_fast(th) - e) / e);
     }
     INFO("B " << B << ": worst relative difference fast vs lobe " << worst);
-    CHECK(worst < 1e-11);  // theta^2/(4B) x 1e-15 with theta^2/(4B) <= 36 here, plus the direction's rounding
+    CHECK(worst < 1e-11);  // theta^2/(4B) x 2e-15 with theta^2/(4B) <= 36 here, plus the direction's rounding
     // Chi-square of sampled theta in bins against 2 pi sin(theta) p_fast(theta).
     const double hi = std::min(kPi, 8 * std::sqrt(B));
     const int bins = 60, n = 200000;

@@ -232,7 +232,7 @@ Channels Integrator::trace(const Ray& primary, Sampler& s, const JoinPool* pool,
   Ray ray = primary;
   double fdir = 1, pdir = 1;  // directional factor and density of the current segment's direction
   bool first_medium = true;
-  std::array<SegmentSamplers, 64> seg;  // scene.cpp allows at most 64 beams
+  std::array<SegmentSamplers, kMaxBeams> seg;  // the scene parser allows no more
   // The record for path_mis.h (thread-local: it is large and reused by every
   // path of the thread).
   static thread_local CameraPath cp;

@@ -1,7 +1,9 @@
 #pragma once
 // Shared helpers of the path tracer tests: render a scene in-process and read
 // channels back as doubles.
+#include <cstdio>
 #include <nlohmann/json.hpp>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -43,6 +45,14 @@ inline std::vector<double> se_of(const Image& img, const std::string& name) {
   std::vector<double> v = chan(img, name + ".var");
   for (double& x : v) x = std::sqrt(std::max(0.0, x));
   return v;
+}
+
+// The image sum of channel ch and its standard error, as the path tracer
+// records them ("pt.image_sum.<ch>": "sum se").
+inline std::pair<double, double> image_sum(const Image& img, const std::string& ch) {
+  double s = 0, se = 0;
+  std::sscanf(img.meta.at("pt.image_sum." + ch).c_str(), "%lf %lf", &s, &se);
+  return {s, se};
 }
 
 }  // namespace bs::ptt

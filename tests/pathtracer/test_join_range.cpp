@@ -75,12 +75,6 @@ PathTracerOptions options(const std::string& strategies, double thinning, double
   return o;
 }
 
-std::pair<double, double> image_sum(const Image& img, const std::string& ch) {
-  double s = 0, se = 0;
-  std::sscanf(img.meta.at("pt.image_sum." + ch).c_str(), "%lf %lf", &s, &se);
-  return {s, se};
-}
-
 }  // namespace
 
 TEST_CASE("join distance roulette: images agree with camera paths alone", "[pathtracer][agreement]") {
@@ -95,8 +89,8 @@ TEST_CASE("join distance roulette: images agree with camera paths alone", "[path
     INFO("[" << ch << "] per pixel: " << z.message);
     CHECK(z.pass);
     CHECK(z.tested > 40);
-    const auto [a, sa] = image_sum(img, ch);
-    const auto [b, sb] = image_sum(ref, ch);
+    const auto [a, sa] = ptt::image_sum(img, ch);
+    const auto [b, sb] = ptt::image_sum(ref, ch);
     const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
     INFO("[" << ch << "] image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
     CHECK(zs.pass);

@@ -36,12 +36,6 @@ double chi2_draws(const JoinResampler& r, int n, uint64_t seed) {
   return bs::test::chi2_pvalue(obs, expd);
 }
 
-std::pair<double, double> image_sum(const Image& img, const std::string& ch) {
-  double s = 0, se = 0;
-  std::sscanf(img.meta.at("pt.image_sum." + ch).c_str(), "%lf %lf", &s, &se);
-  return {s, se};
-}
-
 PathTracerOptions options(const std::string& strategies, int candidates, int picks, int max_depth = 1024) {
   PathTracerOptions o;
   o.max_depth = max_depth;
@@ -100,8 +94,8 @@ TEST_CASE("resampled joins agree with camera paths alone", "[pathtracer][agreeme
       INFO(st << ", " << cand << " candidates, " << picks << " picks [" << ch << "] per pixel: " << z.message);
       CHECK(z.pass);
       CHECK(z.tested > 40);
-      const auto [a, sa] = image_sum(img, ch);
-      const auto [b, sb] = image_sum(ref, ch);
+      const auto [a, sa] = ptt::image_sum(img, ch);
+      const auto [b, sb] = ptt::image_sum(ref, ch);
       const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
       INFO("image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
       CHECK(zs.pass);

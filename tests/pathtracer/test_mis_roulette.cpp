@@ -54,20 +54,14 @@ PathTracerOptions options(const Case& c) {
   return o;
 }
 
-std::pair<double, double> image_sum(const Image& img, const std::string& ch) {
-  double s = 0, se = 0;
-  std::sscanf(img.meta.at("pt.image_sum." + ch).c_str(), "%lf %lf", &s, &se);
-  return {s, se};
-}
-
 void agree(const Image& ref, const Image& img, const std::string& ch, const std::string& what) {
   const auto z = bs::test::z_test(ptt::chan(img, ch), ptt::se_of(img, ch), ptt::chan(ref, ch), ptt::se_of(ref, ch),
                                   1e-3, 1e-20);
   INFO(what << " [" << ch << "] per pixel: " << z.message);
   CHECK(z.pass);
   CHECK(z.tested > 40);
-  const auto [a, sa] = image_sum(img, ch);
-  const auto [b, sb] = image_sum(ref, ch);
+  const auto [a, sa] = ptt::image_sum(img, ch);
+  const auto [b, sb] = ptt::image_sum(ref, ch);
   const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
   INFO(what << " [" << ch << "] image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
   CHECK(zs.pass);

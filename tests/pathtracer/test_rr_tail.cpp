@@ -34,12 +34,6 @@ PathTracerOptions options(int tail_depth, double tail) {
   return o;
 }
 
-std::pair<double, double> image_sum(const Image& img, const std::string& ch) {
-  double s = 0, se = 0;
-  std::sscanf(img.meta.at("pt.image_sum." + ch).c_str(), "%lf %lf", &s, &se);
-  return {s, se};
-}
-
 }  // namespace
 
 TEST_CASE("Camera tail roulette: unbiased against the estimator without it", "[pathtracer][agreement]") {
@@ -54,8 +48,8 @@ TEST_CASE("Camera tail roulette: unbiased against the estimator without it", "[p
     INFO("[" << ch << "] per pixel: " << z.message);
     CHECK(z.pass);
     CHECK(z.tested > 40);
-    const auto [a, sa] = image_sum(tail, ch);
-    const auto [b, sb] = image_sum(ref, ch);
+    const auto [a, sa] = ptt::image_sum(tail, ch);
+    const auto [b, sb] = ptt::image_sum(ref, ch);
     const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
     INFO("[" << ch << "] image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
     CHECK(zs.pass);
@@ -65,8 +59,8 @@ TEST_CASE("Camera tail roulette: unbiased against the estimator without it", "[p
   PathTracerOptions two = options(0, 0.5);
   two.max_depth = 2;
   const Image short_paths = ptt::render(sc, two, 1024, 63).out;
-  const auto [a, sa] = image_sum(tail, "multiple");
-  const auto [b, sb] = image_sum(short_paths, "multiple");
+  const auto [a, sa] = ptt::image_sum(tail, "multiple");
+  const auto [b, sb] = ptt::image_sum(short_paths, "multiple");
   INFO("multiple: all depths " << a << " +- " << sa << ", two events only " << b << " +- " << sb);
   CHECK(a - b > 20 * std::sqrt(sa * sa + sb * sb));
 }

@@ -131,7 +131,7 @@ def test_writes_channels_time_and_is_thread_independent(tmp_path):
                                            ("fwhm", 0.043947)])
 def test_width_deg_as_documented(definition, B):
     """docs/scene-format.md, "Angular widths": 40 degrees read each way (its table's formulas,
-    evaluated by hand; the page's worked example rounds the hwhm to 0.1759)."""
+    evaluated by hand, as the page's worked example gives them to four places)."""
     import scene_map
 
     assert scene_map.lobe_width({"width_deg": 40, "width_definition": definition}, "B", "phase") == \

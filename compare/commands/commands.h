@@ -3,12 +3,14 @@
 // and dispatches). Each adds its options to the app and returns what runs
 // when it was given; its arguments live in the closure.
 #include <CLI/CLI.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "compare/executor.h"
+#include "compare/methods.h"
 #include "compare/plan.h"
 #include "core/cli.h"
 
@@ -19,6 +21,9 @@ struct Invocation {
   std::string command;  // argv joined
   std::string started;  // UTC, ISO 8601
 };
+
+// $BEAMSHAFT_CACHE, else out/cache.
+std::string default_cache();
 
 // The executor's options, shared by run, run-job and reference.
 struct ExecFlags {
@@ -54,6 +59,13 @@ nlohmann::json read_json(const std::string& path);
 // allowed (a sweep file with commands is code: docs/sweep-format.md).
 std::vector<std::string> outside_commands(const nlohmann::json& sweep_as_run, const std::string& only_method = "");
 void require_allowed(const std::vector<std::string>& cmds, bool allowed, bool quiet, const std::string& source);
+// A sweep file with the registry of its methods (the built-in ones and its
+// outside methods).
+struct LoadedSweep {
+  std::unique_ptr<MethodRegistry> reg;
+  Sweep sweep;
+};
+LoadedSweep load_sweep_and_methods(const std::string& path);
 // A plan file, or a sweep file planned now.
 Plan load_plan_or_sweep(const std::string& path, const Cache& cache);
 nlohmann::json provenance(const Invocation& inv, const std::string& cache, const std::string& sweep, int threads);

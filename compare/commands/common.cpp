@@ -18,12 +18,10 @@ namespace bs::cmp {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
 std::string default_cache() {
   const char* env = std::getenv("BEAMSHAFT_CACHE");
   return env && *env ? env : "out/cache";
 }
-}  // namespace
 
 ExecFlags::ExecFlags() : cache(default_cache()) {}
 
@@ -79,9 +77,15 @@ Plan load_plan_or_sweep(const std::string& path, const Cache& cache) {
     for (const Job& job : p.jobs) verify_job_key(job, *methods);  // a plan is a file from elsewhere
     return p;
   }
-  const auto reg = registry_for(j, path, directory_of(path));
-  const Sweep s = parse_sweep(j, path, directory_of(path), *reg);
-  return make_plan(s, expand(s), *reg, &cache);
+  const LoadedSweep ls = load_sweep_and_methods(path);
+  return make_plan(ls.sweep, expand(ls.sweep), *ls.reg, &cache);
+}
+
+LoadedSweep load_sweep_and_methods(const std::string& path) {
+  const json j = read_json(path);
+  auto reg = registry_for(j, path, directory_of(path));
+  Sweep s = parse_sweep(j, path, directory_of(path), *reg);
+  return {std::move(reg), std::move(s)};
 }
 
 json provenance(const Invocation& inv, const std::string& cache, const std::string& sweep, int threads) {

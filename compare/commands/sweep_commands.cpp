@@ -22,19 +22,6 @@ using nlohmann::json;
 
 namespace {
 
-// A sweep file with the registry of its methods (the built-in ones and its
-// outside methods).
-struct LoadedSweep {
-  std::unique_ptr<MethodRegistry> reg;
-  Sweep sweep;
-};
-LoadedSweep load_sweep_and_methods(const std::string& path) {
-  const json j = read_json(path);
-  auto reg = registry_for(j, path, directory_of(path));
-  Sweep s = parse_sweep(j, path, directory_of(path), *reg);
-  return {std::move(reg), std::move(s)};
-}
-
 void print_removed(const CollectReport& cr, const std::string& out) {
   if (cr.removed_configs)
     fmt::print("compare: removed {} configuration folders of another sweep from {}\n", cr.removed_configs, out);
@@ -106,15 +93,15 @@ Command add_run_command(CLI::App& app) {
 Command add_plan_command(CLI::App& app) {
   struct Args {
     std::string sweep, out;
-    ExecFlags ex;  // only its cache
+    std::string cache = default_cache();
   };
   auto a = std::make_shared<Args>();
   CLI::App* plan = app.add_subcommand("plan", "Write the sweep's job list with cache keys and cache status");
   plan->add_option("sweep", a->sweep, "Sweep file (JSON)")->required();
   plan->add_option("--out", a->out, "Plan file (default: out/<sweep name>/plan.json under the current directory)");
-  plan->add_option("--cache", a->ex.cache, "Cache folder whose status is recorded")->capture_default_str();
+  plan->add_option("--cache", a->cache, "Cache folder whose status is recorded")->capture_default_str();
   return {plan, [a](const Invocation&) -> int {
-    const std::string& cache = a->ex.cache;
+    const std::string& cache = a->cache;
     const LoadedSweep ls = load_sweep_and_methods(a->sweep);
     const Sweep& s = ls.sweep;
     std::optional<Cache> pc;
@@ -192,20 +179,20 @@ Command add_collect_command(CLI::App& app) {
   struct Args {
     std::string plan, out;
     bool partial = false;
-    ExecFlags ex;  // only its cache
+    std::string cache = default_cache();
   };
   auto a = std::make_shared<Args>();
   CLI::App* col = app.add_subcommand("collect", "Build the output folder from the cache alone");
   col->add_option("plan", a->plan, "Plan file, or a sweep file (planned again)")->required();
   col->add_option("--out", a->out, "Output folder (default: out/<sweep name> under the current directory)");
-  col->add_option("--cache", a->ex.cache, "Cache folder")->capture_default_str();
+  col->add_option("--cache", a->cache, "Cache folder")->capture_default_str();
   col->add_flag("--partial", a->partial, "Leave out rows whose results are missing instead of failing");
   return {col, [a](const Invocation& inv) -> int {
-    const Cache c(a->ex.cache);
+    const Cache c(a->cache);
     const Plan p = load_plan_or_sweep(a->plan, c);
     const std::string out = a->out.empty() ? "out/" + p.sweep.at("name").get<std::string>() : a->out;
     const OutputFolder folder(out);
-    const CollectReport cr = collect(p, c, out, provenance(inv, a->ex.cache, a->plan, 0), a->partial);
+    const CollectReport cr = collect(p, c, out, provenance(inv, a->cache, a->plan, 0), a->partial);
     fmt::print("compare: {} rows ({} missing) in {} and {}\n", cr.rows, cr.missing, cr.results_csv, cr.results_json);
     print_removed(cr, out);
     return 0;
@@ -215,15 +202,15 @@ Command add_collect_command(CLI::App& app) {
 Command add_status_command(CLI::App& app) {
   struct Args {
     std::string plan;
-    ExecFlags ex;  // only its cache
+    std::string cache = default_cache();
   };
   auto a = std::make_shared<Args>();
   CLI::App* st = app.add_subcommand("status", "Which of a plan's jobs have a valid result in the cache, as JSON (for other executors)");
   st->add_option("plan", a->plan, "Plan file from `compare plan`")->required();
-  st->add_option("--cache", a->ex.cache, "Cache folder")->capture_default_str();
+  st->add_option("--cache", a->cache, "Cache folder")->capture_default_str();
   return {st, [a](const Invocation&) -> int {
             const Plan p = plan_from_json(read_json(a->plan), a->plan);
-            const Cache c(a->ex.cache);
+            const Cache c(a->cache);
             json cached = json::array();
             size_t missing = 0;
             for (const Job& jb : p.jobs) {

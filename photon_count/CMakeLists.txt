@@ -1,7 +1,7 @@
 # photon_count: the photon-counting ground truth for Psi(z, r) (README.md).
 add_library(bs_photon_count
   cyl_tally.cpp batch_tally.cpp transport.cpp photon_count.cpp photon_output.cpp photon_count_method.cpp
-  resume_state.cpp)
+  reduction.cpp resume_state.cpp)
 target_link_libraries(bs_photon_count PUBLIC bs_core)
 add_executable(photon_count main.cpp)
 target_link_libraries(photon_count PRIVATE bs_photon_count)

@@ -4,7 +4,6 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <optional>
 
@@ -13,6 +12,7 @@
 #include "core/interrupt.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "reduction.h"
 #include "transport.h"
 
 namespace bs::pc {
@@ -109,19 +109,101 @@ void validate(const Scene& scene, const PhotonCountSettings& s) {
 
 namespace {
 
-// Median relative se of psi over the inner bins (j < ceil(nr/2), mean > 0); +inf if none.
-double median_rel_se(const BatchMoments& psi, int nz, int nr) {
-  std::vector<double> rel;
-  const int inner = (nr + 1) / 2;
-  for (int i = 0; i < nz; ++i)
-    for (int j = 0; j < inner; ++j) {
-      const size_t b = static_cast<size_t>(i) * nr + j;
-      if (psi.mean(b) > 0) rel.push_back(psi.se(b) / psi.mean(b));
+// The photons of a run: batches of per_batch photons from `start` up to
+// `end`, in index order.
+struct BatchPlan {
+  uint64_t start = 0, end = 0, per_batch = 0, batches = 0;
+  uint64_t todo() const { return end > start ? end - start : 0; }
+  // Photons [first, last) of batch b (counted from start).
+  std::pair<uint64_t, uint64_t> range(uint64_t b) const {
+    const uint64_t first = start + b * per_batch;
+    return {first, std::min(end, first + per_batch)};
+  }
+};
+
+// A resumed run keeps the file's batch size (and refuses another one asked for).
+BatchPlan plan_batches(const PhotonCountSettings& s, const PhotonCountState* resume) {
+  BatchPlan p;
+  p.per_batch = batch_size(s);
+  if (resume) {
+    if (s.batch_photons > 0 && s.batch_photons != resume->batch_photons)
+      throw InputError(fmt::format("resume: the file used batches of {} photons, this run asks for {}",
+                                   resume->batch_photons, s.batch_photons));
+    if (resume->batch_photons < 1) throw InputError("resume: the file's batch size is 0");
+    p.per_batch = resume->batch_photons;
+    p.start = resume->next_photon;
+  }
+  p.end = s.photons;
+  p.batches = (p.todo() + p.per_batch - 1) / p.per_batch;
+  return p;
+}
+
+// Batches traced at once: two per worker, fewer if their buffers would pass
+// ~1 GB. (Where a run stops never depends on it: see fold_wave.)
+size_t wave_size(const CylGrid& g) {
+  const int concurrency = std::max(1, tbb::this_task_arena::max_concurrency());
+  const size_t bins = static_cast<size_t>(g.nz) * g.nr, planes = static_cast<size_t>(g.nz) + 1;
+  const double buffer_bytes = 8.0 * kOrders * (static_cast<double>(bins) + 2.0 * planes);
+  return static_cast<size_t>(std::clamp(1e9 / buffer_bytes, 1.0, 2.0 * concurrency));
+}
+
+// Traces batches b0 .. b0 + nw - 1 in parallel, batch b0 + k into buffers[k];
+// one that the interrupt or the deadline cut short holds fewer photons than its range.
+void trace_wave(const PhotonTracer& tracer, const BatchPlan& plan, uint64_t b0, size_t nw,
+                std::vector<BatchTally>& buffers, Progress& progress) {
+  parallel_for(nw, [&](size_t k) {
+    BatchTally& t = buffers[k];
+    t.clear();
+    const auto [first, last] = plan.range(b0 + k);
+    uint64_t reported = 0;
+    for (uint64_t i = first; i < last; ++i) {
+      if (((i - first) & 255) == 0 && interrupted()) break;
+      if (!tracer.trace(i, t)) break;  // abandoned inside the walk: the batch stays incomplete
+      ++t.photons;
+      if (t.photons - reported >= 1024) { progress.add(t.photons - reported); reported = t.photons; }
     }
-  if (rel.empty()) return kInf;
-  const size_t k = rel.size() / 2;
-  std::nth_element(rel.begin(), rel.begin() + static_cast<long>(k), rel.end());
-  return rel[k];
+    progress.add(t.photons - reported);
+  });
+}
+
+// Why a run ends before its last batch.
+enum class Stop { None, Interrupted, TimeLimit, Converged };
+
+// Folds the wave's batches in order into `red` (and their photons into
+// `photons`), up to the first one cut short.
+Stop fold_wave(const std::vector<BatchTally>& buffers, size_t nw, const BatchPlan& plan, uint64_t b0,
+               double rel_error, BatchReduction& red, uint64_t& photons) {
+  for (size_t k = 0; k < nw; ++k) {
+    const BatchTally& t = buffers[k];
+    const auto [first, last] = plan.range(b0 + k);
+    // Only whole batches, in order: one cut short (signal, or the deadline inside a walk) ends the run.
+    if (t.photons != last - first) return interrupted() ? Stop::Interrupted : Stop::TimeLimit;
+    photons += t.photons;
+    red.add(t);
+    // Checked at fixed batch counts, so the stop does not depend on the wave size.
+    if (rel_error > 0 && red.batches() >= 16 && red.batches() % 8 == 0 && red.median_rel_se_psi() <= rel_error)
+      return Stop::Converged;
+  }
+  return Stop::None;
+}
+
+// Every batch of the plan, wave by wave, until the last one or a stop;
+// between waves it polls the interrupt flag and the time limit.
+Stop run_batches(const PhotonTracer& tracer, const BatchPlan& plan, const PhotonCountSettings& s, double t_start,
+                 BatchReduction& red, uint64_t& photons) {
+  const size_t wave = wave_size(tracer.grid());
+  std::vector<BatchTally> buffers(wave, BatchTally(tracer.grid().nz, tracer.grid().nr, s.cosine_at.size()));
+  Progress progress("photon_count", plan.todo(), s.quiet);
+  Stop stop = Stop::None;
+  for (uint64_t b0 = 0; b0 < plan.batches && stop == Stop::None; b0 += wave) {
+    const size_t nw = static_cast<size_t>(std::min<uint64_t>(wave, plan.batches - b0));
+    trace_wave(tracer, plan, b0, nw, buffers, progress);
+    stop = fold_wave(buffers, nw, plan, b0, s.rel_error, red, photons);
+    if (stop == Stop::None && interrupted()) stop = Stop::Interrupted;
+    if (stop == Stop::None && s.time_limit > 0 && now_seconds() - t_start >= s.time_limit) stop = Stop::TimeLimit;
+  }
+  progress.finish();
+  return stop;
 }
 
 }  // namespace
@@ -132,183 +214,24 @@ PhotonCountResult count_photons(const Scene& scene, const PhotonCountSettings& s
   std::optional<ThreadLimit> limit;
   if (s.threads > 0) limit.emplace(s.threads);
   const PhotonTracer tracer(scene, s, s.time_limit > 0 ? t_start + s.time_limit : 0.0);
-  const CylGrid& g = tracer.grid();
-  const size_t bins = static_cast<size_t>(g.nz) * g.nr, planes = static_cast<size_t>(g.nz) + 1;
-  uint64_t per_batch = batch_size(s);
-  if (resume) {
-    if (s.batch_photons > 0 && s.batch_photons != resume->batch_photons)
-      throw InputError(fmt::format("resume: the file used batches of {} photons, this run asks for {}",
-                                   resume->batch_photons, s.batch_photons));
-    if (resume->batch_photons < 1) throw InputError("resume: the file's batch size is 0");
-    per_batch = resume->batch_photons;
-  }
-  const uint64_t start = resume ? resume->next_photon : 0;
-  const uint64_t todo = s.photons > start ? s.photons - start : 0;
-  const uint64_t n_batches = (todo + per_batch - 1) / per_batch;
-  const size_t n_cos = s.cosine_at.size();
-
-  // Reducers, fed batch by batch in index order; those of a tally left out
-  // are empty (their state is 2 values, so the state's size depends on the tallies).
-  const Tallies& want = s.tallies;
-  const size_t n_fl = want.orders || want.direct ? kOrders * bins : 0, n_psi = want.psi ? bins : 0;
-  const size_t n_pl = want.moments ? planes : 0;
-  BatchMoments fluence(n_fl), psi(n_psi);
-  BatchMoments planes_scat(n_pl, true);  // x = M2, y = M0 of orders >= 1
-  BatchMoments planes_in(n_pl, true);    // the same for crossings at r < r_max
-  BatchMoments m0_order(kOrders * n_pl), m2_order(kOrders * n_pl);
-  BatchMoments totals(kNumTotals), cosine(n_cos, true);
-  double total_sums[kNumTotals] = {}, total_comp[kNumTotals] = {};
-
-  const int concurrency = std::max(1, tbb::this_task_arena::max_concurrency());
-  const double buffer_bytes = 8.0 * kOrders * (static_cast<double>(bins) + 2.0 * planes);
-  const size_t wave = static_cast<size_t>(std::clamp(1e9 / buffer_bytes, 1.0, 2.0 * concurrency));
-  std::vector<BatchTally> buffers(wave, BatchTally(g.nz, g.nr, n_cos));
-  std::vector<double> psi_sum(bins), m2_scat(planes), m0_scat(planes);
-  // The reducers in the order of PhotonCountState::values.
-  BatchMoments* reducers[] = {&fluence, &psi, &planes_scat, &planes_in, &m0_order, &m2_order, &totals, &cosine};
+  const BatchPlan plan = plan_batches(s, resume);
+  BatchReduction red(tracer.grid(), s.tallies, s.cosine_at.size());
   PhotonCountResult res;
   res.grid = scene.psi;
-  res.tallies = want;
+  res.tallies = s.tallies;
   res.max_collisions = s.max_collisions;
   if (resume) {
-    size_t need = 2 * kNumTotals;
-    for (const BatchMoments* m : reducers) need += m->state_size();
-    if (resume->values.size() != need)
-      throw InputError(fmt::format("resume: the file's state has {} values, this scene and settings need {}",
-                                   resume->values.size(), need));
-    const double* in = resume->values.data();
-    for (BatchMoments* m : reducers) in += m->load(in, m->state_size());
-    std::copy(in, in + kNumTotals, total_sums);
-    std::copy(in + kNumTotals, in + 2 * kNumTotals, total_comp);
+    red.load(resume->values);
     res.photons = resume->next_photon;
   }
-  Progress progress("photon_count", todo, s.quiet);
-  bool stop = false;
-
-  for (uint64_t b0 = 0; b0 < n_batches && !stop; b0 += wave) {
-    const size_t nw = static_cast<size_t>(std::min<uint64_t>(wave, n_batches - b0));
-    auto batch_range = [&](size_t k) {
-      const uint64_t first = start + (b0 + k) * per_batch;
-      return std::pair<uint64_t, uint64_t>(first, std::min(s.photons, first + per_batch));
-    };
-    parallel_for(nw, [&](size_t k) {
-      BatchTally& t = buffers[k];
-      t.clear();
-      const auto [first, last] = batch_range(k);
-      uint64_t reported = 0;
-      for (uint64_t i = first; i < last; ++i) {
-        if (((i - first) & 255) == 0 && interrupted()) break;
-        if (!tracer.trace(i, t)) break;  // abandoned inside the walk: the batch stays incomplete
-        ++t.photons;
-        if (t.photons - reported >= 1024) { progress.add(t.photons - reported); reported = t.photons; }
-      }
-      progress.add(t.photons - reported);
-    });
-    for (size_t k = 0; k < nw && !stop; ++k) {
-      const BatchTally& t = buffers[k];
-      const auto [first, last] = batch_range(k);
-      // Only whole batches, in order: one cut short (signal, or the deadline inside a walk) ends the run.
-      if (t.photons != last - first) {
-        if (interrupted()) res.interrupted = true;
-        else res.time_limit_reached = true;
-        stop = true;
-        break;
-      }
-      const double n = static_cast<double>(t.photons);
-      res.photons += t.photons;
-      fluence.add(t.fluence.data(), nullptr, n);  // (a no-op when empty)
-      if (want.psi) {
-        for (size_t b = 0; b < bins; ++b) psi_sum[b] = t.fluence[bins + b] + t.fluence[2 * bins + b] +
-                                                     t.fluence[3 * bins + b] + t.fluence[4 * bins + b];
-        psi.add(psi_sum.data(), nullptr, n);
-      }
-      if (want.moments) {
-        for (size_t i = 0; i < planes; ++i) {
-          m0_scat[i] = m2_scat[i] = 0;
-          for (int o = 1; o < kOrders; ++o) {
-            m0_scat[i] += t.m0[o * planes + i];
-            m2_scat[i] += t.m2[o * planes + i];
-          }
-        }
-        planes_scat.add(m2_scat.data(), m0_scat.data(), n);
-        planes_in.add(t.m2_in.data(), t.m0_in.data(), n);
-        m0_order.add(t.m0.data(), nullptr, n);
-        m2_order.add(t.m2.data(), nullptr, n);
-      }
-      double batch_totals[kNumTotals];
-      for (int q = 0; q < kNumTotals; ++q) batch_totals[q] = t.total(q);
-      totals.add(batch_totals, nullptr, n);
-      for (int q = 0; q < kNumTotals; ++q) {  // Neumaier, as within the batches
-        const double a = total_sums[q], b = batch_totals[q], c = a + b;
-        total_comp[q] += std::abs(a) >= std::abs(b) ? (a - c) + b : (b - c) + a;
-        total_sums[q] = c;
-      }
-      cosine.add(t.cos_wc.data(), t.cos_w.data(), n);
-      // Checked at fixed batch counts, so the stop does not depend on the wave size.
-      if (s.rel_error > 0 && psi.batches() >= 16 && psi.batches() % 8 == 0 &&
-          median_rel_se(psi, g.nz, g.nr) <= s.rel_error)
-        stop = true;
-    }
-    if (!stop && interrupted()) res.interrupted = stop = true;
-    if (!stop && s.time_limit > 0 && now_seconds() - t_start >= s.time_limit) res.time_limit_reached = stop = true;
-  }
-  progress.finish();
-  res.batches = totals.batches();  // every reducer sees the same batches
+  const Stop stop = run_batches(tracer, plan, s, t_start, red, res.photons);
+  res.interrupted = stop == Stop::Interrupted;
+  res.time_limit_reached = stop == Stop::TimeLimit;
+  res.batches = red.batches();
   res.state.next_photon = res.photons;
-  res.state.batch_photons = per_batch;
-  for (const BatchMoments* m : reducers) m->save(res.state.values);
-  res.state.values.insert(res.state.values.end(), total_sums, total_sums + kNumTotals);
-  res.state.values.insert(res.state.values.end(), total_comp, total_comp + kNumTotals);
-
-  // Per photon, per unit volume for the fluence.
-  auto fill = [](Tally& out, const BatchMoments& m, size_t offset, size_t n, auto scale) {
-    out.mean.resize(n);
-    out.se.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      out.mean[i] = m.mean(offset + i) * scale(i);
-      out.se[i] = m.se(offset + i) * scale(i);
-    }
-  };
-  auto per_volume = [&](size_t b) { return 1.0 / g.volume(static_cast<int>(b % g.nr)); };
-  auto one = [](size_t) { return 1.0; };
-  for (int o = 0; o < kOrders; ++o) {
-    if (o == 0 ? want.direct : want.orders) fill(res.order[o], fluence, o * bins, bins, per_volume);
-    if (want.moments) {
-      fill(res.M0_order[o], m0_order, o * planes, planes, one);
-      fill(res.M2_order[o], m2_order, o * planes, planes, one);
-    }
-  }
-  if (want.psi) fill(res.psi, psi, 0, bins, per_volume);
-  if (want.moments) {
-    fill(res.M2, planes_scat, 0, planes, one);
-    fill(res.M2_in, planes_in, 0, planes, one);
-  }
-  auto fill_pair = [&](Tally& m0, Tally& r2, const BatchMoments& m) {
-    for (Tally* t : {&m0, &r2}) t->mean.resize(planes), t->se.resize(planes);
-    for (size_t i = 0; i < planes; ++i) {
-      m0.mean[i] = m.mean_y(i);
-      m0.se[i] = m.se_y(i);
-      r2.mean[i] = m.ratio(i);
-      r2.se[i] = m.ratio_se(i);
-    }
-  };
-  if (want.moments) {
-    fill_pair(res.M0, res.r2, planes_scat);
-    fill_pair(res.M0_in, res.r2_in, planes_in);
-  }
-  res.totals_mean.resize(kNumTotals);
-  res.totals_se.resize(kNumTotals);
-  for (int q = 0; q < kNumTotals; ++q) {
-    // Plain sums / N keep the energy balance exact to rounding.
-    res.totals_mean[q] = res.photons ? (total_sums[q] + total_comp[q]) / static_cast<double>(res.photons) : 0.0;
-    res.totals_se[q] = totals.se(q);
-  }
-  res.mean_cosine.mean.resize(n_cos);
-  res.mean_cosine.se.resize(n_cos);
-  for (size_t k = 0; k < n_cos; ++k) {
-    res.mean_cosine.mean[k] = cosine.ratio(k);
-    res.mean_cosine.se[k] = cosine.ratio_se(k);
-  }
+  res.state.batch_photons = plan.per_batch;
+  red.save(res.state.values);
+  red.fill(res, res.photons);
   res.seconds = now_seconds() - t_start;
   return res;
 }

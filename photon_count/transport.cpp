@@ -98,9 +98,80 @@ double PhotonTracer::flight(double h0, double mu, double col) const {
   return dp.invert_column(h0, mu, col);
 }
 
+// The steps of trace() are inline (declared private in transport.h, used only
+// here) so that the walk compiles as one loop, as it did before the split:
+// out of line, the weight would go through memory at every collision.
 namespace {
 constexpr uint64_t kPollEvery = 4096;  // collisions between polls of the interrupt flag and the clock (~50 us)
 }  // namespace
+
+inline bool PhotonTracer::clip_to_world(const Vec3& p, const Vec3& d, double& t) const {
+  if (!(world_r2_ > 0)) return false;
+  // Distance to the world sphere from inside, in the form without cancellation.
+  const double b = dot(p, d), c = std::min(0.0, dot(p, p) - world_r2_), q = std::sqrt(b * b - c);
+  const double t_exit = b > 0 ? -c / (b + q) : q - b;
+  if (t <= t_exit) return false;
+  t = t_exit;
+  return true;
+}
+
+inline void PhotonTracer::score_flight(int k, const Vec3& p, const Vec3& d, double t, double w, double path,
+                                size_t& next_cos, BatchTally& tally) const {
+  // Only what the requested tallies read: no scoring at all of a direct
+  // piece when neither direct nor moments are asked for.
+  const bool fluence = k == 0 ? tallies_.direct : tallies_.psi || tallies_.orders;
+  if (fluence || tallies_.moments)
+    score_piece(grid_, p, d, t, w, fluence ? tally.fluence_of(k) : nullptr,
+                tallies_.moments ? tally.m0_of(k) : nullptr, tally.m2_of(k),
+                k > 0 ? tally.m0_in.data() : nullptr, tally.m2_in.data(), tally.scratch);
+  const size_t n_cos = cosine_at_.size();
+  while (next_cos < n_cos && cosine_at_[next_cos] < path + t) {
+    if (cosine_at_[next_cos] >= path) {
+      tally.cos_w[next_cos] += w;
+      tally.cos_wc[next_cos] += w * d.z;
+    }
+    ++next_cos;
+  }
+}
+
+inline Total PhotonTracer::escape_total(double mu) const {
+  // Leaves for good: a slab is convex and the flight is straight.
+  if (mu > 0 && std::isfinite(density_.h_max)) return kEscapedZ1;
+  if (mu < 0 && std::isfinite(density_.h_min)) return kEscapedZ0;
+  return kEscapedElsewhere;
+}
+
+inline bool PhotonTracer::absorb(Sampler& s, double& w, double* totals) const {
+  if (analog_) {
+    if (s.next() >= albedo_) { totals[kAbsorbed] += w; return false; }
+    return true;
+  }
+  totals[kAbsorbed] += w * (1 - albedo_);
+  w *= albedo_;
+  return w > 0;  // albedo 0: all of it was absorbed above
+}
+
+inline bool PhotonTracer::roulette(Sampler& s, const Vec3& p, double& w, double* totals) const {
+  if (w < rr_weight_) {
+    if (s.next() >= rr_survival_) { totals[kRouletteKilled] += w; return false; }
+    const double w_new = w / rr_survival_;
+    totals[kRouletteGained] += w_new - w;
+    w = w_new;
+  }
+  const double r2 = p.x * p.x + p.y * p.y;
+  if (!far_roulette_ || !(p.z < 0 || p.z > grid_.z_max || r2 > grid_.r_max2)) return true;
+  const double oz = std::max({0.0, -p.z, p.z - grid_.z_max});
+  const double orr = std::max(0.0, std::sqrt(r2) - grid_.r_max);
+  const double out2 = oz * oz + orr * orr;
+  if (!(out2 > margin2_)) return true;
+  const double target = beam_.power() * std::exp((std::sqrt(out2) - margin_) * inv_far_length_);
+  if (w < target) {
+    if (s.next() * target >= w) { totals[kRouletteKilled] += w; return false; }
+    totals[kRouletteGained] += target - w;
+    w = target;
+  }
+  return true;
+}
 
 bool PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
   Sampler s(seed_, index, 0);
@@ -122,7 +193,6 @@ bool PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
   uint64_t order = 0;
   double path = 0;  // path length travelled so far, length
   size_t next_cos = 0;
-  const size_t n_cos = cosine_at_.size();
   uint64_t next_check = std::min(kPollEvery, max_collisions_);  // collision count of the next poll or the cap
   for (;;) {
     const int k = static_cast<int>(std::min<uint64_t>(order, kOrders - 1));
@@ -131,45 +201,14 @@ bool PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
     // Optical depth to the next collision; 1 - u is exact for u = k 2^-53, so log needs no log1p.
     const double tau = -std::log(1.0 - s.next());
     double t = flight(h0, mu, tau * inv_sigma_t_);
-    bool left_world = false;
-    if (world_r2_ > 0) {
-      // Distance to the world sphere from inside, in the form without cancellation.
-      const double b = dot(p, d), c = std::min(0.0, dot(p, p) - world_r2_), q = std::sqrt(b * b - c);
-      const double t_exit = b > 0 ? -c / (b + q) : q - b;
-      if (!(t <= t_exit)) t = t_exit, left_world = true;
-    }
-    // Only what the requested tallies read: no scoring at all of a direct
-    // piece when neither direct nor moments are asked for.
-    const bool fluence = k == 0 ? tallies_.direct : tallies_.psi || tallies_.orders;
-    if (fluence || tallies_.moments)
-      score_piece(grid_, p, d, t, w, fluence ? tally.fluence_of(k) : nullptr,
-                  tallies_.moments ? tally.m0_of(k) : nullptr, tally.m2_of(k),
-                  k > 0 ? tally.m0_in.data() : nullptr, tally.m2_in.data(), tally.scratch);
-    while (next_cos < n_cos && cosine_at_[next_cos] < path + t) {
-      if (cosine_at_[next_cos] >= path) {
-        tally.cos_w[next_cos] += w;
-        tally.cos_wc[next_cos] += w * d.z;
-      }
-      ++next_cos;
-    }
+    const bool left_world = clip_to_world(p, d, t);
+    score_flight(k, p, d, t, w, path, next_cos, tally);
     if (left_world) { totals[kEscapedElsewhere] += w; return true; }
-    if (!std::isfinite(t)) {
-      // Leaves for good: a slab is convex and the flight is straight.
-      if (mu > 0 && std::isfinite(density_.h_max)) totals[kEscapedZ1] += w;
-      else if (mu < 0 && std::isfinite(density_.h_min)) totals[kEscapedZ0] += w;
-      else totals[kEscapedElsewhere] += w;
-      return true;
-    }
+    if (!std::isfinite(t)) { totals[escape_total(mu)] += w; return true; }
     path += t;
     p += d * t;
     totals[kCollisions] += 1;
-    if (analog_) {
-      if (s.next() >= albedo_) { totals[kAbsorbed] += w; return true; }
-    } else {
-      totals[kAbsorbed] += w * (1 - albedo_);
-      w *= albedo_;
-      if (!(w > 0)) return true;  // albedo 0: all of it was absorbed above
-    }
+    if (!absorb(s, w, totals)) return true;
     if (max_order_ > 0 && order >= max_order_) { totals[kKilledMaxOrder] += w; return true; }
     if (order + 1 >= next_check) {  // order + 1 = collisions so far
       if (order + 1 >= max_collisions_) {
@@ -180,26 +219,7 @@ bool PhotonTracer::trace(uint64_t index, BatchTally& tally) const {
       if (interrupted() || (deadline_ > 0 && now_seconds() >= deadline_)) return false;
       next_check = std::min(next_check + kPollEvery, max_collisions_);
     }
-    if (w < rr_weight_) {
-      if (s.next() >= rr_survival_) { totals[kRouletteKilled] += w; return true; }
-      const double w_new = w / rr_survival_;
-      totals[kRouletteGained] += w_new - w;
-      w = w_new;
-    }
-    const double r2 = p.x * p.x + p.y * p.y;
-    if (far_roulette_ && (p.z < 0 || p.z > grid_.z_max || r2 > grid_.r_max2)) {
-      const double oz = std::max({0.0, -p.z, p.z - grid_.z_max});
-      const double orr = std::max(0.0, std::sqrt(r2) - grid_.r_max);
-      const double out2 = oz * oz + orr * orr;
-      if (out2 > margin2_) {
-        const double target = beam_.power() * std::exp((std::sqrt(out2) - margin_) * inv_far_length_);
-        if (w < target) {
-          if (s.next() * target >= w) { totals[kRouletteKilled] += w; return true; }
-          totals[kRouletteGained] += target - w;
-          w = target;
-        }
-      }
-    }
+    if (!roulette(s, p, w, totals)) return true;
     d = scatter(d, s);
     ++order;
   }

@@ -37,6 +37,21 @@ class PhotonTracer {
   // Distance to column density `col` (length) from layer coordinate h0 along
   // slope mu: core's invert_column, with the constant-density case inlined.
   double flight(double h0, double mu, double col) const;
+  // The steps of trace(), in its order. Each returns false where the photon
+  // ends (its weight tallied in the total that ends it); w is its weight (W).
+  // Shortens the flight t to the world sphere; true if it leaves the world there.
+  bool clip_to_world(const Vec3& p, const Vec3& d, double& t) const;
+  // The flight p + d s, s in [0, t], of light scattered k times, into the
+  // tallies asked for, and the mean-cosine diagnostic at the path lengths
+  // (path travelled before it) it passes; next_cos is the next one.
+  void score_flight(int k, const Vec3& p, const Vec3& d, double t, double w, double path, size_t& next_cos,
+                    BatchTally& tally) const;
+  // The total a flight along slope mu that never collides escapes into.
+  Total escape_total(double mu) const;
+  // Absorption at a collision: weight (w *= albedo) or analog.
+  bool absorb(Sampler& s, double& w, double* totals) const;
+  // Weight roulette, then distance roulette far outside the grid.
+  bool roulette(Sampler& s, const Vec3& p, double& w, double* totals) const;
 
   const Scene& scene_;
   const BeamLight& beam_;

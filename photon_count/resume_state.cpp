@@ -34,20 +34,14 @@ uint64_t parse_count(const Image& img, const std::string& k) {
 
 }  // namespace
 
-std::string settings_key(const PhotonCountSettings& s) {
-  // Doubles at full precision (the json library writes them round-trip exact).
-  const nlohmann::json j = {{"absorption", s.absorption == Absorption::Analog ? "analog" : "weight"},
-                            {"roulette_weight", s.roulette_weight},
-                            {"roulette_survival", s.roulette_survival},
-                            {"far_roulette", s.far_roulette},
-                            {"roulette_margin", s.roulette_margin},
-                            {"far_length", s.far_length},
-                            {"world_radius", s.world_radius},
-                            {"max_order", s.max_order},
-                            {"max_collisions", s.max_collisions},
-                            {"cosine_at", s.cosine_at}};
-  return j.dump();
-}
+// The JSON of the settings, in this file only: the options that change the
+// numbers, by their field names (doubles at full precision: the json library
+// writes them round-trip exact). The macro's from_json is not used.
+NLOHMANN_JSON_SERIALIZE_ENUM(Absorption, {{Absorption::Weight, "weight"}, {Absorption::Analog, "analog"}})
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PhotonCountSettings, absorption, roulette_weight, roulette_survival, far_roulette,
+                                   roulette_margin, far_length, world_radius, max_order, max_collisions, cosine_at)
+
+std::string settings_key(const PhotonCountSettings& s) { return nlohmann::json(s).dump(); }
 
 void add_resume_state(Image& img, const PhotonCountResult& r, const PhotonCountSettings& s) {
   const size_t page = static_cast<size_t>(img.width) * img.height;

@@ -124,7 +124,8 @@ struct PhotonCountSettings {
 // interrupted or finished run leaves for --resume. Photons [0, next_photon)
 // are in it, in batches of batch_photons (the last one may be shorter if the
 // run was finished); `values` holds every reducer's running sums in the fixed
-// order of count_photons (its size depends only on the grid and cosine_at).
+// order of BatchReduction (reduction.h; its size depends on the grid, the
+// tallies and cosine_at).
 // Continuing from it gives bit for bit what one run over the same photons gives.
 struct PhotonCountState {
   uint64_t next_photon = 0;

@@ -34,13 +34,13 @@ struct Case {
 };
 
 inline nlohmann::json base_json() {
-  return nlohmann::json::parse(R"({
-    "medium": {"sigma_t": 1.0, "albedo": 0.5},
-    "phase": {"type": "gaussian", "B": 0.1},
-    "beams": [{"position": [-2, 0, 0], "direction": [1, 0, 0], "B_l": 0.01, "power": 1.0}],
-    "camera": {"position": [0, 0, 4], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_deg": 60, "width": 8, "height": 6},
-    "psi": {"beam": 0, "z_max": 4, "nz": 8, "r_max": 1, "nr": 6}
-  })");
+  using J = nlohmann::json;
+  const J beam = {{"position", {-2, 0, 0}}, {"direction", {1, 0, 0}}, {"B_l", 0.01}, {"power", 1.0}};
+  const J camera = {{"position", {0, 0, 4}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}},
+                    {"fov_deg", 60},         {"width", 8},          {"height", 6}};
+  return {{"medium", {{"sigma_t", 1.0}, {"albedo", 0.5}}}, {"phase", {{"type", "gaussian"}, {"B", 0.1}}},
+          {"beams", J::array({beam})}, {"camera", camera},
+          {"psi", {{"beam", 0}, {"z_max", 4}, {"nz", 8}, {"r_max", 1}, {"nr", 6}}}};
 }
 
 inline Scene make_scene(const std::vector<std::string>& sets) {

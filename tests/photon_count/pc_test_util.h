@@ -1,13 +1,18 @@
 #pragma once
 // Small helpers shared by the photon_count tests.
+#include <sys/wait.h>
+
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <thread>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "core/fileio.h"
 #include "core/interrupt.h"
 #include "core/scene.h"
 #include "photon_count/photon_count.h"
@@ -67,6 +72,32 @@ inline void check_z(const std::vector<double>& x, const std::vector<double>& se,
   const bs::test::ZTestResult z = bs::test::z_test(x, se, e, {}, 1e-3, 1e-15);
   INFO(what << ": " << z.message);
   CHECK(z.pass);
+}
+
+// What the command-line tests share: a folder of their own under the build's
+// test_tmp with the scene written into it, and the photon_count of this build.
+struct ToolFolder {
+  std::filesystem::path dir;
+  std::string scene;  // dir/scene.json
+  std::string exe;    // the photon_count binary
+  std::string file(const std::string& name) const { return (dir / name).string(); }
+};
+
+inline ToolFolder tool_folder(const std::string& name, const nlohmann::json& scene) {
+  ToolFolder t;
+  t.dir = std::filesystem::path(BS_BINARY_DIR) / "test_tmp" / name;
+  std::filesystem::create_directories(t.dir);
+  t.scene = t.file("scene.json");
+  atomic_write_text(t.scene, scene.dump());
+  t.exe = std::string(BS_BINARY_DIR) + "/photon_count/photon_count";
+  REQUIRE(std::filesystem::exists(t.exe));
+  return t;
+}
+
+// Runs cmd through the shell: its exit status, -1 if it did not exit.
+inline int run_shell(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
 }  // namespace bs::pc::pct

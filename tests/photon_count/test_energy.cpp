@@ -31,37 +31,42 @@ void check_finite_and_balanced(const PhotonCountResult& r) {
   CHECK(std::abs(r.energy_balance()) <= 1e-13 * r.total("launched"));
 }
 
+// Runs `photons` of sc with weight and with analog absorption; each result
+// must be finite and balanced, then pass check(r).
+template <class Check>
+void for_both_absorptions(const Scene& sc, uint64_t photons, Check check) {
+  for (Absorption a : {Absorption::Weight, Absorption::Analog}) {
+    INFO((a == Absorption::Weight ? "weight" : "analog") << " absorption");
+    PhotonCountSettings s;
+    s.photons = photons;
+    s.absorption = a;
+    const PhotonCountResult r = count_photons(sc, s);
+    check_finite_and_balanced(r);
+    check(r);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("energy balance in a slab, weight and analog absorption", "[photon_count][energy]") {
   const Scene sc = pct::scene_from(slab_scene(0.95, {{"type", "henyey_greenstein"}, {"g", 0.9}}));
-  for (Absorption a : {Absorption::Weight, Absorption::Analog}) {
-    PhotonCountSettings s;
-    s.photons = 20000;
-    s.absorption = a;
-    const PhotonCountResult r = count_photons(sc, s);
-    check_finite_and_balanced(r);
+  for_both_absorptions(sc, 20000, [](const PhotonCountResult& r) {
     CHECK(r.total("launched") == 1.0);
     CHECK(r.total("escaped_z1") > 0.3);
     CHECK(r.total("escaped_z0") > 0.0);
     CHECK(r.total("escaped_elsewhere") == 0.0);
-  }
+  });
 }
 
 TEST_CASE("albedo 0: only the direct light, transmission exp(-tau) exactly", "[photon_count][energy]") {
   const Scene sc = pct::scene_from(slab_scene(0.0, {{"type", "isotropic"}}, 2.0));
-  for (Absorption a : {Absorption::Weight, Absorption::Analog}) {
-    PhotonCountSettings s;
-    s.photons = 50000;
-    s.absorption = a;
-    const PhotonCountResult r = count_photons(sc, s);
-    check_finite_and_balanced(r);
+  for_both_absorptions(sc, 50000, [](const PhotonCountResult& r) {
     for (double v : r.psi.mean) CHECK(v == 0.0);
     CHECK(r.total("escaped_z0") == 0.0);
     const auto z = bs::test::z_test({r.total("escaped_z1")}, {r.total_se("escaped_z1")}, {std::exp(-2.0)});
     INFO(z.message);
     CHECK(z.pass);
-  }
+  });
 }
 
 TEST_CASE("albedo 1 in an unbounded medium ends by unbiased roulette, finite everywhere", "[photon_count][energy]") {

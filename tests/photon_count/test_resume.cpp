@@ -2,10 +2,7 @@
 // equals one uninterrupted run over the same photons bit for bit, for any
 // thread count, also through the EXR file; a state from another scene, seed,
 // option set or batch size is refused with an InputError.
-#include <sys/wait.h>
-
 #include <catch2/catch.hpp>
-#include <cstdlib>
 #include <filesystem>
 
 #include "core/error.h"
@@ -177,21 +174,15 @@ TEST_CASE("a resume file of another scene, seed, option set or batch size is ref
 TEST_CASE("photon_count tool: --resume continues a file to the uninterrupted result; a mismatch exits 2",
           "[photon_count][resume][cli]") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(BS_BINARY_DIR) / "test_tmp" / "photon_count_resume_cli";
-  fs::create_directories(dir);
-  const std::string scene = (dir / "scene.json").string();
-  atomic_write_text(scene, nlohmann::json({{"medium", {{"sigma_t", 1.0}, {"albedo", 0.9}}},
-                                           {"phase", {{"type", "henyey_greenstein"}, {"g", 0.6}}},
-                                           {"beams", pct::pencil_beam()},
-                                           {"psi", {{"z_max", 4}, {"nz", 8}, {"r_max", 1}, {"nr", 5}}}})
-                               .dump());
-  const std::string exe = std::string(BS_BINARY_DIR) + "/photon_count/photon_count";
-  REQUIRE(fs::exists(exe));
+  const pct::ToolFolder tool =
+      pct::tool_folder("photon_count_resume_cli", {{"medium", {{"sigma_t", 1.0}, {"albedo", 0.9}}},
+                                                   {"phase", {{"type", "henyey_greenstein"}, {"g", 0.6}}},
+                                                   {"beams", pct::pencil_beam()},
+                                                   {"psi", {{"z_max", 4}, {"nz", 8}, {"r_max", 1}, {"nr", 5}}}});
   auto run = [&](const std::string& args) {
-    const int rc = std::system((exe + " " + scene + " --batch 500 --quiet " + args + " 2>/dev/null").c_str());
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    return pct::run_shell(tool.exe + " " + tool.scene + " --batch 500 --quiet " + args + " 2>/dev/null");
   };
-  const std::string d = dir.string() + "/";
+  const std::string d = tool.dir.string() + "/";
   REQUIRE(run("--seed 4 --photons 3000 --threads 1 --out " + d + "part.exr") == 0);
   REQUIRE(run("--seed 4 --photons 7000 --threads 2 --resume " + d + "part.exr --out " + d + "resumed.exr") == 0);
   REQUIRE(run("--seed 4 --photons 7000 --threads 1 --out " + d + "full.exr") == 0);

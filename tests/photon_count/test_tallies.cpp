@@ -3,10 +3,7 @@
 // numbers), for any thread count and across a resume; what it left out is
 // absent from the output, and the readers of photon_output.h refuse it with
 // the name of the missing tally; bad lists are refused (exit 2 from the tool).
-#include <sys/wait.h>
-
 #include <catch2/catch.hpp>
-#include <cstdlib>
 #include <filesystem>
 
 #include "core/error.h"
@@ -73,11 +70,6 @@ void check_against_full(const PhotonCountResult& r, const PhotonCountResult& ful
     CHECK(r.r2_in.mean.empty());
     CHECK(r.M2_order[0].mean.empty());
   }
-}
-
-int run(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
 }  // namespace
@@ -163,13 +155,11 @@ TEST_CASE("resume keeps the tallies: continued equals uninterrupted, another --t
 
 TEST_CASE("photon_count --tally: files, metadata, and exit 2 for bad lists", "[photon_count][tally][cli]") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(BS_BINARY_DIR) / "test_tmp" / "photon_count_tally";
-  fs::create_directories(dir);
-  const std::string scene = (dir / "scene.json").string(), out = (dir / "out.exr").string();
-  atomic_write_text(scene, scene_json().dump());
-  const std::string exe = std::string(BS_BINARY_DIR) + "/photon_count/photon_count";
-  REQUIRE(fs::exists(exe));
-  const std::string base = exe + " " + scene + " --seed 5 --quiet --batch 500 ";
+  const pct::ToolFolder tool = pct::tool_folder("photon_count_tally", scene_json());
+  const fs::path& dir = tool.dir;
+  const std::string out = tool.file("out.exr");
+  const std::string base = tool.exe + " " + tool.scene + " --seed 5 --quiet --batch 500 ";
+  const auto run = pct::run_shell;
   REQUIRE(run(base + "--photons 3000 --out " + out) == 0);
   REQUIRE(fs::exists(dir / "out.csv"));
   const Image full = read_exr(out);

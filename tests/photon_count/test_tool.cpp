@@ -1,10 +1,6 @@
 // The Method interface and the command-line tool: channel names, metadata and
 // the files beside the EXR (the contract with compare and narrowbeam).
-#include <sys/wait.h>
-
 #include <catch2/catch.hpp>
-#include <cstdlib>
-#include <filesystem>
 #include <fstream>
 
 #include "core/fileio.h"
@@ -27,11 +23,6 @@ json scene_json() {
 const std::vector<std::string> kChannels = {"psi",    "psi.var",    "order1",     "order1.var",
                                             "order2", "order2.var", "order3",     "order3.var",
                                             "order4plus", "order4plus.var", "direct", "direct.var"};
-
-int run(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
 
 }  // namespace
 
@@ -59,28 +50,26 @@ TEST_CASE("photon_count as a Method", "[photon_count][method]") {
 }
 
 TEST_CASE("photon_count tool writes EXR, JSON and CSV; bad input exits 2", "[photon_count][cli]") {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(BS_BINARY_DIR) / "test_tmp" / "photon_count";
-  fs::create_directories(dir);
-  const std::string scene = (dir / "scene.json").string(), out = (dir / "out.exr").string();
-  atomic_write_text(scene, scene_json().dump());
-  const std::string exe = std::string(BS_BINARY_DIR) + "/photon_count/photon_count";
-  REQUIRE(fs::exists(exe));
+  const pc::pct::ToolFolder tool = pc::pct::tool_folder("photon_count", scene_json());
+  const std::string& exe = tool.exe;
+  const std::string& scene = tool.scene;
+  const std::string out = tool.file("out.exr");
+  const auto run = pc::pct::run_shell;
   CHECK(run(exe + " " + scene + " --photons 4000 --seed 3 --threads 2 --quiet --set psi.nz=8 --out " + out) == 0);
   const Image img = read_exr(out);
   CHECK(img.width == 6);
   CHECK(img.height == 8);
   for (const auto& c : kChannels) CHECK(img.channel_index(c) >= 0);
   CHECK(img.meta.at("samples") == "4000");
-  const json j = json::parse(read_text_file((dir / "out.json").string()));
+  const json j = json::parse(read_text_file(tool.file("out.json")));
   CHECK(j["photons"] == 4000);
   CHECK(j["scene"]["psi"]["nz"] == 8);
   CHECK(j["moments"]["z"].size() == 9);
   CHECK(std::abs(j["totals"]["energy_balance_residual"].get<double>()) < 1e-12);
-  std::ifstream csv(dir / "out.csv");
+  std::ifstream csv(tool.file("out.csv"));
   int lines = 0;
   for (std::string l; std::getline(csv, l);) ++lines;
   CHECK(lines == 1 + 9);
   CHECK(run(exe + " " + scene + " --photons 10 --quiet --set medium.albedo=2 --out " + out + " 2>/dev/null") == 2);
-  CHECK(run(exe + " " + (dir / "missing.json").string() + " --quiet --out " + out + " 2>/dev/null") == 2);
+  CHECK(run(exe + " " + tool.file("missing.json") + " --quiet --out " + out + " 2>/dev/null") == 2);
 }

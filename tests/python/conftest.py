@@ -6,7 +6,8 @@ images of a beam seen from the side, a noisy reference with a ".var" channel,
 three methods with known distortions at three budgets, path tracer
 convergence rows, and results rows whose numbers are computed here from the
 arrays with the contract's formulas. Tests compare the report against these
-rows.
+rows; the fixtures that hold such folders are the tests' own
+(test_reports.py, test_reports_error.py, through test_reports_fixtures.py).
 """
 from __future__ import annotations
 
@@ -17,7 +18,6 @@ import warnings
 import zlib
 
 import numpy as np
-import pytest
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 if ROOT not in sys.path:
@@ -142,17 +142,6 @@ def make_compare_folder(root: str, name: str = "fixture sweep", sigma_s_values=(
             f.write(",".join("" if v is None else (str(v).lower() if isinstance(v, bool) else str(v)) for v in vals)
                     + "\n")
     return {"folder": root, "rows": rows}
-
-
-@pytest.fixture(scope="session")
-def compare_folder(tmp_path_factory):
-    return make_compare_folder(str(tmp_path_factory.mktemp("cmp") / "out"))
-
-
-@pytest.fixture(scope="session")
-def paper_folder(tmp_path_factory):
-    return make_compare_folder(str(tmp_path_factory.mktemp("paper") / "out"), name="paper", sigma_s_values=(0.95,),
-                               noise=0.01)
 
 
 def pytest_configure(config):

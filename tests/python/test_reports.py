@@ -33,7 +33,7 @@ NUM_FIELDS = ("rel_rms", "rel_rms_se", "noise_floor", "max_rel", "p95_rel", "wal
               "reference_time_s", "error", "timing_repeats")
 @pytest.fixture(scope="session")
 def compare_folder(tmp_path_factory):
-    """conftest's fixture folder with today's fields (a folder of its own: conftest's stays as written)."""
+    """A make_compare_folder folder with today's fields (test_reports_fixtures.make_folder)."""
     return make_folder(str(tmp_path_factory.mktemp("cmp_new") / "out"))
 
 

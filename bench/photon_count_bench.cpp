@@ -22,8 +22,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 
+#include "core/fileio.h"
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "core/rng.h"
@@ -127,88 +127,106 @@ struct Config {
   std::vector<std::vector<double>> eff_m0;  // per round, per plane: M0 (empty without moments)
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"bench_photon_count: efficiency per bin of photon_count against an analog collision estimator"};
-  uint64_t photons = 2000000, analog_photons = 0;
+struct Options {
+  uint64_t photons = 2000000, analog_photons = 0;  // analog 0 = photons
   int threads = 2, rounds = 3;
   std::string absorption = "weight", csv;
   std::vector<std::string> sets;
-  app.add_option("--photons", photons, "Photons per photon_count run")->capture_default_str();
-  app.add_option("--analog-photons", analog_photons, "Photons of the analog baseline (0 = --photons)");
-  app.add_option("--threads", threads, "Worker threads")->capture_default_str();
-  app.add_option("--rounds", rounds, "Rounds of every configuration, alternated")->capture_default_str();
-  app.add_option("--absorption", absorption, "weight | analog (photon_count's)")
-      ->check(CLI::IsMember({"weight", "analog"}));
-  app.add_option("--set", sets, "Override a scene field");
-  app.add_option("--csv", csv, "Write the efficiency of every bin (last round) to this file");
-  CLI11_PARSE(app, argc, argv);
-  if (analog_photons == 0) analog_photons = photons;
+};
+
+// The issue's scene (see the top of this file), with --set overrides.
+bs::Scene bench_scene(const std::vector<std::string>& sets) {
   const nlohmann::json j = {
       {"name", "photon_count benchmark (issue 4)"},
       {"medium", {{"sigma_t", 1.0}, {"albedo", 0.95}, {"slab", {{"z0", 0.0}, {"z1", 10.0}}}}},
       {"phase", {{"type", "henyey_greenstein"}, {"g", 0.9}}},
       {"beams", {{{"position", {0, 0, 0}}, {"direction", {0, 0, 1}}, {"B_l", 0}, {"power", 1}}}},
       {"psi", {{"beam", 0}, {"z_max", 10}, {"nz", 100}, {"r_max", 5}, {"nr", 100}}}};
-  const bs::Scene scene = bs::parse_scene(j, "bench", ".", sets);
-  const bs::ThreadLimit limit(threads);
-  std::vector<Config> configs = {{"full (default)", "all"},
-                                 {"--tally psi", "psi"},
-                                 {"--tally moments", "moments"},
-                                 {"--tally direct (~bare walk)", "direct"},
-                                 {"analog collision baseline", nullptr}};
-  std::vector<double> last_psi, last_m0;  // the full run's of this round
+  return bs::parse_scene(j, "bench", ".", sets);
+}
+
+// What one configuration's run estimated.
+struct Estimate {
+  bs::pc::Tally psi, m0;
+  uint64_t photons = 0;
+  double collisions = 0;  // per photon (photon_count only)
+};
+
+Estimate run_config(const Config& c, const bs::Scene& scene, const Options& o, uint64_t seed) {
+  Estimate e;
+  if (!c.tally) {
+    e.photons = o.analog_photons;
+    e.psi = analog_collision_psi(scene, e.photons, seed);
+    return e;
+  }
+  bs::pc::PhotonCountSettings s;
+  s.photons = e.photons = o.photons;
+  s.threads = o.threads;
+  s.seed = seed;
+  s.tallies = bs::pc::Tallies::parse(c.tally);
+  s.absorption = o.absorption == "analog" ? bs::pc::Absorption::Analog : bs::pc::Absorption::Weight;
+  bs::pc::PhotonCountResult r = bs::pc::count_photons(scene, s);
+  e.collisions = r.total("collisions");
+  e.psi = std::move(r.psi);
+  e.m0 = std::move(r.M0);
+  return e;
+}
+
+// Every configuration once per round, alternated, the same seed in a round.
+// Returns whether --tally psi and --tally moments gave the full run's psi and
+// M0 bit for bit; last_psi is the full run's psi of the last round.
+bool run_rounds(std::vector<Config>& configs, const bs::Scene& scene, const Options& o, std::vector<double>& last_psi) {
+  std::vector<double> last_m0;  // the full run's of this round
   bool identical = true;
-  for (int round = 0; round < rounds; ++round) {
+  for (int round = 0; round < o.rounds; ++round) {
     const uint64_t seed = static_cast<uint64_t>(round + 1);
     for (Config& c : configs) {
       const double c0 = cpu_seconds(), w0 = bs::now_seconds();
-      bs::pc::Tally psi, m0;
-      uint64_t n = analog_photons;
-      double collisions = 0;
-      if (c.tally) {
-        bs::pc::PhotonCountSettings s;
-        s.photons = n = photons;
-        s.threads = threads;
-        s.seed = seed;
-        s.tallies = bs::pc::Tallies::parse(c.tally);
-        s.absorption = absorption == "analog" ? bs::pc::Absorption::Analog : bs::pc::Absorption::Weight;
-        bs::pc::PhotonCountResult r = bs::pc::count_photons(scene, s);
-        collisions = r.total("collisions");
-        psi = r.psi;
-        m0 = r.M0;
-      } else {
-        psi = analog_collision_psi(scene, n, seed);
-      }
+      const Estimate e = run_config(c, scene, o, seed);
       const double cpu = cpu_seconds() - c0, wall = bs::now_seconds() - w0;
       c.cpu.push_back(cpu);
-      c.eff.push_back(efficiency(psi, cpu));
-      c.eff_m0.push_back(efficiency(m0, cpu));
+      c.eff.push_back(efficiency(e.psi, cpu));
+      c.eff_m0.push_back(efficiency(e.m0, cpu));
       const std::string tally = c.tally ? c.tally : "";
-      if (tally == "all") last_psi = psi.mean, last_m0 = m0.mean;
-      if (tally == "psi") identical = identical && psi.mean == last_psi;
-      if (tally == "moments") identical = identical && m0.mean == last_m0;
+      if (tally == "all") last_psi = e.psi.mean, last_m0 = e.m0.mean;
+      if (tally == "psi") identical = identical && e.psi.mean == last_psi;
+      if (tally == "moments") identical = identical && e.m0.mean == last_m0;
       fmt::print("round {} {:<26}: {} photons, {:.3f} s wall, {:.3f} s CPU ({:.3f} M photons per CPU-second){}\n",
-                 round, c.name, n, wall, cpu, static_cast<double>(n) / cpu / 1e6,
-                 collisions > 0 ? fmt::format(", {:.2f} collisions/photon", collisions) : "");
+                 round, c.name, e.photons, wall, cpu, static_cast<double>(e.photons) / cpu / 1e6,
+                 e.collisions > 0 ? fmt::format(", {:.2f} collisions/photon", e.collisions) : "");
     }
   }
-  // Per bin: the median over rounds of each configuration's efficiency, then
-  // quantiles over the bins both photon_count (full) and the baseline estimate.
-  auto per_bin_median = [&](const Config& c, bool planes = false) {
-    const auto& eff = planes ? c.eff_m0 : c.eff;
-    std::vector<double> m(eff[0].size());
-    for (size_t k = 0; k < m.size(); ++k) {
-      std::vector<double> v;
-      for (const auto& e : eff) v.push_back(e[k]);
-      m[k] = quantile(v, 0.5);
-    }
-    return m;
-  };
-  const std::vector<double> e_full = per_bin_median(configs[0]), e_psi = per_bin_median(configs[1]),
-                            e_an = per_bin_median(configs[4]);
-  const std::vector<double> p_full = per_bin_median(configs[0], true), p_mom = per_bin_median(configs[2], true);
+  return identical;
+}
+
+// Per bin (or plane): the median over rounds of a configuration's efficiency.
+std::vector<double> per_bin_median(const Config& c, bool planes = false) {
+  const auto& eff = planes ? c.eff_m0 : c.eff;
+  std::vector<double> m(eff[0].size());
+  for (size_t k = 0; k < m.size(); ++k) {
+    std::vector<double> v;
+    for (const auto& e : eff) v.push_back(e[k]);
+    m[k] = quantile(v, 0.5);
+  }
+  return m;
+}
+
+void print_row(const char* name, const std::vector<double>& v) {
+  fmt::print("  {:<26} {:10.4g} {:10.4g} {:10.4g}\n", name, quantile(v, 0.25), quantile(v, 0.5), quantile(v, 0.75));
+}
+
+void print_times(const std::vector<Config>& configs, int rounds) {
+  const double cpu_full = quantile(configs[0].cpu, 0.5);
+  fmt::print("\nmedian CPU seconds over {} rounds (time relative to full):\n", rounds);
+  for (const Config& c : configs) {
+    const double t = quantile(c.cpu, 0.5);
+    fmt::print("  {:<26} {:8.3f} s  x{:.3f}\n", c.name, t, t / cpu_full);
+  }
+}
+
+// Quantiles over the bins both photon_count (full) and the baseline estimate.
+void print_psi_efficiency(const std::vector<double>& e_full, const std::vector<double>& e_psi,
+                          const std::vector<double>& e_an) {
   std::vector<double> full, psi, an, ratio_full, ratio_psi;
   size_t no_analog = 0;
   for (size_t k = 0; k < e_full.size(); ++k) {
@@ -223,24 +241,19 @@ int main(int argc, char** argv) {
     ratio_full.push_back(e_full[k] / e_an[k]);
     ratio_psi.push_back(e_psi[k] / e_an[k]);
   }
-  const double cpu_full = quantile(configs[0].cpu, 0.5);
-  fmt::print("\nmedian CPU seconds over {} rounds (time relative to full):\n", rounds);
-  for (const Config& c : configs) {
-    const double t = quantile(c.cpu, 0.5);
-    fmt::print("  {:<26} {:8.3f} s  x{:.3f}\n", c.name, t, t / cpu_full);
-  }
   fmt::print("\nefficiency per bin of psi, 1/(rel. variance x CPU s), over the {} bins both estimate "
              "({} more bins have no analog collision):\n  {:<26} {:>10} {:>10} {:>10}\n",
              full.size(), no_analog, "", "q25", "median", "q75");
-  auto row = [&](const char* name, const std::vector<double>& v) {
-    fmt::print("  {:<26} {:10.4g} {:10.4g} {:10.4g}\n", name, quantile(v, 0.25), quantile(v, 0.5), quantile(v, 0.75));
-  };
-  row("full (default)", full);
-  row("--tally psi", psi);
-  row("analog collision baseline", an);
-  row("full / analog, per bin", ratio_full);
-  row("psi / analog, per bin", ratio_psi);
-  std::vector<double> m_full, m_mom, m_ratio;  // M0 per plane, full against moments only
+  print_row("full (default)", full);
+  print_row("--tally psi", psi);
+  print_row("analog collision baseline", an);
+  print_row("full / analog, per bin", ratio_full);
+  print_row("psi / analog, per bin", ratio_psi);
+}
+
+// M0 per plane, full against moments only.
+void print_m0_efficiency(const std::vector<double>& p_full, const std::vector<double>& p_mom) {
+  std::vector<double> m_full, m_mom, m_ratio;
   for (size_t i = 0; i < p_full.size(); ++i)
     if (p_full[i] > 0 && p_mom[i] > 0) {
       m_full.push_back(p_full[i]);
@@ -248,17 +261,51 @@ int main(int argc, char** argv) {
       m_ratio.push_back(p_mom[i] / p_full[i]);
     }
   fmt::print("\nefficiency per plane of M0 (scattered light, whole plane; the same numbers in both runs):\n");
-  row("full (default)", m_full);
-  row("--tally moments", m_mom);
-  row("moments / full, per plane", m_ratio);
+  print_row("full (default)", m_full);
+  print_row("--tally moments", m_mom);
+  print_row("moments / full, per plane", m_ratio);
+}
+
+void write_csv(const std::string& path, int nr, const std::vector<double>& psi, const std::vector<double>& e_full,
+               const std::vector<double>& e_psi, const std::vector<double>& e_an) {
+  std::string text = "i,j,psi,eff_full,eff_psi,eff_analog\n";
+  for (size_t k = 0; k < e_full.size(); ++k)
+    text += fmt::format("{},{},{:.17g},{:.6g},{:.6g},{:.6g}\n", k / static_cast<size_t>(nr),
+                        k % static_cast<size_t>(nr), psi[k], e_full[k], e_psi[k], e_an[k]);
+  bs::atomic_write_text(path, text);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_photon_count: efficiency per bin of photon_count against an analog collision estimator"};
+  Options o;
+  app.add_option("--photons", o.photons, "Photons per photon_count run")->capture_default_str();
+  app.add_option("--analog-photons", o.analog_photons, "Photons of the analog baseline (0 = --photons)");
+  app.add_option("--threads", o.threads, "Worker threads")->capture_default_str();
+  app.add_option("--rounds", o.rounds, "Rounds of every configuration, alternated")->capture_default_str();
+  app.add_option("--absorption", o.absorption, "weight | analog (photon_count's)")
+      ->check(CLI::IsMember({"weight", "analog"}));
+  app.add_option("--set", o.sets, "Override a scene field");
+  app.add_option("--csv", o.csv, "Write the efficiency of every bin (last round) to this file");
+  CLI11_PARSE(app, argc, argv);
+  if (o.analog_photons == 0) o.analog_photons = o.photons;
+  const bs::Scene scene = bench_scene(o.sets);
+  const bs::ThreadLimit limit(o.threads);
+  std::vector<Config> configs = {{"full (default)", "all"},
+                                 {"--tally psi", "psi"},
+                                 {"--tally moments", "moments"},
+                                 {"--tally direct (~bare walk)", "direct"},
+                                 {"analog collision baseline", nullptr}};
+  std::vector<double> last_psi;
+  const bool identical = run_rounds(configs, scene, o, last_psi);
+  const std::vector<double> e_full = per_bin_median(configs[0]), e_psi = per_bin_median(configs[1]),
+                            e_an = per_bin_median(configs[4]);
+  print_times(configs, o.rounds);
+  print_psi_efficiency(e_full, e_psi, e_an);
+  print_m0_efficiency(per_bin_median(configs[0], true), per_bin_median(configs[2], true));
   fmt::print("\n--tally psi and --tally moments give the full run's psi and M0 bit for bit: {}\n",
              identical ? "yes" : "NO");
-  if (!csv.empty()) {
-    std::ofstream f(csv);
-    f << "i,j,psi,eff_full,eff_psi,eff_analog\n";
-    for (size_t k = 0; k < e_full.size(); ++k)
-      f << fmt::format("{},{},{:.17g},{:.6g},{:.6g},{:.6g}\n", k / static_cast<size_t>(scene.psi.nr),
-                       k % static_cast<size_t>(scene.psi.nr), last_psi[k], e_full[k], e_psi[k], e_an[k]);
-  }
+  if (!o.csv.empty()) write_csv(o.csv, scene.psi.nr, last_psi, e_full, e_psi, e_an);
   return identical ? 0 : 1;
 }

@@ -118,17 +118,30 @@ bs::Image output_image(const PhotonCountResult& r, const ToolOptions& t, const b
 json output_json(const PhotonCountResult& r, const ToolOptions& t, const bs::Scene& scene, const Previous& prev,
                  double wall) {
   const bs::pc::PhotonCountSettings& s = t.s;
-  // One line per group: who wrote it, the scene, the run, the walk's options, how it ended, what it holds.
-  json j = {{"tool", "photon_count"}, {"code_version", bs::kCodeVersion},
-            {"scene_file", scene.source}, {"scene", scene.effective}, {"derived", scene.derived()},
-            {"seed", t.common.seed}, {"threads", t.common.threads}, {"photons", r.photons},
-            {"photons_requested", s.photons}, {"rel_error_target", s.rel_error}, {"batch_photons", r.state.batch_photons},
-            {"absorption", t.absorption}, {"max_order", s.max_order}, {"world_radius", s.world_radius},
-            {"far_roulette", s.far_roulette}, {"far_length", s.far_length},
-            {"interrupted", r.interrupted}, {"time_limit_reached", r.time_limit_reached},
-            {"walk_cap", bs::pc::walk_cap_json(r)}, {"wall_time_s", wall},
+  json j = {{"tool", "photon_count"},
+            {"code_version", bs::kCodeVersion},
+            {"scene_file", scene.source},
+            {"scene", scene.effective},
+            {"derived", scene.derived()},
+            {"seed", t.common.seed},
+            {"threads", t.common.threads},
+            {"photons", r.photons},
+            {"photons_requested", s.photons},
+            {"rel_error_target", s.rel_error},
+            {"absorption", t.absorption},
+            {"max_order", s.max_order},
+            {"world_radius", s.world_radius},
+            {"far_roulette", s.far_roulette},
+            {"far_length", s.far_length},
+            {"batch_photons", r.state.batch_photons},
+            {"interrupted", r.interrupted},
+            {"time_limit_reached", r.time_limit_reached},
+            {"walk_cap", bs::pc::walk_cap_json(r)},
+            {"wall_time_s", wall},
             {"resumed_from", t.resume.empty() ? json(nullptr) : json(prev.state.next_photon)},
-            {"tallies", r.tallies.names()}, {"grid", bs::pc::grid_json(r.grid)}, {"totals", bs::pc::totals_json(r)}};
+            {"tallies", r.tallies.names()},
+            {"grid", bs::pc::grid_json(r.grid)},
+            {"totals", bs::pc::totals_json(r)}};
   if (r.tallies.moments) j["moments"] = bs::pc::moments_json(r);
   if (!s.cosine_at.empty()) j["mean_cosine"] = bs::pc::mean_cosine_json(r, s.cosine_at);
   return j;

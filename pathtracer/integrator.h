@@ -28,8 +28,10 @@
 #include <vector>
 
 #include "pathtracer/beam_line.h"
+#include "pathtracer/join_resample.h"
 #include "pathtracer/join_thinning.h"
 #include "pathtracer/light_subpath.h"
+#include "pathtracer/path_share.h"
 #include "pathtracer/path_vertex.h"
 #include "pathtracer/tracing_context.h"
 
@@ -54,6 +56,18 @@ inline const char* channel_name(int i) {
   return n[i];
 }
 
+// Per-worker state of Integrator::trace(): large records that every path of
+// one worker reuses (no allocation per path). The worker loop owns it and
+// passes it in; each path sets what it reads before reading it.
+struct TraceScratch {
+  CameraPath cp;                  // the camera path's MIS record (path_vertex.h)
+  std::vector<LightSubpath> own;  // the path's own light subpaths (no pool), one per beam
+  std::vector<SubpathRef> subs;   // the subpaths the current vertex joins
+  struct Mark { Vec3 x, w; double before, scale; };
+  std::vector<Mark> marks;        // guide training: direction sampled at x, total before, q / (beta f)
+  JoinResampler cand;             // resampled joins' candidates (join_resample.h)
+};
+
 class Integrator {
  public:
   // splats_per_pass: light-traced samples per pass and beam (splat.h), and
@@ -63,13 +77,13 @@ class Integrator {
   Integrator(const TracingContext& ctx, const std::vector<BeamLine>& lines, const Camera& cam, uint64_t splats_per_pass,
              uint64_t light_paths_per_pass, const CameraGuide& guide = {}, const LightGuide& light_guide = {});
   // One camera path for the primary ray (origin at the camera) of pixel
-  // `pixel`. pool: the pass's light subpaths for the joins (join_pool.h);
+  // `pixel`, with the worker's scratch w. pool: the pass's light subpaths for the joins (join_pool.h);
   // without one each camera path traces its own, one per beam, from s.
   // record: if given, gets a camera-guide training sample (guide_field.h) per
   // medium vertex whose direction led to light: the direction, weighted by the
   // path's estimate of the radiance arriving along it over its density.
-  Channels trace(const Ray& primary, Sampler& s, const struct JoinPool* pool = nullptr, uint64_t pixel = 0,
-                 std::vector<GuideSample>* record = nullptr) const;
+  Channels trace(const Ray& primary, Sampler& s, TraceScratch& w, const struct JoinPool* pool = nullptr,
+                 uint64_t pixel = 0, std::vector<GuideSample>* record = nullptr) const;
   // Traces the pass's pool: per_beam subpaths per beam (join_pool.cpp); for
   // light tracing too (full_length: as long as light tracing's, not only the joins').
   void trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, bool full_length, struct JoinPool& pool) const;
@@ -96,6 +110,15 @@ class Integrator {
 
  private:
   struct SegmentSamplers;  // per-beam eq / bp samplers of one segment
+  struct Walk;             // the state of one camera walk (camera_walk.cpp)
+  // trace()'s steps (camera_walk.cpp).
+  void begin_walk(const Ray& primary, Sampler& s, TraceScratch& w, Walk& k) const;
+  void segment_points(Walk& k, TraceScratch& w, Sampler& s, double t_hit, bool fm_next) const;
+  bool next_vertex(Walk& k, TraceScratch& w, Sampler& s, const std::optional<SurfaceHit>& hit, bool fm_next) const;
+  void set_survival(PathVertex& o) const;
+  void join_at(Walk& k, TraceScratch& w, Sampler& s) const;
+  bool next_direction(Walk& k, TraceScratch& w, Sampler& s, bool training) const;
+  void emit_training(const Walk& k, const TraceScratch& w, std::vector<GuideSample>& record) const;
   void vertex_strategies(const PathVertex& o, const CameraPath& cp, Sampler& s, Channels& out,
                          bool first_medium) const;
   // Balance-heuristic contribution of medium point y lit by beam l (B_l > 0),
@@ -113,20 +136,26 @@ class Integrator {
   double connect_pencil(const PathVertex& o, const CameraPath& cp, const BeamLine& l, const LinePoint& p) const;
   double connect_spot(const PathVertex& o, const PencilSpot& spot) const;
   double surface_nee(const PathVertex& x, const BeamLight& b) const;
-  // C's share (path_mis.h) of the path closed by joining o = x_{k-1} to y = x_k:
-  // f_o, phase_y the phase values at o and y along the path, T_oy, t = |y - o.x|,
-  // pl_k the light walk's density of y and pc_C the camera's. 1 when no other technique applies.
-  double camera_share(const PathVertex& o, const CameraPath& cp, double f_o, double phase_y, double T_oy, double t,
-                      double pl_k, double pc_C) const;
+  // C's share (path_mis.h) of the path closed by the edge e from o = x_{k-1}
+  // to y = x_k: pl_k the light walk's density of y and pc_C the camera's. 1
+  // when no other technique applies.
+  double camera_share(const PathVertex& o, const CameraPath& cp, const PathEdge& e, double pl_k, double pc_C) const;
   // Technique X (bidir_connect.cpp): camera vertex o = x_i joined to the
   // vertices of per_beam light subpaths per beam, sub[b * per_beam + m], each
   // weighed 1 / per_beam; s: the stream of join_thinning.h's roulette.
   // With resampled joins (join_resample.h) sub holds join_candidates subpaths per beam instead.
-  void join(const PathVertex& o, CameraPath& cp, const SubpathRef* sub, int per_beam, Sampler& s, Channels& out) const;
+  // The subpaths are w.subs.
+  void join(const PathVertex& o, TraceScratch& w, int per_beam, Sampler& s, Channels& out) const;
+  // join_thinning.h's roulette factor of the join of o to sub's y_j (0: dropped); cx, cw as below.
+  double join_roulette(const PathVertex& o, const SubpathRef& sub, int j, const float* cx, const float* cw,
+                       double u) const;
   // join_resample.h: join_subpaths vertices per beam drawn from every vertex of
   // the per_beam candidate subpaths; cx, cw: o.x and -o.wo as floats.
-  void resampled_join(const PathVertex& o, const CameraPath& cp, const SubpathRef* sub, int per_beam,
-                      const float* cx, const float* cw, Sampler& s, Channels& out) const;
+  void resampled_join(const PathVertex& o, TraceScratch& w, int per_beam, const float* cx, const float* cw,
+                      Sampler& s, Channels& out) const;
+  // The densities the join of o = x_i to sub's y_j along e sets (path_share.h).
+  Joint join_densities(const PathVertex& o, const CameraPath& cp, const SubpathRef& sub, size_t b, int j,
+                       const PathEdge& e) const;
   // One join of o = x_i to vertex y_j of sub (beam b), its estimate times weight, with its MIS share.
   void join_vertex(const PathVertex& o, const CameraPath& cp, const SubpathRef& sub, size_t b, int j,
                    double weight, Channels& out) const;

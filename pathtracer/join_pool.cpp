@@ -3,6 +3,8 @@
 // that the pool is the same for any thread count.
 #include "pathtracer/join_pool.h"
 
+#include <memory>
+
 #include "core/parallel.h"
 #include "pathtracer/integrator.h"
 
@@ -37,7 +39,8 @@ void Integrator::trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, 
   };
   std::vector<Part> parts(chunks * nb);
   parallel_for(parts.size(), [&](size_t c) {
-    static thread_local LightSubpath sub;  // large: one per thread, reused
+    const auto own = std::make_unique<LightSubpath>();  // large: one per chunk, reused by its subpaths
+    LightSubpath& sub = *own;
     const size_t b = c / chunks, q0 = (c % chunks) * kChunk, q1 = std::min(per_beam, q0 + kChunk);
     Part& part = parts[c];
     for (size_t q = q0; q < q1; ++q) {

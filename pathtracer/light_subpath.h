@@ -19,7 +19,7 @@ struct SubpathRef {
   // The camera walk's density of y_m sampled from y_{m+1} after y_{m+2} (m <= n - 2).
   double pc_fixed(int m) const {
     const LightVertex& b = v[m + 1];
-    return v[m + 2].pc_rev * v[m].sr * b.T_in / (b.t_in * b.t_in);
+    return vertex_density(v[m + 2].pc_rev, v[m].sr, b.T_in, b.t_in);
   }
   // Fills mis.pl / mis.pc for the path's vertices x_{i+1} .. x_k = y_j .. y_1
   // that do not depend on what y_j is joined to: pl for all, pc for y_{j-2} .. y_2.

@@ -1,6 +1,9 @@
 #include "pathtracer/light_tracer.h"
 
+#include <memory>
+
 #include "pathtracer/join_pool.h"
+#include "pathtracer/path_share.h"
 
 
 namespace bs::pt {
@@ -14,9 +17,9 @@ LightTracer::LightTracer(const TracingContext& ctx, const Camera& cam, const Bea
 }
 
 void LightTracer::run_chunk(uint64_t chunk, Sampler& s, std::vector<Splat>& out) const {
-  static thread_local LightSubpath sub;  // large: one per thread, reused
+  const auto sub = std::make_unique<LightSubpath>();  // large: one per chunk, reused by its paths
   const uint64_t i0 = chunk * kChunk, i1 = std::min(n_, i0 + kChunk);
-  for (uint64_t i = i0; i < i1; ++i) trace(s, sub, out);
+  for (uint64_t i = i0; i < i1; ++i) trace(s, *sub, out);
 }
 
 void LightTracer::run_pool(const JoinPool& pool, uint64_t chunk, Sampler& s, std::vector<Splat>& out) const {
@@ -58,21 +61,18 @@ void LightTracer::connect(const SubpathRef& sub, int j, Sampler& s, std::vector<
   }
   const double p1 = ph.eval(v.din, -c.d);
   if (!(p1 > 0)) return;
-  MisPath P;
-  P.k = j;
-  P.F = n * A * c.cos3;
-  P.joins = camera_side_.joins();
-  sub.fill_fixed(P, 0, j);
-  P.pc[1] = v.sr * c.T / (c.t * c.t);
+  Joint jt;  // the camera (x_0) joined to y_j = x_1
+  jt.pc_y = vertex_density(1.0, v.sr, c.T, c.t);
   if (j >= 3) {
     const double pd = camera_side_.camera_guide().pdf(v.cell, -c.d, -v.din, p1);
-    P.pc[2] = pd * sub.v[j - 1].sr * v.T_in / (v.t_in * v.t_in);
-    P.pc_C = sub.pc_C3;
+    jt.pc_y1 = vertex_density(pd, sub.v[j - 1].sr, v.T_in, v.t_in);
+    jt.pc_C = sub.pc_C3;
   } else {
     // x_1 = y_2 as the camera path sees it
-    P.pc_C = camera_side_.last_vertex_density(camera_side_.medium_vertex(v.y, -c.d), line_, sub.v[1].y);
+    jt.pc_C = camera_side_.last_vertex_density(camera_side_.medium_vertex(v.y, -c.d), line_, sub.v[1].y);
   }
-  const double value = keep * v.beta * p1 * c.T / (c.t * c.t * A * c.cos3 * n) * P.share(0);
+  const double share = mis_path(nullptr, 0, LightEnd{&sub, j}, jt, n * A * c.cos3, camera_side_.joins()).share(0);
+  const double value = keep * v.beta * p1 * c.T / (c.t * c.t * A * c.cos3 * n) * share;
   if (value > 0) out.push_back({c.pixel, false, true, value});
 }
 

@@ -79,7 +79,7 @@ void walk_light(const TracingContext& ctx, const BeamLight& b, int max_events, S
     v.t_in = t;
     v.T_in = ctx.transmittance(next.o, v.y);
     v.sr = m.sigma_t * m.rho(v.y);
-    v.pl = ps.value * v.sr * v.T_in / (t * t);
+    v.pl = vertex_density(ps.value, v.sr, v.T_in, t);
     v.beta *= m.albedo() / q * (gd.g ? ps.value / ps.pdf : 1.0);  // unguided: phase value / pdf = 1
     if (!visit(j + 1, v)) return;
   }

@@ -31,6 +31,13 @@ inline constexpr int kMaxMisVertices = 256;
 // Joins use at most this many vertices on either side.
 inline constexpr int kMaxJoinVertices = 64;
 
+// The volume density of a vertex reached from the one before it by a
+// direction of density pdir (1/sr) and a free flight of length t through
+// transmittance T, where sigma_t rho = sr (1/length): every pc_m and pl_m of a
+// medium vertex is one of these (the camera's x_1 with pdir = 1 per unit
+// normalised pixel measure).
+inline double vertex_density(double pdir, double sr, double T, double t) { return pdir * sr * T / (t * t); }
+
 struct MisPath {
   int k = 0;                          // scattering events
   double pc[kMaxMisVertices + 1];     // pc[m], m = 1 .. k-1 (not zeroed: set what k needs)

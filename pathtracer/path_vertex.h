@@ -46,7 +46,10 @@ struct PathVertex {
   }
 };
 
-// The camera path's medium vertices x_1 .. x_n, for path_mis.h.
+// The camera path's medium vertices x_1 .. x_n, for path_mis.h: on each
+// vertex its forward density pc (as the camera walk sampled it) and, once the
+// walk has left the next vertex, its reverse density pl (as a light walk
+// through the same vertices would).
 struct CameraPath {
   struct Rec {
     double sr = 0;      // sigma_t rho(x_m), 1/length
@@ -55,20 +58,35 @@ struct CameraPath {
     double pc = 0;      // the camera walk's density of x_m (path_mis.h pc_m)
     double pdir = 0;    // the camera walk's density of the direction sampled at x_m (toward x_{m+1}), 1/sr
     double phase = 0;   // the phase value of that direction: the light walk's density of the reverse one
+    double pl = 0;      // pl_m when x_{m+1} and x_{m+2} are camera vertices too (set with rec[m + 1].phase)
   };
   Rec rec[kMaxMisVertices + 1];  // rec[m] for the vertices x_m recorded so far (m = depth)
   bool active = false;  // every vertex so far is in the medium and the record is complete
   double F = 0;         // n_L A cos^3 of the camera ray (path_mis.h)
-  // pl_m when x_{m+1} and x_{m+2} are camera vertices too.
-  double pl_fixed(int m) const {
-    const Rec& b = rec[m + 1];
-    return b.phase * rec[m].sr * b.T_back / (b.d_back * b.d_back);
+  // Records the direction sampled at x_m (pdir, its phase value), and with it
+  // the reverse density of x_{m-1}.
+  void set_direction(int m, double pdir, double phase) {
+    rec[m].pdir = pdir;
+    rec[m].phase = phase;
+    if (m >= 2) rec[m - 1].pl = vertex_density(phase, rec[m - 1].sr, rec[m].T_back, rec[m].d_back);
   }
   // below[m]: sum over the techniques u < m of p_u / p_m, from the fixed
   // densities only, for paths of at most kMaxJoinVertices events (all X
-  // allowed); valid for m < n_below (bidir_connect.cpp extends it).
+  // allowed); valid for m < n_below.
   double below[kMaxJoinVertices + 1];
   int n_below = 0;
+  // Makes below[] valid up to m = i - 2 (the joins of x_i read it).
+  void extend_below(int i) {
+    if (n_below == 0) {
+      below[0] = 0;
+      n_below = 1;
+    }
+    for (int m = n_below; m <= i - 2; m = ++n_below) {
+      const double a = m == 1 ? (F > 0 ? 1.0 : 0.0) : 1.0;
+      const double inv_step = (m == 1 ? F : 1.0) * rec[m].pl / rec[m].pc;
+      below[m] = (below[m - 1] + a) * inv_step;
+    }
+  }
 };
 
 }  // namespace bs::pt

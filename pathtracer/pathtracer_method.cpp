@@ -6,6 +6,7 @@
 #include <functional>
 #include <beamshaft/version.h>
 #include <limits>
+#include <memory>
 
 #include "core/error.h"
 #include "core/interrupt.h"
@@ -150,10 +151,11 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
       const uint64_t pass = (uint64_t{1} << 40) + static_cast<uint64_t>(t);
       if (use_pool) pre.trace_join_pool(settings.seed, pass, pool_per_beam, opt_.light_tracing, tpool);
       parallel_for(nblocks, [&](size_t bi) {
+        const auto w = std::make_unique<TraceScratch>();  // the block's worker state
         for (size_t p = bi * block; p < std::min(npix, (bi + 1) * block); ++p) {
           Sampler s(settings.seed, p, pass);
           const Ray ray = cam.generate_ray(double(p % cam.width()) + s.next(), double(p / cam.width()) + s.next());
-          pre.trace(ray, s, use_pool ? &tpool : nullptr, p, &rec[t * nblocks + bi]);
+          pre.trace(ray, s, *w, use_pool ? &tpool : nullptr, p, &rec[t * nblocks + bi]);
         }
       });
     }
@@ -239,13 +241,14 @@ RunResult PathTracerMethod::run(const Scene& scene, const RunSettings& settings)
     std::atomic<bool> aborted{false};
     const size_t block = 64;
     parallel_for((npix + block - 1) / block, [&](size_t bi) {
+      const auto w = std::make_unique<TraceScratch>();  // the block's worker state
       for (size_t p = bi * block; p < std::min(npix, (bi + 1) * block); ++p) {
         if (interrupted()) { aborted = true; return; }
         const int x = static_cast<int>(p % cam.width()), y = static_cast<int>(p / cam.width());
         for (uint64_t r = 0; r < R; ++r) {
           Sampler s(settings.seed, p, p0 + r);
           const Ray ray = cam.generate_ray(x + s.next(), y + s.next());
-          const Channels c = integrator.trace(ray, s, use_pool ? &pools[r] : nullptr, p);
+          const Channels c = integrator.trace(ray, s, *w, use_pool ? &pools[r] : nullptr, p);
           double* v = &vals[(r * npix + p) * Channels::kCount];
           for (int k = 0; k < Channels::kCount; ++k) v[k] = c[k];
         }

@@ -114,36 +114,22 @@ struct SideBySide {
 // A configuration of the side-by-side: auto with some of the new parts.
 struct Config {
   std::string name;
-  bool pool = true;
-  double thinning = pt::PathTracerOptions{}.join_thinning;
-  pt::PathTracerOptions::Guiding light = pt::PathTracerOptions::Guiding::Auto, camera = pt::PathTracerOptions::Guiding::Off;
-  int candidates = -1;  // resampled joins (join_resample.h): -1 auto, 0 off
-  int subpaths = pt::PathTracerOptions{}.join_subpaths;
-  int camera_passes = 0;  // the camera guide's training passes (options.h guide_camera_passes)
-  int tail_depth = 0;     // options.h rr_tail_depth (0: off)
-  double tail = 0.5;      // options.h rr_tail
-  double join_range = pt::PathTracerOptions{}.join_range;  // options.h join_range
+  pt::PathTracerOptions o;
 };
+Config auto_with(std::string name, const std::function<void(pt::PathTracerOptions&)>& parts = {}) {
+  Config c{std::move(name), {}};
+  pt::set_strategies(c.o, "auto");
+  if (parts) parts(c.o);
+  return c;
+}
 
 void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed, SideBySide& out) {
-  pt::PathTracerOptions o;
-  pt::set_strategies(o, "auto");
-  o.join_pool = c.pool;
-  o.join_thinning = c.thinning;
-  o.guide_light = c.light;
-  o.guide_camera = c.camera;
-  o.join_candidates = c.candidates;
-  o.join_subpaths = c.subpaths;
-  o.guide_camera_passes = c.camera_passes;
-  o.rr_tail_depth = c.tail_depth;
-  o.rr_tail = c.tail;
-  o.join_range = c.join_range;
   RunSettings rs;
   rs.seed = seed;
   rs.time_limit = seconds;
   rs.quiet = true;
   const std::clock_t c0 = std::clock();
-  const RunResult r = pt::make_pathtracer_method(o)->run(sc, rs);
+  const RunResult r = pt::make_pathtracer_method(c.o)->run(sc, rs);
   out.cpu += double(std::clock() - c0) / CLOCKS_PER_SEC;
   // The image sum's own standard error (film.h: it counts the pixels' correlation).
   double sum = 0, se = 0;
@@ -155,28 +141,32 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
 
 void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation,
                    bool as_given, int tail_depth, double tail, double join_range) {
-  using G = pt::PathTracerOptions::Guiding;
-  const double thin = pt::PathTracerOptions{}.join_thinning;
+  using O = pt::PathTracerOptions;
   // Today's auto against auto with resampled joins (join_resample.h: 2 joins
   // per beam drawn from 4 candidate subpaths' vertices).
-  std::vector<Config> configs = {{"auto", true, thin, G::Auto, G::Off, -1},
-                                 {"auto+resampled joins (4)", true, thin, G::Auto, G::Off, 4}};
-  if (tail_depth > 0) {  // --tail: auto against auto with the camera walk's tail roulette instead
-    configs[1] = {fmt::format("auto+tail roulette ({}, {:g})", tail_depth, tail), true, thin, G::Auto, G::Off, -1};
-    configs[1].tail_depth = tail_depth;
-    configs[1].tail = tail;
-  }
-  if (join_range >= 0) {  // --join-range: auto against auto with this distance roulette (0: off, pt-4's joins)
-    configs[1] = {fmt::format("auto+join range {:g}", join_range), true, thin, G::Auto, G::Off, -1};
-    configs[1].join_range = join_range;
-  }
+  std::vector<Config> configs = {auto_with("auto"),
+                                 auto_with("auto+resampled joins (4)", [](O& o) { o.join_candidates = 4; })};
+  if (tail_depth > 0)  // --tail: auto against auto with the camera walk's tail roulette instead
+    configs[1] = auto_with(fmt::format("auto+tail roulette ({}, {:g})", tail_depth, tail), [&](O& o) {
+      o.rr_tail_depth = tail_depth;
+      o.rr_tail = tail;
+    });
+  if (join_range >= 0)  // --join-range: auto against auto with this distance roulette (0: off, pt-4's joins)
+    configs[1] = auto_with(fmt::format("auto+join range {:g}", join_range), [&](O& o) { o.join_range = join_range; });
   if (ablation) {
-    configs.push_back({"pt-2 auto", false, 0.0, G::Off, G::Off, 0});
-    configs.push_back({"auto+cguide", true, thin, G::Auto, G::On, -1});
-    configs.push_back({"auto+cguide from 2 camera passes", true, thin, G::Auto, G::On, -1,
-                       pt::PathTracerOptions{}.join_subpaths, 2});
-    configs.push_back({"auto+resampled joins (8)", true, thin, G::Auto, G::Off, 8});
-    configs.push_back({"auto+resampled joins (16)", true, thin, G::Auto, G::Off, 16});
+    configs.push_back(auto_with("pt-2 auto", [](O& o) {
+      o.join_pool = false;
+      o.join_thinning = 0;
+      o.guide_light = O::Guiding::Off;
+      o.join_candidates = 0;
+    }));
+    configs.push_back(auto_with("auto+cguide", [](O& o) { o.guide_camera = O::Guiding::On; }));
+    configs.push_back(auto_with("auto+cguide from 2 camera passes", [](O& o) {
+      o.guide_camera = O::Guiding::On;
+      o.guide_camera_passes = 2;
+    }));
+    configs.push_back(auto_with("auto+resampled joins (8)", [](O& o) { o.join_candidates = 8; }));
+    configs.push_back(auto_with("auto+resampled joins (16)", [](O& o) { o.join_candidates = 16; }));
   }
   fmt::print("| scene | estimator | passes | wall s (training) | CPU s | floor | sum +- se | floor vs auto | "
              "floor x sqrt(CPU s) vs auto | sum vs auto (se) |\n|---|---|---|---|---|---|---|---|---|---|\n");

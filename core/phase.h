@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "gaussian_lobe.h"
 #include "math.h"
 #include "rng.h"
 
@@ -39,6 +40,27 @@ class PhaseFunction {
   // (1 - g)/2, since 1 - <cos> ~ <theta^2>/2.
   virtual double equivalent_B() const = 0;
   virtual std::string name() const = 0;
+};
+
+// The paper's Gaussian phase function (Eq. 12) on the sphere. Open for
+// variants that evaluate the same lobe another way and override eval alone
+// (pathtracer/gaussian_phase_fast.cpp).
+class GaussianPhase : public PhaseFunction {
+ public:
+  explicit GaussianPhase(double B) : lobe_(B) {}
+  double eval_theta(double theta) const override { return lobe_.eval_theta(theta); }
+  double eval(const Vec3& wi, const Vec3& wo) const override { return lobe_.eval_between(wi, wo); }
+  double sample_theta(Sampler& s) const override { return lobe_.sample_theta(s); }
+  double mean_cosine() const override { return lobe_.mean_cosine(); }
+  double mean_theta2() const override { return lobe_.mean_theta2(); }
+  double equivalent_B() const override { return lobe_.B(); }
+  std::string name() const override { return "gaussian"; }
+
+ protected:
+  const GaussianLobe& lobe() const { return lobe_; }
+
+ private:
+  GaussianLobe lobe_;
 };
 
 std::unique_ptr<PhaseFunction> make_isotropic_phase();

@@ -12,36 +12,11 @@
 
 namespace bs::pt {
 
-void Integrator::join(const PathVertex& o, TraceScratch& w, int per_beam, Sampler& s, Channels& out) const {
-  const int i = o.depth;
-  CameraPath& cp = w.cp;
-  cp.extend_below(i);  // the camera side's fixed sums up to x_{i-2}
-  const SubpathRef* subs = w.subs.data();
-  const float cx[3] = {float(o.x.x), float(o.x.y), float(o.x.z)}, cw[3] = {float(-o.wo.x), float(-o.wo.y), float(-o.wo.z)};
-  if (resample_ && subs[0].hot) {
-    resampled_join(o, w, per_beam, cx, cw, s, out);
-    return;
-  }
-  for (size_t sb = 0; sb < lines_.size() * per_beam; ++sb) {
-    const size_t b = sb / per_beam;
-    const SubpathRef& sub = subs[sb];
-    const int max_j = std::min({sub.n, ctx_.options.max_depth - i, kMaxJoinVertices});
-    for (int j = 1; j <= max_j; ++j) {
-      // Russian roulette on joins whose two vertices do not face each other
-      // (join_thinning.h), then each subpath's share of the per_beam.
-      double weight = 1.0 / per_beam;
-      if (thin_.on()) {
-        const double r = join_roulette(o, sub, j, cx, cw, s.next_u32() * 0x1p-32);
-        if (r == 0) continue;
-        weight *= r;
-      }
-      join_vertex(o, cp, sub, b, j, weight, out);
-    }
-  }
-}
-
-double Integrator::join_roulette(const PathVertex& o, const SubpathRef& sub, int j, const float* cx, const float* cw,
-                                 double u) const {
+// join_thinning.h's roulette factor of the join of o to sub's y_j (0:
+// dropped); cx, cw: o.x and -o.wo as floats. Called once per join candidate
+// vertex: static, so that it is inlined into the loop.
+static double join_roulette(const JoinThinning& thin, const PathVertex& o, const SubpathRef& sub, int j,
+                            const float* cx, const float* cw, double u) {
   // The cosines from the pool's compact float copy of the vertices where
   // there is one: the scan over candidates reads it at a fraction of the
   // memory traffic.
@@ -62,7 +37,35 @@ double Integrator::join_roulette(const PathVertex& o, const SubpathRef& sub, int
     t2 = static_cast<float>(dot(d0, d0));
     t = std::sqrt(t2);
   }
-  return thin_.range_on() ? thin_.roulette(c1, c2, t, t2, u) : thin_.roulette(c1, c2, u);
+  return thin.range_on() ? thin.roulette(c1, c2, t, t2, u) : thin.roulette(c1, c2, u);
+}
+
+void Integrator::join(const PathVertex& o, TraceScratch& w, int per_beam, Sampler& s, Channels& out) const {
+  const int i = o.depth;
+  CameraPath& cp = w.cp;
+  cp.extend_below(i);  // the camera side's fixed sums up to x_{i-2}
+  const SubpathRef* subs = w.subs.data();
+  const float cx[3] = {float(o.x.x), float(o.x.y), float(o.x.z)}, cw[3] = {float(-o.wo.x), float(-o.wo.y), float(-o.wo.z)};
+  if (resample_ && subs[0].hot) {
+    resampled_join(o, w, per_beam, cx, cw, s, out);
+    return;
+  }
+  for (size_t sb = 0; sb < lines_.size() * per_beam; ++sb) {
+    const size_t b = sb / per_beam;
+    const SubpathRef& sub = subs[sb];
+    const int max_j = std::min({sub.n, ctx_.options.max_depth - i, kMaxJoinVertices});
+    for (int j = 1; j <= max_j; ++j) {
+      // Russian roulette on joins whose two vertices do not face each other
+      // (join_thinning.h), then each subpath's share of the per_beam.
+      double weight = 1.0 / per_beam;
+      if (thin_.on()) {
+        const double r = join_roulette(thin_, o, sub, j, cx, cw, s.next_u32() * 0x1p-32);
+        if (r == 0) continue;
+        weight *= r;
+      }
+      join_vertex(o, cp, sub, b, j, weight, out);
+    }
+  }
 }
 
 void Integrator::resampled_join(const PathVertex& o, TraceScratch& w, int per_beam, const float* cx, const float* cw,

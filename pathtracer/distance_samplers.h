@@ -34,11 +34,20 @@ class FreeFlight {
   Ray r_;
 };
 
-class Equiangular {
+// The part the segment samplers share: whether the segment has any mass for
+// them (sample() and pdf() as above; pdf is 0 everywhere when not valid).
+class SegmentSampler {
+ public:
+  bool valid() const { return valid_; }
+
+ protected:
+  bool valid_ = false;
+};
+
+class Equiangular : public SegmentSampler {
  public:
   // Segment [t0, t1] of ray r (t1 may be +inf); light at point p.
   Equiangular(const Ray& r, double t0, double t1, const Vec3& p);
-  bool valid() const { return valid_; }
   double sample(double u) const;
   double pdf(double t) const;
   // Angle of the ray point t seen from the light, measured from the foot point.
@@ -52,21 +61,18 @@ class Equiangular {
  private:
   double t0_, t1_, delta_ = 0, h_ = 0, theta_a_ = 0, theta_b_ = 0;
   Vec3 e_h_;
-  bool valid_ = false;
 };
 
-class BeamProfile {
+class BeamProfile : public SegmentSampler {
  public:
   // Needs a beam with B_l > 0 (a pencil beam has no profile to sample).
   BeamProfile(const Ray& r, double t0, double t1, const BeamLight& beam);
-  bool valid() const { return valid_; }
   double sample(double u) const;
   double pdf(double t) const;
 
  private:
   Equiangular eq_;
   TruncatedNormal theta_;
-  bool valid_ = false;
 };
 
 }  // namespace bs::pt

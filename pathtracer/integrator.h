@@ -146,9 +146,6 @@ class Integrator {
   // With resampled joins (join_resample.h) sub holds join_candidates subpaths per beam instead.
   // The subpaths are w.subs.
   void join(const PathVertex& o, TraceScratch& w, int per_beam, Sampler& s, Channels& out) const;
-  // join_thinning.h's roulette factor of the join of o to sub's y_j (0: dropped); cx, cw as below.
-  double join_roulette(const PathVertex& o, const SubpathRef& sub, int j, const float* cx, const float* cw,
-                       double u) const;
   // join_resample.h: join_subpaths vertices per beam drawn from every vertex of
   // the per_beam candidate subpaths; cx, cw: o.x and -o.wo as floats.
   void resampled_join(const PathVertex& o, TraceScratch& w, int per_beam, const float* cx, const float* cw,

@@ -8,6 +8,9 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <tuple>
+#include <type_traits>
+#include <variant>
 
 #include "core/cli.h"
 #include "core/error.h"
@@ -34,47 +37,42 @@ int main(int argc, char** argv) {
   app.add_option("--strategies", strategies,
                  "Strategies: dist, eq, bp, line (last vertex), lt, join (light subpaths), lguide, cguide (guided light / camera walks) joined by '+' (every beam), auto (the six, bp and line for B_l < 1e-3, lguide where it pays), full (all, every beam), baseline (= dist)")
       ->capture_default_str();
-  app.add_option("--max-depth", opt.max_depth, "Maximum scattering events per path (1 = single scattering)")
-      ->capture_default_str();
-  app.add_option("--rr-depth", opt.rr_depth, "Russian roulette from this many events on")->capture_default_str();
-  app.add_option("--rr-tail-depth", opt.rr_tail_depth,
-                 "From this many events on the camera walk's survival is also multiplied by --rr-tail (0 = off)")
-      ->capture_default_str();
-  app.add_option("--rr-tail", opt.rr_tail, "With --rr-tail-depth: the tail's survival factor, (0, 1]")
-      ->capture_default_str();
-  app.add_option("--line-splats", opt.line_splats, "Light-traced samples per pixel, pass and beam (strategy line)")
-      ->capture_default_str();
-  app.add_option("--light-paths", opt.light_paths, "Light subpaths per pixel, pass and beam (strategy lt)")
-      ->capture_default_str();
-  app.add_option("--guide-light", guide_light,
-                 "Guide the light subpaths toward the camera's learned importance: on, off, auto "
-                 "(default: what --strategies says; auto = where it pays)");
-  app.add_option("--guide-camera", guide_camera,
-                 "Guide the camera paths toward the learned scattered radiance: on, off, auto (default: --strategies)");
-  app.add_option("--guide-fraction", opt.guide_fraction, "Share of a guided walk's directions drawn from its guide")
-      ->capture_default_str();
-  app.add_option("--guide-paths", opt.guide_paths, "Training paths per pixel (and beam) for each guide")
-      ->capture_default_str();
-  app.add_option("--join-pool", opt.join_pool,
-                 "Share the joins' light subpaths among a pass's camera paths (0: one per camera path, as pt-2)")
-      ->capture_default_str();
-  app.add_option("--guide-camera-passes", opt.guide_camera_passes,
-                 "With camera guiding: train it from this many unguided passes of camera paths (0: from light subpaths)")
-      ->capture_default_str();
-  app.add_option("--join-pool-size", opt.join_pool_size, "With --join-pool: subpaths per beam and pass in the pool")
-      ->capture_default_str();
-  app.add_option("--join-subpaths", opt.join_subpaths, "With --join-pool: light subpaths per beam joined to each camera vertex")
-      ->capture_default_str();
-  app.add_option("--join-candidates", opt.join_candidates,
-                 "With --join-pool: pool subpaths per beam each camera vertex resamples its joins from (0 = off, -1 = auto)")
-      ->capture_default_str();
-  app.add_option("--join-thinning", opt.join_thinning, "Roulette on joins whose vertices face away (threshold; 0 = off)")
-      ->capture_default_str();
-  app.add_option("--join-range", opt.join_range,
-                 "With --join-thinning: also thin joins by their distance beyond this many mean free paths (0 = off)")
-      ->capture_default_str();
-  app.add_option("--checkpoint", checkpoint, "Write the partial image every this many seconds (0 = never)")
-      ->capture_default_str();
+  // Straight into the options (defaults shown), in --help's order.
+  using Field = std::variant<int*, double*, bool*, std::string*>;
+  const std::tuple<const char*, Field, const char*> fields[] = {
+      {"--max-depth", &opt.max_depth, "Maximum scattering events per path (1 = single scattering)"},
+      {"--rr-depth", &opt.rr_depth, "Russian roulette from this many events on"},
+      {"--rr-tail-depth", &opt.rr_tail_depth,
+       "From this many events on the camera walk's survival is also multiplied by --rr-tail (0 = off)"},
+      {"--rr-tail", &opt.rr_tail, "With --rr-tail-depth: the tail's survival factor, (0, 1]"},
+      {"--line-splats", &opt.line_splats, "Light-traced samples per pixel, pass and beam (strategy line)"},
+      {"--light-paths", &opt.light_paths, "Light subpaths per pixel, pass and beam (strategy lt)"},
+      {"--guide-light", &guide_light,
+       "Guide the light subpaths toward the camera's learned importance: on, off, auto "
+       "(default: what --strategies says; auto = where it pays)"},
+      {"--guide-camera", &guide_camera,
+       "Guide the camera paths toward the learned scattered radiance: on, off, auto (default: --strategies)"},
+      {"--guide-fraction", &opt.guide_fraction, "Share of a guided walk's directions drawn from its guide"},
+      {"--guide-paths", &opt.guide_paths, "Training paths per pixel (and beam) for each guide"},
+      {"--join-pool", &opt.join_pool,
+       "Share the joins' light subpaths among a pass's camera paths (0: one per camera path, as pt-2)"},
+      {"--guide-camera-passes", &opt.guide_camera_passes,
+       "With camera guiding: train it from this many unguided passes of camera paths (0: from light subpaths)"},
+      {"--join-pool-size", &opt.join_pool_size, "With --join-pool: subpaths per beam and pass in the pool"},
+      {"--join-subpaths", &opt.join_subpaths, "With --join-pool: light subpaths per beam joined to each camera vertex"},
+      {"--join-candidates", &opt.join_candidates,
+       "With --join-pool: pool subpaths per beam each camera vertex resamples its joins from (0 = off, -1 = auto)"},
+      {"--join-thinning", &opt.join_thinning, "Roulette on joins whose vertices face away (threshold; 0 = off)"},
+      {"--join-range", &opt.join_range,
+       "With --join-thinning: also thin joins by their distance beyond this many mean free paths (0 = off)"},
+      {"--checkpoint", &checkpoint, "Write the partial image every this many seconds (0 = never)"}};
+  for (const auto& [name, field, help] : fields)
+    std::visit(
+        [&, name = name, help = help](auto* v) {
+          CLI::Option* o = app.add_option(name, *v, help);
+          if constexpr (!std::is_same_v<decltype(v), std::string*>) o->capture_default_str();  // strings: no default
+        },
+        field);
   app.add_option("--png", png, "PNG preview path (default: --out with .png; 'none' for no preview)");
   bs::PreviewOptions preview;
   bs::add_preview_options(app, preview);

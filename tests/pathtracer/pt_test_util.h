@@ -1,6 +1,8 @@
 #pragma once
-// Shared helpers of the path tracer tests: render a scene in-process and read
-// channels back as doubles.
+// Shared helpers of the path tracer tests: render a scene in-process, read
+// channels back as doubles, and check two images' agreement.
+#include <catch2/catch.hpp>
+
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -10,6 +12,7 @@
 #include "core/parallel.h"
 #include "core/scene.h"
 #include "pathtracer/pathtracer_method.h"
+#include "support/stats.h"
 
 namespace bs::ptt {
 
@@ -53,6 +56,33 @@ inline std::pair<double, double> image_sum(const Image& img, const std::string& 
   double s = 0, se = 0;
   std::sscanf(img.meta.at("pt.image_sum." + ch).c_str(), "%lf %lf", &s, &se);
   return {s, se};
+}
+
+// Options for agreement tests on mis_slab_scene: Russian roulette from the
+// first event (the shares tested where the path sets differ most), no guiding.
+inline pt::PathTracerOptions agreement_options(const std::string& strategies) {
+  pt::PathTracerOptions o;
+  pt::set_strategies(o, strategies);
+  o.rr_depth = 1;
+  o.guide_light = pt::PathTracerOptions::Guiding::Off;
+  o.guide_camera = pt::PathTracerOptions::Guiding::Off;
+  return o;
+}
+
+// Channel ch of img agrees with ref's: per pixel (z-test on the stored
+// variances, Sidak-corrected over the pixels) and on the image sum with its
+// own standard error (film.h).
+inline void check_agreement(const Image& ref, const Image& img, const std::string& ch, const std::string& what) {
+  const auto z = bs::test::z_test(chan(img, ch), se_of(img, ch), chan(ref, ch), se_of(ref, ch), 1e-3, 1e-20);
+  INFO(what << " [" << ch << "] per pixel: " << z.message);
+  CHECK(z.pass);
+  CHECK(z.tested > 40);
+  const auto [a, sa] = image_sum(img, ch);
+  const auto [b, sb] = image_sum(ref, ch);
+  const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
+  INFO(what << " [" << ch << "] image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
+  CHECK(zs.pass);
+  CHECK(sa > 0);
 }
 
 }  // namespace bs::ptt

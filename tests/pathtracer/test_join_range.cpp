@@ -62,38 +62,16 @@ TEST_CASE("join distance roulette: the weight integrates to one over u", "[patht
   }
 }
 
-namespace {
-
-PathTracerOptions options(const std::string& strategies, double thinning, double range) {
-  PathTracerOptions o;
-  set_strategies(o, strategies);
-  o.rr_depth = 1;
-  o.guide_light = PathTracerOptions::Guiding::Off;
-  o.guide_camera = PathTracerOptions::Guiding::Off;
-  o.join_thinning = thinning;
-  o.join_range = range;
-  return o;
-}
-
-}  // namespace
-
 TEST_CASE("join distance roulette: images agree with camera paths alone", "[pathtracer][agreement]") {
   const Scene sc = ptt::mis_slab_scene();
-  const Image ref = ptt::render(sc, options("dist+eq", 0, 0), 8192, 71).out;
-  const Image img = ptt::render(sc, options("dist+eq+join", 0.5, 0.5), 4096, 72).out;
+  PathTracerOptions alone = ptt::agreement_options("dist+eq"), joined = ptt::agreement_options("dist+eq+join");
+  alone.join_thinning = alone.join_range = 0;
+  joined.join_thinning = joined.join_range = 0.5;
+  const Image ref = ptt::render(sc, alone, 8192, 71).out;
+  const Image img = ptt::render(sc, joined, 4096, 72).out;
   CHECK(img.meta.count("pt.join_range") == 1);
   CHECK(ref.meta.count("pt.join_range") == 0);  // off: pt-4's options
-  for (const std::string ch : {"single", "multiple"}) {
-    const auto z = bs::test::z_test(ptt::chan(img, ch), ptt::se_of(img, ch), ptt::chan(ref, ch), ptt::se_of(ref, ch),
-                                    1e-3, 1e-20);
-    INFO("[" << ch << "] per pixel: " << z.message);
-    CHECK(z.pass);
-    CHECK(z.tested > 40);
-    const auto [a, sa] = ptt::image_sum(img, ch);
-    const auto [b, sb] = ptt::image_sum(ref, ch);
-    const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
-    INFO("[" << ch << "] image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
-    CHECK(zs.pass);
-  }
-  CHECK_THROWS(ptt::render(sc, options("dist+eq+join", 0.5, -1), 1));
+  for (const std::string ch : {"single", "multiple"}) ptt::check_agreement(ref, img, ch, "join range 0.5");
+  joined.join_range = -1;
+  CHECK_THROWS(ptt::render(sc, joined, 1));
 }

@@ -29,43 +29,16 @@ using nlohmann::json;
 
 namespace {
 
-using G = PathTracerOptions::Guiding;
-
-struct Case {
-  std::string name, strategies;
-  bool pool = true;
-  int pool_size = 13, subpaths = 3, light_paths = 2;
-  double thinning = 0.5;
-  G light = G::Off;
-};
-
-PathTracerOptions options(const Case& c) {
-  PathTracerOptions o;
-  set_strategies(o, c.strategies);
-  o.rr_depth = 1;  // the shares tested where the path sets differ most (test_agreement.cpp)
-  o.join_pool = c.pool;
-  o.join_pool_size = c.pool_size;
-  o.join_subpaths = c.subpaths;
-  o.light_paths = c.light_paths;
-  o.join_thinning = c.thinning;
-  o.guide_light = c.light;
-  o.guide_camera = G::Off;
+// The combined estimators' options: a strong roulette, a small pool, several
+// subpaths per camera vertex, light_paths 2 (the guide, where on, well trained).
+PathTracerOptions combined(const std::string& strategies) {
+  PathTracerOptions o = ptt::agreement_options(strategies);
+  o.join_pool_size = 13;
+  o.join_subpaths = 3;
+  o.light_paths = 2;
+  o.join_thinning = 0.5;
   o.guide_paths = 300;
   return o;
-}
-
-void agree(const Image& ref, const Image& img, const std::string& ch, const std::string& what) {
-  const auto z = bs::test::z_test(ptt::chan(img, ch), ptt::se_of(img, ch), ptt::chan(ref, ch), ptt::se_of(ref, ch),
-                                  1e-3, 1e-20);
-  INFO(what << " [" << ch << "] per pixel: " << z.message);
-  CHECK(z.pass);
-  CHECK(z.tested > 40);
-  const auto [a, sa] = ptt::image_sum(img, ch);
-  const auto [b, sb] = ptt::image_sum(ref, ch);
-  const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
-  INFO(what << " [" << ch << "] image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
-  CHECK(zs.pass);
-  CHECK(sa > 0);
 }
 
 }  // namespace
@@ -73,18 +46,19 @@ void agree(const Image& ref, const Image& img, const std::string& ch, const std:
 TEST_CASE("MIS under connection roulette and a small pool: all techniques equal camera paths alone",
           "[pathtracer][agreement]") {
   const Scene sc = ptt::mis_slab_scene();
-  Case r{"camera paths alone", "dist+eq"};
-  r.thinning = 0;
-  const Image ref = ptt::render(sc, options(r), 8192, 51).out;
-  Case own{"own subpaths", "dist+eq+lt+join"};
-  own.pool = false;
-  Case joins{"pool, joins only", "dist+eq+join"};
-  joins.subpaths = 1;
-  Case guided{"pool + light guide", "dist+eq+lt+join"};
-  guided.light = G::On;
+  PathTracerOptions ref_options = combined("dist+eq");
+  ref_options.join_thinning = 0;
+  const Image ref = ptt::render(sc, ref_options, 8192, 51).out;
+  std::vector<std::pair<std::string, PathTracerOptions>> cases = {{"pool", combined("dist+eq+lt+join")},
+                                                                  {"own subpaths", combined("dist+eq+lt+join")},
+                                                                  {"pool, joins only", combined("dist+eq+join")},
+                                                                  {"pool + light guide", combined("dist+eq+lt+join")}};
+  cases[1].second.join_pool = false;
+  cases[2].second.join_subpaths = 1;
+  cases[3].second.guide_light = PathTracerOptions::Guiding::On;
   uint64_t seed = 52;
-  for (const Case& c : {Case{"pool", "dist+eq+lt+join"}, own, joins, guided}) {
-    const Image img = ptt::render(sc, options(c), 2048, seed++).out;
-    for (const std::string ch : {"single", "multiple"}) agree(ref, img, ch, c.name);
+  for (const auto& [name, o] : cases) {
+    const Image img = ptt::render(sc, o, 2048, seed++).out;
+    for (const std::string ch : {"single", "multiple"}) ptt::check_agreement(ref, img, ch, name);
   }
 }

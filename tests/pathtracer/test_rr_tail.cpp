@@ -25,10 +25,7 @@ using namespace bs::pt;
 namespace {
 
 PathTracerOptions options(int tail_depth, double tail) {
-  PathTracerOptions o;
-  set_strategies(o, "dist+eq+lt+join");
-  o.rr_depth = 1;
-  o.guide_light = PathTracerOptions::Guiding::Off;
+  PathTracerOptions o = ptt::agreement_options("dist+eq+lt+join");
   o.rr_tail_depth = tail_depth;
   o.rr_tail = tail;
   return o;
@@ -42,18 +39,7 @@ TEST_CASE("Camera tail roulette: unbiased against the estimator without it", "[p
   const Image tail = ptt::render(sc, options(3, 0.6), 8192, 62).out;
   CHECK(tail.meta.count("pt.rr_tail") == 1);
   CHECK(ref.meta.count("pt.rr_tail") == 0);  // off: pt-4's options, its files keep resuming
-  for (const std::string ch : {"single", "multiple"}) {
-    const auto z = bs::test::z_test(ptt::chan(tail, ch), ptt::se_of(tail, ch), ptt::chan(ref, ch),
-                                    ptt::se_of(ref, ch), 1e-3, 1e-20);
-    INFO("[" << ch << "] per pixel: " << z.message);
-    CHECK(z.pass);
-    CHECK(z.tested > 40);
-    const auto [a, sa] = ptt::image_sum(tail, ch);
-    const auto [b, sb] = ptt::image_sum(ref, ch);
-    const auto zs = bs::test::z_test({a}, {sa}, {b}, {sb}, 1e-3);
-    INFO("[" << ch << "] image sum " << a << " +- " << sa << " vs " << b << " +- " << sb << ": " << zs.message);
-    CHECK(zs.pass);
-  }
+  for (const std::string ch : {"single", "multiple"}) ptt::check_agreement(ref, tail, ch, "tail roulette");
   // Power: what paths of three or more events add (all the tail acts on) is
   // many standard errors, so mis-weighting it would fail the sums above.
   PathTracerOptions two = options(0, 0.5);

@@ -141,10 +141,9 @@ class Integrator {
   // when no other technique applies.
   double camera_share(const PathVertex& o, const CameraPath& cp, const PathEdge& e, double pl_k, double pc_C) const;
   // Technique X (bidir_connect.cpp): camera vertex o = x_i joined to the
-  // vertices of per_beam light subpaths per beam, sub[b * per_beam + m], each
-  // weighed 1 / per_beam; s: the stream of join_thinning.h's roulette.
-  // With resampled joins (join_resample.h) sub holds join_candidates subpaths per beam instead.
-  // The subpaths are w.subs.
+  // vertices of per_beam light subpaths per beam, w.subs[b * per_beam + m],
+  // each weighed 1 / per_beam; s: the stream of join_thinning.h's roulette.
+  // With resampled joins (join_resample.h) w.subs holds join_candidates subpaths per beam instead.
   void join(const PathVertex& o, TraceScratch& w, int per_beam, Sampler& s, Channels& out) const;
   // join_resample.h: join_subpaths vertices per beam drawn from every vertex of
   // the per_beam candidate subpaths; cx, cw: o.x and -o.wo as floats.

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   const double L = scene.psi.z_max;
   fmt::print("section,what,n,seconds,extra\n");
   for (long long n = 1000; n <= max_n; n *= 10) {
-    for (const auto v : {bs::nb::M2Variant::Paper, bs::nb::M2Variant::FermiEyges}) {
+    for (const auto v : {bs::M2Variant::Paper, bs::M2Variant::FermiEyges}) {
       const double t0 = bs::now_seconds();
       const auto bp = bs::nb::compute_beam_params(m, static_cast<int>(n), L, v, 1e-4);
       const double t = bs::now_seconds() - t0;
@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
       if (nd > max_direct_n || (nd == 3 * n && 3 * n > max_direct_n)) continue;
       std::vector<double> z(nd + 1);
       for (long long i = 0; i <= nd; ++i) z[i] = L * static_cast<double>(i) / static_cast<double>(nd);
-      for (const auto v : {bs::nb::M2Variant::Paper, bs::nb::M2Variant::FermiEyges}) {
+      for (const auto v : {bs::M2Variant::Paper, bs::M2Variant::FermiEyges}) {
         const double t0 = bs::now_seconds();
         const auto M2 = bs::nb::M2_direct(m, z, v);
         const double t = bs::now_seconds() - t0;

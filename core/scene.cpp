@@ -223,17 +223,23 @@ PsiGrid parse_psi(const Fields& f, size_t n_beams, bool present) {
   return g;
 }
 
+// A choice among the names of E's table (narrowbeam_options.h), recorded as its name.
+template <NamedEnum E>
+E enum_choice(const Fields& f, const std::string& key, E fallback) {
+  return *from_string<E>(f.choice(key, choice_names<E>(), to_string(fallback)));
+}
+
 NarrowBeamOptions parse_narrowbeam(const Fields& f) {
   NarrowBeamOptions o;
-  o.m2_variant = f.choice("m2_variant", {"paper", "fermi-eyges"}, "paper");
+  o.m2_variant = enum_choice(f, "m2_variant", o.m2_variant);
   o.axis_samples = static_cast<int>(f.integer("axis_samples", 2, 100000000, o.axis_samples));
   o.axis_length = f.number("axis_length", 0.0);
   require_range(f, "axis_length", o.axis_length, 0, 1e9);
   o.psi_threshold = f.number("psi_threshold", o.psi_threshold);
   require_range(f, "psi_threshold", o.psi_threshold, 0, 1e30);
   o.tube = f.boolean("tube", true);
-  o.ms_phase = f.choice("ms_phase", {"transport", "literal"}, "transport");
-  o.march = f.choice("march", {"uniform", "adaptive"}, "uniform");
+  o.ms_phase = enum_choice(f, "ms_phase", o.ms_phase);
+  o.march = enum_choice(f, "march", o.march);
   o.steps = static_cast<int>(f.integer("steps", 1, 1000000, o.steps));
   f.finish();
   return o;

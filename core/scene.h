@@ -12,6 +12,7 @@
 #include "camera.h"
 #include "geometry.h"
 #include "medium.h"
+#include "narrowbeam_options.h"
 #include "phase.h"
 
 namespace bs {
@@ -36,15 +37,16 @@ struct PsiGrid {
 nlohmann::json psi_grid_json(const PsiGrid& g, const std::string& values, const std::string& var);
 
 // Options of the narrow-beam methods (narrowbeam/), kept in the scene so that
-// sweeps can vary them and every output records them.
+// sweeps can vary them and every output records them. The enums and their
+// names: narrowbeam_options.h.
 struct NarrowBeamOptions {
-  std::string m2_variant = "paper";  // "paper" (Eq. 24 as corrected) | "fermi-eyges"
+  M2Variant m2_variant = M2Variant::Paper;
   int axis_samples = 4096;           // pre-process samples z_0..z_n along each beam
   double axis_length = 0;            // length of the pre-processed axis; 0 = automatic
   double psi_threshold = 1e-4;       // boundary tube Psi_th, relative to the beam power per unit area (1/length^2)
   bool tube = true;                  // march only inside the boundary tube
-  std::string ms_phase = "transport";  // reading of Eqs. 30-33: "transport" | "literal"
-  std::string march = "uniform";     // "uniform" (the paper) | "adaptive"
+  MsReading ms_phase = MsReading::Transport;
+  MarchScheme march = MarchScheme::Uniform;
   int steps = 256;                   // samples per view ray (uniform) or budget (adaptive)
 };
 

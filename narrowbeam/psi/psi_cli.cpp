@@ -56,7 +56,7 @@ Subcommand add_psi_command(CLI::App& app) {
       ->check(CLI::IsMember(psi_model_names()));
   sub->add_option("--m2-variant", opts->m2_variant,
                   "Override narrowbeam.m2_variant: paper (Eq. 24 as corrected) | fermi-eyges")
-      ->check(CLI::IsMember({"paper", "fermi-eyges"}));
+      ->check(CLI::IsMember(choice_names<M2Variant>()));
   Subcommand s;
   s.app = sub;
   s.run = [opts]() -> int {

@@ -77,7 +77,7 @@ class PsiMethod final : public Method {
     PsiContext ctx;
     ctx.scene = &scene;
     ctx.axis = axis_medium(scene, g.beam);
-    ctx.variant = parse_m2_variant(scene.narrowbeam.m2_variant);
+    ctx.variant = scene.narrowbeam.m2_variant;
     std::string axis_warning;
     ctx.params = beam_params_for_scene(scene, g.beam, g.z_max, &axis_warning);
     if (!axis_warning.empty() && !settings.quiet) fmt::print(stderr, "{}\n", axis_warning);

@@ -11,7 +11,7 @@ namespace bs::nb {
 RenderOptions render_options(const Scene& scene, const RunSettings& settings) {
   const NarrowBeamOptions& n = scene.narrowbeam;
   RenderOptions o;
-  o.m2 = parse_m2_variant(n.m2_variant);
+  o.m2 = n.m2_variant;
   o.axis_samples = n.axis_samples;
   if (o.axis_samples < 2) throw InputError(fmt::format("narrowbeam.axis_samples: {} must be >= 2", o.axis_samples));
   o.axis_length = n.axis_length;
@@ -20,8 +20,8 @@ RenderOptions render_options(const Scene& scene, const RunSettings& settings) {
   o.tube = n.tube;
   if (!(o.psi_th > 0) && o.tube)
     throw InputError("narrowbeam.psi_threshold: must be > 0 for the boundary tube (or set narrowbeam.tube=false)");
-  o.ms = n.ms_phase == "literal" ? MsReading::Literal : MsReading::Transport;
-  o.march = n.march == "adaptive" ? MarchScheme::Adaptive : MarchScheme::Uniform;
+  o.ms = n.ms_phase;
+  o.march = n.march;
   o.steps = n.steps;
   if (settings.samples > 0) {
     if (settings.samples > 1000000) throw InputError(fmt::format("samples: {} steps per ray is more than 1000000", settings.samples));
@@ -30,9 +30,6 @@ RenderOptions render_options(const Scene& scene, const RunSettings& settings) {
   if (o.steps < 1) throw InputError("narrowbeam.steps: must be >= 1");
   return o;
 }
-
-std::string to_string(MarchScheme m) { return m == MarchScheme::Uniform ? "uniform" : "adaptive"; }
-std::string to_string(MsReading r) { return r == MsReading::Transport ? "transport" : "literal"; }
 
 BeamExtent beam_extent(const Scene& scene, const Geometry& geometry, int beam, const RenderOptions& o) {
   const BeamLight& b = scene.beams[beam];

@@ -24,9 +24,6 @@
 
 namespace bs::nb {
 
-enum class MarchScheme { Uniform, Adaptive };
-enum class MsReading { Transport, Literal };
-
 struct RenderOptions {
   M2Variant m2 = M2Variant::Paper;
   int axis_samples = 4096;
@@ -42,8 +39,6 @@ struct RenderOptions {
   bool vector = true;
 };
 RenderOptions render_options(const Scene& scene, const RunSettings& settings);  // throws InputError
-std::string to_string(MarchScheme m);
-std::string to_string(MsReading r);
 
 struct BeamExtent {
   double reach = 0;  // length

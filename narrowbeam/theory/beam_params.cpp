@@ -17,14 +17,6 @@ using detail::J;
 using detail::one_minus_exp;
 using detail::step_moments;
 
-M2Variant parse_m2_variant(const std::string& s) {
-  if (s == "paper") return M2Variant::Paper;
-  if (s == "fermi-eyges") return M2Variant::FermiEyges;
-  throw InputError(fmt::format("m2_variant '{}': expected 'paper' or 'fermi-eyges'", s));
-}
-
-std::string to_string(M2Variant v) { return v == M2Variant::Paper ? "paper" : "fermi-eyges"; }
-
 Vec3 AxisMedium::point(double z) const {
   const BeamLight& b = scene->beams[beam];
   return b.position() + b.direction() * z;
@@ -267,7 +259,7 @@ BeamParams beam_params_for_scene(const Scene& scene, int beam, double min_length
   const AxisMedium m = axis_medium(scene, beam);
   const AxisSampling a = choose_axis_samples(m, o.axis_samples, L);
   if (warning) *warning = a.warning;
-  return compute_beam_params(m, a.samples, L, parse_m2_variant(o.m2_variant), o.psi_threshold);
+  return compute_beam_params(m, a.samples, L, o.m2_variant, o.psi_threshold);
 }
 
 }  // namespace bs::nb

@@ -17,10 +17,6 @@
 
 namespace bs::nb {
 
-enum class M2Variant { Paper, FermiEyges };
-M2Variant parse_m2_variant(const std::string& s);  // "paper" | "fermi-eyges"
-std::string to_string(M2Variant v);
-
 // The medium along one beam axis, sampled for the theory.
 struct AxisMedium {
   double sigma_t = 1, sigma_s = 0, sigma_a = 1;  // cross sections, 1/length

@@ -51,7 +51,7 @@ TEST_CASE("sweep: linked axes vary several fields together", "[compare][sweep]")
   const auto c = expand(parse_sweep(j, "t.json", ".", f->reg));
   REQUIRE(c.size() == 4);
   CHECK(c[3].scene.beams[0].B_l() == Approx(0.004));
-  CHECK(c[3].scene.narrowbeam.m2_variant == "fermi-eyges");
+  CHECK(c[3].scene.narrowbeam.m2_variant == bs::M2Variant::FermiEyges);
   CHECK(c[3].params.at("narrowbeam.m2_variant") == "fermi-eyges");
 }
 

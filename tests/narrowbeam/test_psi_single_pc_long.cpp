@@ -86,7 +86,7 @@ TEST_CASE("fermi-eyges M2/M0 agrees with photon counting at small B; the paper's
   ps.seed = 11;
   const auto pc = bs::pc::count_photons(s, ps);
   for (const std::string variant : {"fermi-eyges", "paper"}) {
-    s.narrowbeam.m2_variant = variant;
+    s.narrowbeam.m2_variant = *bs::from_string<bs::M2Variant>(variant);
     const auto bp = bs::nb::beam_params_for_scene(s, 0, s.psi.z_max);
     std::vector<double> x, se, e;
     double worst = 0;

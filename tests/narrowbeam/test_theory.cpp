@@ -13,7 +13,7 @@
 namespace {
 
 using nlohmann::json;
-using bs::nb::M2Variant;
+using bs::M2Variant;
 
 // A scene with the beam along (1, 1, 0)/sqrt2 starting at the origin.
 bs::Scene scene_with(json medium, double B, double B_l) {

@@ -172,185 +172,83 @@ double ProposedBeam::ms_in_scatter(const Ray& ray, double t) const {
 
 ProposedBeam::Result ProposedBeam::render(const Ray& ray, double t_end) const {
   Result res;
-  double a0, a1;
-  if (!clip_to_ball(ray, beam_.position(), ext_.reach, t_end, &a0, &a1)) return res;
-  res.untruncated = a1 - a0;
-  const Frame& fr = beam_.frame();
-  const Vec3 o = fr.to_local(ray.o - beam_.position()), d = fr.to_local(ray.d);
-  double t0 = a0, t1 = a1;
-  if (opt_.tube) {
-    if (!tube_.hull_local(o, d, a1, &t0, &t1)) return res;
-    t0 = std::max(t0, a0);
-    if (!(t1 > t0)) return res;
-  }
-  res.marched = t1 - t0;
-  const int n = opt_.steps;
-  // Single scattering times T(e, x) at t.
-  // Outside the beam cone: q.z <= cos_cone |q| (squared when cos_cone > 0: no sqrt).
-  const auto single_cone_out = [&](const Vec3& q) {
-    return cos_cone_ > 0 ? q.z <= 0 || q.z * q.z <= cos_cone_ * cos_cone_ * dot(q, q) : q.z <= cos_cone_ * length(q);
-  };
-  const auto single = [&](double t) {
-    const Vec3 q = o + d * t;
-    if (single_cone_out(q)) return 0.0;
-    if (homogeneous_) return single_.homogeneous_integrand(q, d, t);
-    const double T = cam_transmittance(ray, t);
-    return T > 0 ? attenuated(T, single_.in_scatter(ray.at(t), ray.d)) : 0.0;
-  };
-  double c0 = 0, c1 = 0;
-  const bool cone = cone_interval(o, d, t0, t1, &c0, &c1);
+  const std::optional<Span> s = span_of(ray, t_end, &res);
+  if (!s) return res;
   if (opt_.march == MarchScheme::Uniform && !homogeneous_ && sigma_t_ > 0) {
-    // Layered media: int_step sigma_s rho T f dt = (sigma_s / sigma_t) (T(a) - T(b)) f(mid),
-    // exact for f constant over the step, so a layer thinner than a step (a
-    // scale height of 1e-300: rho = 0 or inf) gives its limit, albedo f at
-    // the layer, instead of rho T = inf * 0 at the nodes.
-    const double w = (t1 - t0) / n;
-    double Ta = cam_transmittance(ray, t0);
-    for (int i = 0; i < n && Ta > 0; ++i) {
-      const double t = t0 + (i + 0.5) * w;
-      const double Tb = cam_transmittance(ray, t0 + (i + 1) * w);
-      const double mass = (Ta - Tb) / sigma_t_;  // int_step rho T dt, length
-      Ta = Tb;
-      if (!(mass > 0)) continue;
-      if (cone && t >= c0 && t <= c1 && !single_cone_out(o + d * t))
-        res.single += attenuated(mass, single_.in_scatter_per_rho(ray.at(t), ray.d));
-      res.multiple += attenuated(mass, ms_local(o + d * t, d, ray, t, false, nullptr, false));
-    }
-    return res;
-  }
-  if (opt_.march == MarchScheme::Uniform) {
-    // Equal steps; in a homogeneous medium T(e, x) advances by one factor per step.
-    const double w = (t1 - t0) / n;
-    const double step_T = homogeneous_ ? std::exp(-sigma_t_rho_ * w) : 0.0;
-    double T = homogeneous_ ? std::exp(-sigma_t_rho_ * (t0 + 0.5 * w)) : 0.0;
-    for (int i = 0; i < n; ++i) {
-      const double t = t0 + (i + 0.5) * w;
-      const double wt = w * (homogeneous_ ? T : cam_transmittance(ray, t));
-      if (cone && t >= c0 && t <= c1) res.single += w * single(t);
-      if (wt > 0) res.multiple += attenuated(wt, ms_local(o + d * t, d, ray, t, false));
-      T *= step_T;
-    }
-    return res;
-  }
-  // Adaptive: composite Gauss-Legendre (8-node panels, march.h) in variables
-  // fitted to each term. Single scattering: the equiangular angle over the
-  // beam cone's part of the interval.
-  if (cone) {
-    const Equiangular e = single_.equiangular(ray);
-    const double th0 = fast_atan2(c0 - e.delta, e.h), th1 = fast_atan2(c1 - e.delta, e.h);
-    if (vector_single_) {
-      // Blocks of up to 64 nodes, four per vector, added in node order.
-      constexpr int kBlock = 64;
-      double thb[kBlock], wb[kBlock], gb[kBlock];
-      const double o3[3] = {o.x, o.y, o.z}, d3[3] = {d.x, d.y, d.z};
-      int nb = 0;
-      const auto flush = [&] {
-        const int n4 = (nb + 3) & ~3;
-        for (int i = nb; i < n4; ++i) {  // padding lanes, ignored
-          thb[i] = thb[0];
-          wb[i] = 0;
-        }
-        single_nodes_avx2(single_kernel_, o3, d3, e.delta, e.h, thb, wb, n4, gb);
-        for (int i = 0; i < nb; ++i) res.single += gb[i];
-        nb = 0;
-      };
-      march_gauss(rule_single_, th0, th1, [&](double th, double w) {
-        thb[nb] = th;
-        wb[nb] = w;
-        if (++nb == kBlock) flush();
-      });
-      if (nb > 0) flush();
-    } else {
-      march_gauss(rule_single_, th0, th1, [&](double th, double w) {
-        const double sn = std::sin(th), cs = std::cos(th);
-        res.single += w * e.h / (cs * cs) * single(e.delta + e.h * sn / cs);
-      });
-    }
-  }
-  // Psi term: the asinh variable about the ray's closest approach t_c to the
-  // axis, on the scale a = max(r_min, beta(z_c)) / sin(gamma) of Psi's core,
-  // with the 1/r singularity subtracted and integrated in closed form:
-  //   f = K w(x) / r + (f - K w(x) / r),  x = t - t_c,  K = r f at t_c,
-  //   r = sqrt(r_min^2 + s^2 x^2) (s = sin gamma),  w = max(0, 1 - x^2 / D^2),
-  // D = the length over which the camera transmittance falls by e (or the interval).
-  const double sin2 = d.x * d.x + d.y * d.y;
-  const auto ms = [&](double t) { return ms_local(o + d * t, d, ray, t, true); };
-  if (sin2 < 1e-12) {  // a ray along the axis: r is constant, no singularity
-    march_gauss(rule_ms_, t0, t1, [&](double t, double w) { res.multiple += w * ms(t); });
-    return res;
-  }
-  const double sg = std::sqrt(sin2);
-  const double tc = -(o.x * d.x + o.y * d.y) / sin2;
-  const Vec3 qc = o + d * tc;
-  const double rc = std::hypot(qc.x, qc.y);
-  double K = 0;
-  if (tc > t0 && tc < t1 && rc > 0) {
-    const double fc = ms(tc);
-    if (std::isfinite(fc)) K = fc * rc;
-  }
-  const double sigma = homogeneous_ ? sigma_t_rho_ : 0.0;
-  const double D = std::min(sigma > 0 ? 1.0 / sigma : kInf, t1 - t0), inv_D = 1.0 / D;
-  const double zc = std::clamp(qc.z, params_.dz, std::max(ext_.axis, params_.dz));
-  const double a = std::max(std::max(rc, params_.at(zc).beta) / sg, 1e-9 * (t1 - t0));
-  double sum = 0;
-  // The singular part at a node, K w(x) / r, takes r = sqrt(r_min^2 + s^2 x^2)
-  // from the Psi evaluation there (the same distance to the axis).
-  const auto add_node = [&](double t, double w, double f, double r) {
-    const double x = (t - tc) * inv_D;
-    sum += w * (K > 0 && x * x < 1 && r > 0 ? f - K * (1 - x * x) / r : f);
-  };
-  // The closed-form part (below): x over [t0 - t_c, t1 - t_c] clipped to [-D, D].
-  const double x0 = std::max(t0 - tc, -D), x1 = std::min(t1 - tc, D);
-  const bool closed = K > 0 && x1 > x0;
-  const double q0 = closed ? std::sqrt(rc * rc + sin2 * x0 * x0) : 0.0;
-  const double q1 = closed ? std::sqrt(rc * rc + sin2 * x1 * x1) : 0.0;
-  double dA = 0;  // A(x1) - A(x0), see below
-  if (vector_) {
-    // The three asinh of the set-up in one vector call: the march's ends and dA.
-    double as_in[4] = {(t0 - tc) / a, (t1 - tc) / a, closed ? sg * (x1 * q0 - x0 * q1) / (rc * rc) : 0.0, 0.0}, as_out[4];
-    asinh_avx2(as_in, as_out, 4);
-    for (int i = 0; i < 3; ++i)  // beyond asinh_avx2's range (an axis distance near 0): libm
-      if (!(std::abs(as_in[i]) <= 0x1p1000)) as_out[i] = std::asinh(as_in[i]);
-    dA = as_out[2] / sg;
-    // Nodes in blocks of up to 64, evaluated four at a time, added in node order.
-    constexpr int kBlock = 64;
-    double tb[kBlock], wb[kBlock], fb[kBlock], rb[kBlock];
-    uint8_t special[kBlock];
-    const double o3[3] = {o.x, o.y, o.z}, d3[3] = {d.x, d.y, d.z};
-    int nb = 0;
-    const auto flush = [&] {
-      const int n4 = (nb + 3) & ~3;
-      for (int i = nb; i < n4; ++i) tb[i] = tb[0];  // padding lanes, ignored
-      ms_nodes_avx2(kernel_, o3, d3, tb, n4, fb, rb, special);
-      for (int i = 0; i < nb; ++i) {
-        if (special[i]) fb[i] = ms_local(o + d * tb[i], d, ray, tb[i], true, &rb[i]);
-        add_node(tb[i], wb[i], fb[i], rb[i]);
-      }
-      nb = 0;
-    };
-    march_gauss_asinh_u(rule_ms_, as_out[0], as_out[1], tc, a, [&](double t, double w) {
-      tb[nb] = t;
-      wb[nb] = w;
-      if (++nb == kBlock) flush();
-    });
-    if (nb > 0) flush();
+    march_uniform_layered(*s, &res);
+  } else if (opt_.march == MarchScheme::Uniform) {
+    march_uniform(*s, &res);
   } else {
-    march_gauss_asinh(rule_ms_, t0, t1, tc, a, [&](double t, double w) {
-      double r;
-      const double f = ms_local(o + d * t, d, ray, t, true, &r);
-      add_node(t, w, f, r);
-    });
-    if (closed) dA = std::asinh(sg * (x1 * q0 - x0 * q1) / (rc * rc)) / sg;
+    res.single = single_adaptive(*s);
+    res.multiple = ms_adaptive(*s);
   }
-  if (closed) {
-    // int (1 - x^2/D^2) / sqrt(c^2 + s^2 x^2) dx with c = r_min, over x in [t0 - t_c, t1 - t_c] clipped to [-D, D]:
-    //   [A(x) - (x q(x) / (2 s^2) - c^2 A(x) / (2 s^2)) / D^2],  A = asinh(s x / c) / s,  q = sqrt(c^2 + s^2 x^2).
-    // x0 <= 0 <= x1 (t_c is inside), so A(x1) - A(x0) = asinh(y1 S0 - y0 S1) / s (y = s x / c,
-    // S = sqrt(1 + y^2) = q / c) has no cancellation and needs one asinh instead of two.
-    sum += K * (dA - ((x1 * q1 - x0 * q0) / (2 * sin2) - rc * rc * dA / (2 * sin2)) * (inv_D * inv_D));
-  }
-  res.multiple = sum;
   return res;
+}
+
+std::optional<ProposedBeam::Span> ProposedBeam::span_of(const Ray& ray, double t_end, Result* res) const {
+  double a0, a1;
+  if (!clip_to_ball(ray, beam_.position(), ext_.reach, t_end, &a0, &a1)) return std::nullopt;
+  res->untruncated = a1 - a0;
+  const Frame& fr = beam_.frame();
+  Span s{ray, fr.to_local(ray.o - beam_.position()), fr.to_local(ray.d)};
+  s.t0 = a0;
+  s.t1 = a1;
+  if (opt_.tube) {
+    if (!tube_.hull_local(s.o, s.d, a1, &s.t0, &s.t1)) return std::nullopt;
+    s.t0 = std::max(s.t0, a0);
+    if (!(s.t1 > s.t0)) return std::nullopt;
+  }
+  res->marched = s.t1 - s.t0;
+  s.cone = cone_interval(s.o, s.d, s.t0, s.t1, &s.c0, &s.c1);
+  return s;
+}
+
+// Outside the beam cone: q.z <= cos_cone |q| (squared when cos_cone > 0: no sqrt).
+bool ProposedBeam::outside_cone(const Vec3& q) const {
+  return cos_cone_ > 0 ? q.z <= 0 || q.z * q.z <= cos_cone_ * cos_cone_ * dot(q, q) : q.z <= cos_cone_ * length(q);
+}
+
+double ProposedBeam::single_at(const Span& s, double t) const {
+  const Vec3 q = s.o + s.d * t;
+  if (outside_cone(q)) return 0.0;
+  if (homogeneous_) return single_.homogeneous_integrand(q, s.d, t);
+  const double T = cam_transmittance(s.ray, t);
+  return T > 0 ? attenuated(T, single_.in_scatter(s.ray.at(t), s.ray.d)) : 0.0;
+}
+
+// Layered media: int_step sigma_s rho T f dt = (sigma_s / sigma_t) (T(a) - T(b)) f(mid),
+// exact for f constant over the step, so a layer thinner than a step (a
+// scale height of 1e-300: rho = 0 or inf) gives its limit, albedo f at
+// the layer, instead of rho T = inf * 0 at the nodes.
+void ProposedBeam::march_uniform_layered(const Span& s, Result* res) const {
+  const int n = opt_.steps;
+  const double w = (s.t1 - s.t0) / n;
+  double Ta = cam_transmittance(s.ray, s.t0);
+  for (int i = 0; i < n && Ta > 0; ++i) {
+    const double t = s.t0 + (i + 0.5) * w;
+    const double Tb = cam_transmittance(s.ray, s.t0 + (i + 1) * w);
+    const double mass = (Ta - Tb) / sigma_t_;  // int_step rho T dt, length
+    Ta = Tb;
+    if (!(mass > 0)) continue;
+    if (s.cone && t >= s.c0 && t <= s.c1 && !outside_cone(s.o + s.d * t))
+      res->single += attenuated(mass, single_.in_scatter_per_rho(s.ray.at(t), s.ray.d));
+    res->multiple += attenuated(mass, ms_local(s.o + s.d * t, s.d, s.ray, t, false, nullptr, false));
+  }
+}
+
+// Equal steps; in a homogeneous medium T(e, x) advances by one factor per step.
+void ProposedBeam::march_uniform(const Span& s, Result* res) const {
+  const int n = opt_.steps;
+  const double w = (s.t1 - s.t0) / n;
+  const double step_T = homogeneous_ ? std::exp(-sigma_t_rho_ * w) : 0.0;
+  double T = homogeneous_ ? std::exp(-sigma_t_rho_ * (s.t0 + 0.5 * w)) : 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double t = s.t0 + (i + 0.5) * w;
+    const double wt = w * (homogeneous_ ? T : cam_transmittance(s.ray, t));
+    if (s.cone && t >= s.c0 && t <= s.c1) res->single += w * single_at(s, t);
+    if (wt > 0) res->multiple += attenuated(wt, ms_local(s.o + s.d * t, s.d, s.ray, t, false));
+    T *= step_T;
+  }
 }
 
 double ProposedBeam::tube_cut_bound(const Ray& ray, double t_end) const {

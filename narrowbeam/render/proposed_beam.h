@@ -23,6 +23,8 @@
 // term, four nodes at a time
 // (ms_kernel.h): the same formulas, tables, nodes and summation order, so the
 // result differs from the scalar code by rounding only.
+#include <optional>
+
 #include "render/boundary_tube.h"
 #include "render/fast_math.h"
 #include "render/march.h"
@@ -65,6 +67,33 @@ class ProposedBeam {
   double cam_transmittance(const Ray& ray, double t) const;
   // Part [c0, c1] of [t0, t1] inside the beam cone; false if none.
   bool cone_interval(const Vec3& o, const Vec3& d, double t0, double t1, double* c0, double* c1) const;
+
+  // One view ray as render() marches it: in the beam frame (origin o,
+  // direction d, the ray parameter t unchanged), the marched interval
+  // [t0, t1] and, when cone, its part [c0, c1] inside the beam cone.
+  struct Span {
+    const Ray& ray;
+    Vec3 o, d;
+    double t0 = 0, t1 = 0;
+    bool cone = false;
+    double c0 = 0, c1 = 0;
+  };
+  // render()'s steps: the span (none: nothing to march; res gets the
+  // interval lengths), then one march per scheme (proposed_beam.cpp for
+  // uniform, proposed_adaptive.cpp for adaptive).
+  std::optional<Span> span_of(const Ray& ray, double t_end, Result* res) const;
+  bool outside_cone(const Vec3& q) const;  // q in the beam frame
+  double single_at(const Span& s, double t) const;  // single scattering times T(e, x) at t
+  void march_uniform_layered(const Span& s, Result* res) const;
+  void march_uniform(const Span& s, Result* res) const;
+  double single_adaptive(const Span& s) const;
+  double single_adaptive_vector(const Span& s, const Equiangular& e, double th0, double th1) const;
+  // The Psi term's singular part about the ray's closest approach to the axis (proposed_adaptive.cpp).
+  struct Singular;
+  Singular singular_part(const Span& s) const;
+  double ms_adaptive(const Span& s) const;
+  double ms_nodes_vector(const Span& s, const Singular& g, double* dA) const;
+  double ms_nodes_scalar(const Span& s, const Singular& g, double* dA) const;
   const Scene& scene_;
   const BeamLight& beam_;
   RenderOptions opt_;

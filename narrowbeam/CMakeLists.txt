@@ -39,22 +39,16 @@ if(TARGET bs_narrowbeam)
   add_executable(bench_narrowbeam_theory ${CMAKE_SOURCE_DIR}/bench/narrowbeam_theory_bench.cpp)
   target_link_libraries(bench_narrowbeam_theory PRIVATE bs_narrowbeam)
   target_compile_definitions(bench_narrowbeam_theory PRIVATE BS_SOURCE_DIR_BENCH="${CMAKE_SOURCE_DIR}")
-  # The long test of `single` against photon counting's order-1 tally
-  # (tests/narrowbeam/test_psi_single_pc_long.cpp) needs bs_photon_count; the
-  # test executables are made later (tests/), so the link is deferred to the
-  # end of the top-level CMakeLists. (Lead: this could move to tests/CMakeLists.txt.)
-  function(bs_nb_link_photon_count)
-    if(TARGET test_narrowbeam_long AND TARGET bs_photon_count)
-      target_link_libraries(test_narrowbeam_long PRIVATE bs_photon_count)
-    endif()
-  endfunction()
-  cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL bs_nb_link_photon_count)
 endif()
-# --- render/ (helper nbr), continued: the long renderer test compares `single`
-# with the path tracer; link it once the test targets exist (made after this folder).
-function(bs_nbr_long_test_deps)
-  if(TARGET test_narrowbeam_long AND TARGET bs_pathtracer)
-    target_link_libraries(test_narrowbeam_long PRIVATE bs_pathtracer)
-  endif()
+# The long tests check `single` against photon counting's order-1 tally
+# (test_psi_single_pc_long.cpp) and against the path tracer, so
+# test_narrowbeam_long links both; the test executables are made later
+# (tests/), so the link is deferred to the end of the top-level CMakeLists.
+function(bs_nb_long_test_links)
+  foreach(lib bs_photon_count bs_pathtracer)
+    if(TARGET test_narrowbeam_long AND TARGET ${lib})
+      target_link_libraries(test_narrowbeam_long PRIVATE ${lib})
+    endif()
+  endforeach()
 endfunction()
-cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL bs_nbr_long_test_deps)
+cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL bs_nb_long_test_links)

@@ -35,12 +35,10 @@ double gaussian_annulus(double s2, double r0, double r1) {
 
 class DirectModel final : public PsiModel {
  public:
-  std::string name() const override { return "direct"; }
-  std::string version() const override { return "2"; }  // 2: adaptive first z bin
-  std::string accuracy() const override {
-    return "exact annulus average of each Gaussian; adaptive Gauss-Kronrod over z' to 1e-8 relative; "
-           "6-point Gauss-Legendre over each z bin, adaptive Gauss-Kronrod (1e-8 relative) over the first";
-  }
+  DirectModel()
+      : PsiModel("direct", "2",  // 2: adaptive first z bin
+                 "exact annulus average of each Gaussian; adaptive Gauss-Kronrod over z' to 1e-8 relative; "
+                 "6-point Gauss-Legendre over each z bin, adaptive Gauss-Kronrod (1e-8 relative) over the first") {}
   void evaluate_row(const PsiContext& ctx, int i, double* row) const override {
     const PsiGrid& g = ctx.scene->psi;
     const AxisMedium& m = ctx.axis;

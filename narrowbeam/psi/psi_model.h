@@ -11,6 +11,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/estimator.h"
@@ -28,16 +29,21 @@ struct PsiContext {
 
 class PsiModel {
  public:
+  // name and version as the Method's; accuracy: the statement recorded in the output metadata.
+  PsiModel(std::string name, std::string version, std::string accuracy)
+      : name_(std::move(name)), version_(std::move(version)), accuracy_(std::move(accuracy)) {}
   virtual ~PsiModel() = default;
-  virtual std::string name() const = 0;
-  virtual std::string version() const = 0;
+  const std::string& name() const { return name_; }
+  const std::string& version() const { return version_; }
+  const std::string& accuracy() const { return accuracy_; }
   // Throws InputError for scenes the model cannot handle (before any work).
   virtual void validate(const Scene& scene) const { (void)scene; }
   // Bin averages of row i (z bin i), per unit beam power, into row[0 .. nr).
   // Called concurrently for different rows: must not modify the model.
   virtual void evaluate_row(const PsiContext& ctx, int i, double* row) const = 0;
-  // Accuracy statement recorded in the output metadata.
-  virtual std::string accuracy() const = 0;
+
+ private:
+  std::string name_, version_, accuracy_;
 };
 
 std::unique_ptr<PsiModel> make_proposed_model();

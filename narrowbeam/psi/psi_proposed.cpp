@@ -17,12 +17,10 @@ constexpr double kRelTol = 1e-7;
 
 class ProposedModel final : public PsiModel {
  public:
-  std::string name() const override { return "proposed"; }
-  std::string version() const override { return "1"; }
-  std::string accuracy() const override {
-    return "exact annulus average in r; z average by adaptive Gauss-Kronrod to 1e-7 relative; alpha, beta "
-           "interpolated linearly between axis samples (second order in the axis step)";
-  }
+  ProposedModel()
+      : PsiModel("proposed", "1",
+                 "exact annulus average in r; z average by adaptive Gauss-Kronrod to 1e-7 relative; alpha, beta "
+                 "interpolated linearly between axis samples (second order in the axis step)") {}
   void evaluate_row(const PsiContext& ctx, int i, double* row) const override {
     const PsiGrid& g = ctx.scene->psi;
     const double z0 = i * g.dz(), z1 = (i + 1) * g.dz();

@@ -390,18 +390,16 @@ double r_phi1(const Geometry& g, const Vec3& x, double r) {
 
 class SingleModel final : public PsiModel {
  public:
-  std::string name() const override { return "single"; }
-  std::string version() const override { return "2"; }
-  std::string accuracy() const override {
-    return "homogeneous media: beta integral (lobe ring x line integral) adaptive Gauss-Kronrod, tolerances 1e-4 "
-           "(beta, lines) and 1e-5 (lobe ring) on QUADPACK error estimates, measured within 1e-9 of a 20x24-node "
-           "1e-10 reference; other media: beam directions 2x8 x 10..40 Gauss-Legendre about x, Lambda "
-           "interpolated in mu = w . axis (Chebyshev degree 2..32, 1e-5 of each point's total), line integrals "
-           "adaptive Gauss-Kronrod split at density knots to 1e-7, azimuths of x 4 or 8 (trapezoid) or 4 Gauss "
-           "nodes per arc between layer-boundary crossings; lobe cut at exp(-25); bin average 4x4 Gauss-Legendre "
-           "in (z, r) (3 nodes on panels under a quarter of the local scale in homogeneous media), geometric panels "
-           "toward the source (first z bin) and toward the axis (first r bin); lines cut 40 optical depths beyond x";
-  }
+  SingleModel()
+      : PsiModel("single", "2",
+                 "homogeneous media: beta integral (lobe ring x line integral) adaptive Gauss-Kronrod, tolerances 1e-4 "
+                 "(beta, lines) and 1e-5 (lobe ring) on QUADPACK error estimates, measured within 1e-9 of a 20x24-node "
+                 "1e-10 reference; other media: beam directions 2x8 x 10..40 Gauss-Legendre about x, Lambda "
+                 "interpolated in mu = w . axis (Chebyshev degree 2..32, 1e-5 of each point's total), line integrals "
+                 "adaptive Gauss-Kronrod split at density knots to 1e-7, azimuths of x 4 or 8 (trapezoid) or 4 Gauss "
+                 "nodes per arc between layer-boundary crossings; lobe cut at exp(-25); bin average 4x4 Gauss-Legendre "
+                 "in (z, r) (3 nodes on panels under a quarter of the local scale in homogeneous media), geometric panels "
+                 "toward the source (first z bin) and toward the axis (first r bin); lines cut 40 optical depths beyond x") {}
   void evaluate_row(const PsiContext& ctx, int i, double* row) const override {
     const Scene& s = *ctx.scene;
     const PsiGrid& pg = s.psi;

@@ -47,15 +47,23 @@ LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const s
   return r;
 }
 
-void add_common_meta(Image& img, const std::string& method, const Scene& scene, uint64_t samples,
-                     double preprocess_s, double wall_s) {
-  img.meta["method"] = method;
+RunResult RenderMethod::loop_result(LoopResult&& lr, const Scene& scene, uint64_t samples, double preprocess_s,
+                                    double run_s) const {
+  RunResult r;
+  r.out = std::move(lr.image);
+  Image& img = r.out;
+  img.meta["method"] = name();
   img.meta["samples"] = std::to_string(samples);
-  img.meta["wall_time_s"] = std::to_string(wall_s);
+  img.meta["wall_time_s"] = std::to_string(run_s);
   img.meta["preprocess_s"] = std::to_string(preprocess_s);
   img.meta["pixel_sampling"] = "centre";
   img.meta["scene"] = scene.effective.dump();
   img.meta["derived"] = scene.derived().dump();
+  r.preprocess_seconds = preprocess_s;
+  r.run_seconds = run_s;
+  r.samples_done = lr.interrupted ? 0 : samples;
+  r.interrupted = lr.interrupted;
+  return r;
 }
 
 }  // namespace bs::nb

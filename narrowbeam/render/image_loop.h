@@ -5,6 +5,7 @@
 // and the result says so).
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/estimator.h"
@@ -25,8 +26,25 @@ struct LoopResult {
 LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const std::string& label, bool tube_channel,
                          const std::function<PixelOut(int x, int y)>& pixel);
 
-// Meta keys every renderer writes (method, samples, timings, options).
-void add_common_meta(Image& img, const std::string& method, const Scene& scene, uint64_t samples,
-                     double preprocess_s, double wall_s);
+// What the three renderers share as Methods: an image, deterministic (no
+// .var channels, the seed unused), named and versioned by the subclass.
+class RenderMethod : public Method {
+ public:
+  RenderMethod(std::string name, std::string version) : name_(std::move(name)), version_(std::move(version)) {}
+  std::string name() const override { return name_; }
+  bool produces_psi() const override { return false; }
+  bool deterministic() const override { return true; }
+  std::string version() const override { return version_; }
+
+ protected:
+  // The result of a pixel loop: its image with the meta keys every renderer
+  // writes (method, samples, timings, the scene), the times, and samples_done
+  // = samples unless interrupted.
+  RunResult loop_result(LoopResult&& lr, const Scene& scene, uint64_t samples, double preprocess_s,
+                        double run_s) const;
+
+ private:
+  std::string name_, version_;
+};
 
 }  // namespace bs::nb

@@ -56,12 +56,9 @@ double eq15(const Scene& scene, const BeamLight& beam, double z, double rx, doub
   return std::exp(-m.sigma_a * zeta_z) * sum;
 }
 
-class DirectMethod : public Method {
+class DirectMethod : public RenderMethod {
  public:
-  std::string name() const override { return "direct"; }
-  bool produces_psi() const override { return false; }
-  bool deterministic() const override { return true; }
-  std::string version() const override { return "1"; }
+  DirectMethod() : RenderMethod("direct", "1") {}
   RunResult run(const Scene& scene, const RunSettings& settings) const override {
     const Camera& cam = scene.require_camera();
     // Legitimately undefined: a pencil beam whose axis runs through the eye
@@ -88,13 +85,9 @@ class DirectMethod : public Method {
       }
       return p;
     });
-    RunResult r;
-    r.out = std::move(lr.image);
-    add_common_meta(r.out, name(), scene, 0, sb.preprocess_s, lr.seconds + sb.splat_s);
+    const double run_s = lr.seconds + sb.splat_s;
+    RunResult r = loop_result(std::move(lr), scene, 0, sb.preprocess_s, run_s);
     r.out.meta["direct_form"] = "Eq. 15 (paper form, docs/paper-notes.md fixes), slope s, 0 outside the forward hemisphere";
-    r.preprocess_seconds = sb.preprocess_s;
-    r.run_seconds = lr.seconds + sb.splat_s;
-    r.interrupted = lr.interrupted;
     return r;
   }
 };

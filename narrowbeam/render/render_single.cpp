@@ -13,12 +13,9 @@
 namespace bs::nb {
 namespace {
 
-class SingleMethod : public Method {
+class SingleMethod : public RenderMethod {
  public:
-  std::string name() const override { return "single"; }
-  bool produces_psi() const override { return false; }
-  bool deterministic() const override { return true; }
-  std::string version() const override { return "1"; }
+  SingleMethod() : RenderMethod("single", "1") {}
   RunResult run(const Scene& scene, const RunSettings& settings) const override {
     const Camera& cam = scene.require_camera();
     const SingleBeams sb(scene, render_options(scene, settings));
@@ -27,14 +24,9 @@ class SingleMethod : public Method {
       p.single = sb.pixel_single(view_ray(cam, sb.geometry, x, y), x, y, kSingleRelTol);
       return p;
     });
-    RunResult r;
-    r.out = std::move(lr.image);
-    add_common_meta(r.out, name(), scene, 0, sb.preprocess_s, lr.seconds + sb.splat_s);
+    const double run_s = lr.seconds + sb.splat_s;
+    RunResult r = loop_result(std::move(lr), scene, 0, sb.preprocess_s, run_s);
     r.out.meta["integrator"] = fmt::format("adaptive Gauss-Kronrod (7,15) in the equiangular angle, rel_tol {}", kSingleRelTol);
-    r.preprocess_seconds = sb.preprocess_s;
-    r.run_seconds = lr.seconds + sb.splat_s;
-    r.samples_done = 0;
-    r.interrupted = lr.interrupted;
     return r;
   }
 };

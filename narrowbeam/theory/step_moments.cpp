@@ -5,23 +5,28 @@
 namespace bs::nb::detail {
 
 namespace {
-// L_k by its Taylor series in x (alternating, fast for x < 1).
-double series_L(int k, double x) {
-  // L_k = sum_n (-x)^n / n! * n! k! / (n + k + 1)! = sum_n (-x)^n k! / (n + k + 1)!
-  double kf = 1;
-  for (int i = 2; i <= k; ++i) kf *= i;
-  double term = kf;  // (-x)^0 k! / (k+1)! after the division below
-  double denom = 1;
-  for (int i = 2; i <= k + 1; ++i) denom *= i;
-  term /= denom;
-  double sum = term;
-  for (int n = 1; n < 60; ++n) {
+double factorial(int k) {
+  double f = 1;
+  for (int i = 2; i <= k; ++i) f *= i;
+  return f;
+}
+
+// The alternating series of L_k and J_k: first, then the terms
+// t_n = t_{n-1} (-x) / (n + k + 1) for n = n0, n0 + 1, ... until one falls
+// below 1e-18 of the sum.
+double alternating_series(double first, int n0, int k, double x) {
+  double term = first, sum = first;
+  for (int n = n0; n < 60; ++n) {
     term *= -x / (n + k + 1);
     sum += term;
     if (std::abs(term) < 1e-18 * std::abs(sum)) break;
   }
   return sum;
 }
+
+// L_k by its Taylor series in x (alternating, fast for x < 1):
+// L_k = sum_n (-x)^n / n! * n! k! / (n + k + 1)! = sum_n (-x)^n k! / (n + k + 1)!
+double series_L(int k, double x) { return alternating_series(factorial(k) / factorial(k + 1), 1, k, x); }
 }  // namespace
 
 double one_minus_exp(double x) { return -std::expm1(-x); }
@@ -42,18 +47,7 @@ double J(int k, double x) {
   if (x >= 1.0) return 1.0 / (k + 1) - L(k, x);
   // J_k = sum_{n>=1} (-1)^{n+1} x^n k! / (n + k + 1)!: the n = 0 term of L_k
   // is 1/(k+1) and cancels analytically, so no digits are lost as x -> 0.
-  double kf = 1;
-  for (int i = 2; i <= k; ++i) kf *= i;
-  double denom = 1;
-  for (int i = 2; i <= k + 2; ++i) denom *= i;
-  double term = x * kf / denom;  // n = 1
-  double sum = term;
-  for (int n = 2; n < 60; ++n) {
-    term *= -x / (n + k + 1);
-    sum += term;
-    if (std::abs(term) < 1e-18 * std::abs(sum)) break;
-  }
-  return sum;
+  return alternating_series(x * factorial(k) / factorial(k + 2), 2, k, x);  // from n = 1
 }
 
 StepMoments step_moments(double x) {

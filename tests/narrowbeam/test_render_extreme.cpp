@@ -28,37 +28,32 @@ void check_finite_nonnegative(const Scene& s, const std::string& what) {
 
 nlohmann::json small() { return test::side_scene(10, 8); }
 
+// small() seen from `position` towards `look_at` (the camera's own when null).
+Scene small_from(const nlohmann::json& position, const nlohmann::json& look_at = nullptr) {
+  nlohmann::json j = small();
+  j["camera"]["position"] = position;
+  if (!look_at.is_null()) j["camera"]["look_at"] = look_at;
+  return test::make(j);
+}
+
 }  // namespace
 
 TEST_CASE("renderers: extreme cases give finite, non-negative radiance", "[render][extreme]") {
   SECTION("camera on the beam axis, in front of the source, looking back at it") {
-    nlohmann::json j = small();
-    j["camera"]["position"] = {2, 0, 0};
-    j["camera"]["look_at"] = {-4, 0, 0};
-    check_finite_nonnegative(test::make(j), "on axis, looking at the source");
+    check_finite_nonnegative(small_from({2, 0, 0}, {-4, 0, 0}), "on axis, looking at the source");
   }
   SECTION("camera on the beam axis looking along the beam") {
-    nlohmann::json j = small();
-    j["camera"]["position"] = {-2, 0, 0};
-    j["camera"]["look_at"] = {4, 0, 0};
-    check_finite_nonnegative(test::make(j), "on axis, looking along");
+    check_finite_nonnegative(small_from({-2, 0, 0}, {4, 0, 0}), "on axis, looking along");
   }
   SECTION("camera inside the boundary tube, off axis") {
-    nlohmann::json j = small();
-    j["camera"]["position"] = {0, 0.05, 0.02};
-    check_finite_nonnegative(test::make(j), "inside the tube");
+    check_finite_nonnegative(small_from({0, 0.05, 0.02}), "inside the tube");
   }
   SECTION("beam pointing at the camera") {
     nlohmann::json j = small();
     j["beams"][0]["direction"] = {4, 0, 8};
     check_finite_nonnegative(test::make(j), "beam at the camera");
   }
-  SECTION("camera at the source") {
-    nlohmann::json j = small();
-    j["camera"]["position"] = {-4, 0, 0};
-    j["camera"]["look_at"] = {0, 0, 0};
-    check_finite_nonnegative(test::make(j), "camera at the source");
-  }
+  SECTION("camera at the source") { check_finite_nonnegative(small_from({-4, 0, 0}, {0, 0, 0}), "camera at the source"); }
   SECTION("pencil beam, wide beam, wide phase, thick and thin media") {
     check_finite_nonnegative(test::make(small(), {"beams.0.B_l=0"}), "pencil beam");
     check_finite_nonnegative(test::make(small(), {"beams.0.B_l=2"}), "wide beam");

@@ -23,6 +23,14 @@ bs::Scene scene_with(json medium, double B, double B_l) {
   return bs::parse_scene(j, "test", ".");
 }
 
+// The layered scene of the M2 convergence tests: an exponential atmosphere tilted 45 degrees.
+bs::Scene exponential_scene() {
+  const double s2 = 1 / std::sqrt(2.0);
+  return scene_with({{"sigma_s", 0.9}, {"sigma_a", 0.1},
+                     {"density", {{"type", "exponential"}, {"rho0", 1.0}, {"scale_height", 2.0}, {"axis", {s2, s2, 0}}}}},
+                    0.03, 0.002);
+}
+
 double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
 
 void check_finite(const bs::nb::BeamParams& bp) {
@@ -114,11 +122,7 @@ TEST_CASE("uniform medium: M0, M2 against closed forms, both variants", "[theory
 }
 
 TEST_CASE("M2 converges at second order in the axis step in a layered medium", "[theory]") {
-  const double s2 = 1 / std::sqrt(2.0);
-  const bs::Scene sc = scene_with(
-      {{"sigma_s", 0.9}, {"sigma_a", 0.1},
-       {"density", {{"type", "exponential"}, {"rho0", 1.0}, {"scale_height", 2.0}, {"axis", {s2, s2, 0}}}}},
-      0.03, 0.002);
+  const bs::Scene sc = exponential_scene();
   const auto m = bs::nb::axis_medium(sc, 0);
   for (const auto v : {M2Variant::Paper, M2Variant::FermiEyges}) {
     const double L = 6.0;
@@ -141,11 +145,7 @@ TEST_CASE("layered medium: M2 of both variants against nested adaptive quadratur
   // Independent of the running sums and of the swap of integration order used
   // for fermi-eyges: Eq. 24 (with the bracket of docs/paper-notes.md) and the Fermi-Eyges form
   // integrated literally, rho and zeta from the scene's closed forms.
-  const double s2 = 1 / std::sqrt(2.0);
-  const bs::Scene sc = scene_with(
-      {{"sigma_s", 0.9}, {"sigma_a", 0.1},
-       {"density", {{"type", "exponential"}, {"rho0", 1.0}, {"scale_height", 2.0}, {"axis", {s2, s2, 0}}}}},
-      0.03, 0.002);
+  const bs::Scene sc = exponential_scene();
   const auto m = bs::nb::axis_medium(sc, 0);
   const double L = 5.0;
   for (const auto v : {M2Variant::Paper, M2Variant::FermiEyges}) {

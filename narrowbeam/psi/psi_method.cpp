@@ -6,6 +6,7 @@
 #include <atomic>
 #include <beamshaft/version.h>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "core/error.h"
@@ -74,71 +75,94 @@ class PsiMethod final : public Method {
     if (g.beam < 0 || static_cast<size_t>(g.beam) >= scene.beams.size())
       throw InputError(fmt::format("{}: psi.beam: no beam {}", scene.source, g.beam));
     const double t0 = now_seconds();
-    PsiContext ctx;
-    ctx.scene = &scene;
-    ctx.axis = axis_medium(scene, g.beam);
-    ctx.variant = scene.narrowbeam.m2_variant;
     std::string axis_warning;
-    ctx.params = beam_params_for_scene(scene, g.beam, g.z_max, &axis_warning);
+    const PsiContext ctx = preprocess(scene, &axis_warning);
     if (!axis_warning.empty() && !settings.quiet) fmt::print(stderr, "{}\n", axis_warning);
     const double t1 = now_seconds();
 
     RunResult res;
     res.preprocess_seconds = t1 - t0;
-    Image& img = res.out;
-    img = Image(g.nr, g.nz);
-    std::vector<float>& psi = img.add_channel("psi");
-    const double power = scene.beams[g.beam].power();
-    std::atomic<bool> stopped{false};
-    Progress progress(fmt::format("psi {}", model_->name()), g.nz, settings.quiet);
+    res.out = Image(g.nr, g.nz);
     std::vector<double> rows(static_cast<size_t>(g.nz) * g.nr, 0.0);
+    res.interrupted = evaluate_rows(ctx, settings.quiet, &rows);
+    write_channel(rows, g, scene.beams[g.beam].power(), &res.out.add_channel("psi"));
+    res.run_seconds = now_seconds() - t1;
+    res.samples_done = res.interrupted ? 0 : 1;
+    res.out.meta = metadata(ctx, settings, res, axis_warning);
+    return res;
+  }
+
+ private:
+  PsiContext preprocess(const Scene& scene, std::string* axis_warning) const {
+    PsiContext ctx;
+    ctx.scene = &scene;
+    ctx.axis = axis_medium(scene, scene.psi.beam);
+    ctx.variant = scene.narrowbeam.m2_variant;
+    ctx.params = beam_params_for_scene(scene, scene.psi.beam, scene.psi.z_max, axis_warning);
+    return ctx;
+  }
+
+  // Rows in parallel into rows (per unit power); true if interrupted.
+  bool evaluate_rows(const PsiContext& ctx, bool quiet, std::vector<double>* rows) const {
+    const PsiGrid& g = ctx.scene->psi;
+    std::atomic<bool> stopped{false};
+    Progress progress(fmt::format("psi {}", model_->name()), g.nz, quiet);
     parallel_for(g.nz, [&](size_t i) {
       if (interrupted()) { stopped = true; return; }
-      model_->evaluate_row(ctx, static_cast<int>(i), &rows[i * g.nr]);
+      model_->evaluate_row(ctx, static_cast<int>(i), &(*rows)[i * g.nr]);
       progress.add(1);
     });
     progress.finish();
+    return stopped;
+  }
+
+  // The bins times the beam power, each checked finite and non-negative.
+  void write_channel(const std::vector<double>& rows, const PsiGrid& g, double power, std::vector<float>* psi) const {
     for (size_t k = 0; k < rows.size(); ++k) {
       const double v = rows[k] * power;
       if (!std::isfinite(v) || v < 0)
         throw std::runtime_error(fmt::format("psi {}: internal error: bin (z {}, r {}) = {} (not finite or negative)",
                                              model_->name(), k / g.nr, k % g.nr, v));
-      psi[k] = static_cast<float>(v);
+      (*psi)[k] = static_cast<float>(v);
     }
-    res.run_seconds = now_seconds() - t1;
-    res.interrupted = stopped;
-    res.samples_done = res.interrupted ? 0 : 1;
-    const BeamParams& bp = ctx.params;
-    img.meta = {{"scene", scene.effective.dump()},
-                {"derived", scene.derived().dump()},
-                {"seed", std::to_string(settings.seed)},
-                {"tool", "narrowbeam psi"},
-                {"method", model_->name()},
-                {"method_version", model_->version()},
-                {"code_version", kCodeVersion},
-                {"wall_time_s", fmt::format("{:.6f}", res.preprocess_seconds + res.run_seconds)},
-                {"preprocess_s", fmt::format("{:.6f}", res.preprocess_seconds)},
-                {"samples", "1"},
-                {"m2_variant", to_string(ctx.variant)},
-                {"axis_samples", std::to_string(bp.z.size() - 1)},
-                {"axis_length", fmt::format("{:.17g}", bp.length())},
-                {"axis_interpolation_error", fmt::format("{:.3g}", axis_interpolation_error(bp))},
-                {"axis_warning", axis_warning},
-                {"psi_threshold", fmt::format("{:.17g}", bp.psi_th)},
-                {"phase_B", fmt::format("{:.17g}", ctx.axis.B)},
-                {"phase_B_source", scene.phase->name() == "gaussian" ? "exact" : "equivalent_B = (1 - g) / 2"},
-                {"grid", psi_grid_json(g).dump()},
-                {"moments", psi_moments_json(bp, g, power).dump()},
-                {"units", "psi: scattered fluence averaged over the bin, W/m^2 for the beam's power"},
-                {"accuracy", model_->accuracy()},
-                {"geometry", scene.has_geometry() ? "ignored: the models describe a beam in a free medium, as photon_count does"
-                                                  : "none"},
-                {"interrupted", res.interrupted ? "true" : "false"}};
-    if (axis_warning.empty()) img.meta.erase("axis_warning");  // EXR drops empty attributes
-    return res;
   }
 
- private:
+  std::map<std::string, std::string> metadata(const PsiContext& ctx, const RunSettings& settings,
+                                              const RunResult& res, const std::string& axis_warning) const {
+    const Scene& scene = *ctx.scene;
+    const PsiGrid& g = scene.psi;
+    const double power = scene.beams[g.beam].power();
+    const BeamParams& bp = ctx.params;
+    std::map<std::string, std::string> meta = {
+        {"scene", scene.effective.dump()},
+        {"derived", scene.derived().dump()},
+        {"seed", std::to_string(settings.seed)},
+        {"tool", "narrowbeam psi"},
+        {"method", model_->name()},
+        {"method_version", model_->version()},
+        {"code_version", kCodeVersion},
+        {"wall_time_s", fmt::format("{:.6f}", res.preprocess_seconds + res.run_seconds)},
+        {"preprocess_s", fmt::format("{:.6f}", res.preprocess_seconds)},
+        {"samples", "1"},
+        {"m2_variant", to_string(ctx.variant)},
+        {"axis_samples", std::to_string(bp.z.size() - 1)},
+        {"axis_length", fmt::format("{:.17g}", bp.length())},
+        {"axis_interpolation_error", fmt::format("{:.3g}", axis_interpolation_error(bp))},
+        {"axis_warning", axis_warning},
+        {"psi_threshold", fmt::format("{:.17g}", bp.psi_th)},
+        {"phase_B", fmt::format("{:.17g}", ctx.axis.B)},
+        {"phase_B_source", scene.phase->name() == "gaussian" ? "exact" : "equivalent_B = (1 - g) / 2"},
+        {"grid", psi_grid_json(g).dump()},
+        {"moments", psi_moments_json(bp, g, power).dump()},
+        {"units", "psi: scattered fluence averaged over the bin, W/m^2 for the beam's power"},
+        {"accuracy", model_->accuracy()},
+        {"geometry", scene.has_geometry() ? "ignored: the models describe a beam in a free medium, as photon_count does"
+                                          : "none"},
+        {"interrupted", res.interrupted ? "true" : "false"}};
+    if (axis_warning.empty()) meta.erase("axis_warning");  // EXR drops empty attributes
+    return meta;
+  }
+
   std::unique_ptr<PsiModel> model_;
 };
 

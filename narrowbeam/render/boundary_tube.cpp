@@ -58,103 +58,115 @@ bool BoundaryTube::hull_local(const Vec3& o, const Vec3& d, double t_end, double
     lo = b0;
     hi = b1;
   }
-  const double dperp2 = d.x * d.x + d.y * d.y;
-  const double odp = o.x * d.x + o.y * d.y;
-  const double operp2 = o.x * o.x + o.y * o.y;
-  // Cull: the ray is within R_max of the axis only on [ta, tb].
-  double ta = 0, tb = t_end;
-  if (dperp2 > 0) {
-    double r0, r1;
-    if (solve_quadratic(dperp2, 2 * odp, operp2 - R_max_ * R_max_, &r0, &r1) < 2) goto done;
-    ta = std::max(ta, r0);
-    tb = std::min(tb, r1);
-  } else if (operp2 > R_max_ * R_max_) {
-    goto done;
-  }
-  if (!(tb > ta)) goto done;
-  {
-    // Knot segments the culled part of the ray spans in z.
-    const double za = o.z + d.z * ta, zb = o.z + d.z * tb;
-    const int K = static_cast<int>(R_.size()) - 1;
-    const int ka = std::clamp(static_cast<int>(std::floor(std::min(za, zb) / dz_)), 0, K - 1);
-    const int kb = std::clamp(static_cast<int>(std::floor(std::max(za, zb) / dz_)), 0, K - 1);
-    if (std::max(za, zb) < 0 || std::min(za, zb) > L_) goto done;
-    const double inv_dz = std::abs(d.z) > 1e-15 ? 1.0 / d.z : 0.0;
-    // r^2(t) = dperp2 t^2 + 2 odp t + operp2 is smallest at t_min.
-    const double t_min = dperp2 > 0 ? -odp / dperp2 : 0.0;
-    // Segment k's part of the ray inside the tube; false if none.
-    const auto segment = [&](int k, double* in_lo, double* in_hi) {
-      const double z0 = k * dz_, z1 = (k + 1) * dz_;
-      // Ray parameters where z(t) is inside [z0, z1].
-      double s0 = ta, s1 = tb;
-      if (std::abs(d.z) > 1e-15) {
-        double u0 = (z0 - o.z) * inv_dz, u1 = (z1 - o.z) * inv_dz;
-        if (u0 > u1) std::swap(u0, u1);
-        s0 = std::max(s0, u0);
-        s1 = std::min(s1, u1);
-      } else if (o.z < z0 || o.z > z1) {
-        return false;
-      }
-      if (!(s1 > s0)) return false;
-      // Cheap reject: the ray stays farther from the axis than the segment's larger radius.
-      const double tm = std::clamp(t_min, s0, s1), Rk = std::max(R_[k], R_[k + 1]);
-      if ((dperp2 * tm + 2 * odp) * tm + operp2 > Rk * Rk) return false;
-      // Inside the frustum: r^2(t) <= (a + b z(t))^2.
-      const double bs = (R_[k + 1] - R_[k]) * inv_knot_dz_, as = R_[k] - bs * z0;
-      const double c0 = as + bs * o.z, c1 = bs * d.z;  // a + b z(t) = c0 + c1 t
-      const double A = dperp2 - c1 * c1, Bq = 2 * (odp - c0 * c1), C = operp2 - c0 * c0;
-      return quadratic_nonpositive(A, Bq, C, s0, s1, in_lo, in_hi);
-    };
-    // Segments partition the ray by z, and z is monotone in t: the first
-    // segment (in t order) with a hit holds the entry, the last the exit.
-    // A segment that starts (in t) at or after the ball's entry lo cannot
-    // lower lo, one that ends at or before the ball's exit hi cannot raise
-    // hi: both searches stop there (the ball, when it holds the ray's part
-    // near the source, leaves the segment loop with nothing to do). The
-    // result is the same hull.
-    const bool up = d.z >= 0;
-    const int first = up ? ka : kb, last = up ? kb : ka, step = up ? 1 : -1;
-    // Segment k's t-range along the ray (unclipped), in t order.
-    const auto seg_t = [&](int k, double* s_lo, double* s_hi) {
-      if (!(std::abs(d.z) > 1e-15)) {
-        *s_lo = -kInf;
-        *s_hi = kInf;
-        return;
-      }
-      const double u0 = (k * dz_ - o.z) * inv_dz, u1 = ((k + 1) * dz_ - o.z) * inv_dz;
-      *s_lo = std::min(u0, u1);
-      *s_hi = std::max(u0, u1);
-    };
-    double in_lo, in_hi, s_lo, s_hi;
-    int k_stop = first - step;  // the second search stops before it
-    for (int k = first; k != last + step; k += step) {
-      seg_t(k, &s_lo, &s_hi);
-      if (std::max(s_lo, ta) >= lo) {  // no entry before the ball's from here on
-        k_stop = k - step;
-        break;
-      }
-      if (segment(k, &in_lo, &in_hi)) {
-        lo = std::min(lo, in_lo);
-        hi = std::max(hi, in_hi);
-        k_stop = k;
-        break;
-      }
-      k_stop = k;
-    }
-    for (int k = last; k != k_stop; k -= step) {
-      seg_t(k, &s_lo, &s_hi);
-      if (std::min(s_hi, tb) <= hi) break;  // no exit after the ball's from here on
-      if (segment(k, &in_lo, &in_hi)) {
-        hi = std::max(hi, in_hi);
-        break;
-      }
-    }
-  }
-done:
+  LocalRay r;
+  if (cull(o, d, t_end, &r)) widen_by_segments(r, &lo, &hi);
   if (!(hi > lo)) return false;
   *t0 = std::max(lo, 0.0);
   *t1 = std::min(hi, t_end);
   return *t1 > *t0;
+}
+
+bool BoundaryTube::cull(const Vec3& o, const Vec3& d, double t_end, LocalRay* r) const {
+  r->o = o;
+  r->d = d;
+  r->dperp2 = d.x * d.x + d.y * d.y;
+  r->odp = o.x * d.x + o.y * d.y;
+  r->operp2 = o.x * o.x + o.y * o.y;
+  // The ray is within R_max of the axis only on [ta, tb].
+  r->ta = 0;
+  r->tb = t_end;
+  if (r->dperp2 > 0) {
+    double r0, r1;
+    if (solve_quadratic(r->dperp2, 2 * r->odp, r->operp2 - R_max_ * R_max_, &r0, &r1) < 2) return false;
+    r->ta = std::max(r->ta, r0);
+    r->tb = std::min(r->tb, r1);
+  } else if (r->operp2 > R_max_ * R_max_) {
+    return false;
+  }
+  if (!(r->tb > r->ta)) return false;
+  r->inv_dz = std::abs(d.z) > 1e-15 ? 1.0 / d.z : 0.0;
+  r->t_min = r->dperp2 > 0 ? -r->odp / r->dperp2 : 0.0;
+  return true;
+}
+
+// Segment k's part of the ray inside the tube; false if none.
+bool BoundaryTube::segment(const LocalRay& r, int k, double* in_lo, double* in_hi) const {
+  const Vec3& o = r.o;
+  const Vec3& d = r.d;
+  const double z0 = k * dz_, z1 = (k + 1) * dz_;
+  // Ray parameters where z(t) is inside [z0, z1].
+  double s0 = r.ta, s1 = r.tb;
+  if (std::abs(d.z) > 1e-15) {
+    double u0 = (z0 - o.z) * r.inv_dz, u1 = (z1 - o.z) * r.inv_dz;
+    if (u0 > u1) std::swap(u0, u1);
+    s0 = std::max(s0, u0);
+    s1 = std::min(s1, u1);
+  } else if (o.z < z0 || o.z > z1) {
+    return false;
+  }
+  if (!(s1 > s0)) return false;
+  // Cheap reject: the ray stays farther from the axis than the segment's larger radius.
+  const double tm = std::clamp(r.t_min, s0, s1), Rk = std::max(R_[k], R_[k + 1]);
+  if ((r.dperp2 * tm + 2 * r.odp) * tm + r.operp2 > Rk * Rk) return false;
+  // Inside the frustum: r^2(t) <= (a + b z(t))^2.
+  const double bs = (R_[k + 1] - R_[k]) * inv_knot_dz_, as = R_[k] - bs * z0;
+  const double c0 = as + bs * o.z, c1 = bs * d.z;  // a + b z(t) = c0 + c1 t
+  const double A = r.dperp2 - c1 * c1, Bq = 2 * (r.odp - c0 * c1), C = r.operp2 - c0 * c0;
+  return quadratic_nonpositive(A, Bq, C, s0, s1, in_lo, in_hi);
+}
+
+// Segment k's t-range along the ray (unclipped), in t order.
+void BoundaryTube::segment_t(const LocalRay& r, int k, double* s_lo, double* s_hi) const {
+  if (!(std::abs(r.d.z) > 1e-15)) {
+    *s_lo = -kInf;
+    *s_hi = kInf;
+    return;
+  }
+  const double u0 = (k * dz_ - r.o.z) * r.inv_dz, u1 = ((k + 1) * dz_ - r.o.z) * r.inv_dz;
+  *s_lo = std::min(u0, u1);
+  *s_hi = std::max(u0, u1);
+}
+
+// Segments partition the ray by z, and z is monotone in t: the first
+// segment (in t order) with a hit holds the entry, the last the exit.
+// A segment that starts (in t) at or after the ball's entry lo cannot
+// lower lo, one that ends at or before the ball's exit hi cannot raise
+// hi: both searches stop there (the ball, when it holds the ray's part
+// near the source, leaves the segment loop with nothing to do). The
+// result is the same hull.
+void BoundaryTube::widen_by_segments(const LocalRay& r, double* lo, double* hi) const {
+  // Knot segments the culled part of the ray spans in z.
+  const double za = r.o.z + r.d.z * r.ta, zb = r.o.z + r.d.z * r.tb;
+  const int K = static_cast<int>(R_.size()) - 1;
+  const int ka = std::clamp(static_cast<int>(std::floor(std::min(za, zb) / dz_)), 0, K - 1);
+  const int kb = std::clamp(static_cast<int>(std::floor(std::max(za, zb) / dz_)), 0, K - 1);
+  if (std::max(za, zb) < 0 || std::min(za, zb) > L_) return;
+  const bool up = r.d.z >= 0;
+  const int first = up ? ka : kb, last = up ? kb : ka, step = up ? 1 : -1;
+  double in_lo, in_hi, s_lo, s_hi;
+  int k_stop = first - step;  // the second search stops before it
+  for (int k = first; k != last + step; k += step) {
+    segment_t(r, k, &s_lo, &s_hi);
+    if (std::max(s_lo, r.ta) >= *lo) {  // no entry before the ball's from here on
+      k_stop = k - step;
+      break;
+    }
+    if (segment(r, k, &in_lo, &in_hi)) {
+      *lo = std::min(*lo, in_lo);
+      *hi = std::max(*hi, in_hi);
+      k_stop = k;
+      break;
+    }
+    k_stop = k;
+  }
+  for (int k = last; k != k_stop; k -= step) {
+    segment_t(r, k, &s_lo, &s_hi);
+    if (std::min(s_hi, r.tb) <= *hi) break;  // no exit after the ball's from here on
+    if (segment(r, k, &in_lo, &in_hi)) {
+      *hi = std::max(*hi, in_hi);
+      break;
+    }
+  }
 }
 
 }  // namespace bs::nb

@@ -36,6 +36,22 @@ class BoundaryTube {
   const std::vector<double>& knot_radii() const { return R_; }
 
  private:
+  // A ray in the beam frame with what every segment test uses: r^2(t) =
+  // dperp2 t^2 + 2 odp t + operp2, smallest at t_min; [ta, tb] the part
+  // within R_max of the axis; inv_dz = 1 / d.z (0 for a ray across the axis).
+  struct LocalRay {
+    Vec3 o, d;
+    double dperp2 = 0, odp = 0, operp2 = 0;
+    double ta = 0, tb = 0;
+    double inv_dz = 0, t_min = 0;
+  };
+  // hull_local's steps: the cull (false: never within R_max of the axis over
+  // [0, t_end]), segment k's part inside the tube and its t-range, and the
+  // two searches that widen [lo, hi] (the ball's part, or empty) to the hull.
+  bool cull(const Vec3& o, const Vec3& d, double t_end, LocalRay* r) const;
+  bool segment(const LocalRay& r, int k, double* in_lo, double* in_hi) const;
+  void segment_t(const LocalRay& r, int k, double* s_lo, double* s_hi) const;
+  void widen_by_segments(const LocalRay& r, double* lo, double* hi) const;
   const BeamLight& beam_;
   double L_ = 0, dz_ = 0, R_max_ = 0, ball_ = 0;
   double inv_knot_dz_ = 0;  // 1 / dz_

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
       const double t0 = bs::now_seconds();
       const auto bp = bs::nb::compute_beam_params(m, static_cast<int>(n), L, v, 1e-4);
       const double t = bs::now_seconds() - t0;
-      fmt::print("preprocess,O(n) {},{},{:.6f},ns_per_sample={:.1f} M2(L)={:.12g}\n", bs::nb::to_string(v), n, t,
+      fmt::print("preprocess,O(n) {},{},{:.6f},ns_per_sample={:.1f} M2(L)={:.12g}\n", bs::to_string(v), n, t,
                  1e9 * t / n, bp.M2.back());
     }
     {
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
         const double t0 = bs::now_seconds();
         const auto M2 = bs::nb::M2_direct(m, z, v);
         const double t = bs::now_seconds() - t0;
-        fmt::print("preprocess,O(n^2) {},{},{:.6f},M2(L)={:.12g}\n", bs::nb::to_string(v), nd, t, M2.back());
+        fmt::print("preprocess,O(n^2) {},{},{:.6f},M2(L)={:.12g}\n", bs::to_string(v), nd, t, M2.back());
       }
     }
   }

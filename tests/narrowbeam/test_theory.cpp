@@ -68,7 +68,7 @@ TEST_CASE("O(n) M2 equals the O(n^2) quadrature of Eq. 24 to 1e-10, both variant
       const auto ref = bs::nb::M2_direct(m, bp.z, v);
       check_finite(bp);
       for (size_t i = 1; i < ref.size(); ++i) {
-        INFO(med.dump() << " variant " << bs::nb::to_string(v) << " i " << i);
+        INFO(med.dump() << " variant " << bs::to_string(v) << " i " << i);
         REQUIRE(rel(bp.M2[i], ref[i]) < 1e-10);
       }
     }
@@ -112,7 +112,7 @@ TEST_CASE("uniform medium: M0, M2 against closed forms, both variants", "[theory
       const double X = v == M2Variant::Paper ? s * B * z * z * K1 : s * B * K3 / 3;
       const double M2 = 4 * std::exp(-sa * z) * (Bl * z * z * E + B * K2 + X);
       const double M0 = std::exp(-sa * z) * E;
-      INFO("z " << z << " variant " << bs::nb::to_string(v));
+      INFO("z " << z << " variant " << bs::to_string(v));
       CHECK(rel(bp.M0[i], M0) < 1e-12);
       CHECK(rel(bp.M2[i], M2) < 1e-8);  // the closed forms cancel for small s z
       CHECK(rel(bp.beta[i], std::sqrt(1.5 * M2 / M0)) < 1e-8);
@@ -163,7 +163,7 @@ TEST_CASE("layered medium: M2 of both variants against nested adaptive quadratur
         return E0 * (m.B_l * z * z + m.B * (z - zp) * (z - zp) + X);
       };
       const double ref = 4 * std::exp(-m.sigma_a * m.zeta(z)) * bs::integrate(bracket, 0, z, 1e-12).value;
-      INFO("z " << z << " variant " << bs::nb::to_string(v));
+      INFO("z " << z << " variant " << bs::to_string(v));
       CHECK(rel(bp.at(z).M2, ref) < 1e-7);
     }
   }

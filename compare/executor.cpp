@@ -13,6 +13,7 @@
 #include "core/interrupt.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "reference_target.h"
 
 namespace bs::cmp {
 
@@ -78,7 +79,7 @@ Scene verify_job_key(const Job& job, const MethodRegistry& reg) {
   // another job's key and poison the cache for every later run.
   if (!is_key(job.key)) throw InputError(fmt::format("job key '{}' is not 32 hex digits", job.key));
   const Scene scene = parse_scene(job.scene, "job " + job.key, job.base_dir);
-  if (expected_key(job, reg, scene) != job.key)
+  if (expected_key(job, reg) != job.key)
     throw InputError(fmt::format("job {}: the key does not match the job's content (an edited plan, or one made "
                                  "by another version): make the plan again", job.key));
   return scene;
@@ -227,10 +228,18 @@ ExecReport run_jobs(const std::vector<Job>& jobs, const MethodRegistry& reg, con
 constexpr int kMaxWaves = 8;
 
 SweepRun run_sweep(const Sweep& s, const MethodRegistry& reg, const Cache& cache, const ExecOptions& opt) {
-  SweepRun out;
   const std::vector<Config> configs = expand(s);
+  const CacheProbe probe(cache);
+  return run_sweep(s, configs, make_plan(s, configs, reg, &probe), reg, cache, opt);
+}
+
+SweepRun run_sweep(const Sweep& s, const std::vector<Config>& configs, Plan first, const MethodRegistry& reg,
+                   const Cache& cache, const ExecOptions& opt) {
+  SweepRun out;
+  const CacheProbe probe(cache);
+  out.plan = std::move(first);
   for (int wave = 0;; ++wave) {
-    out.plan = make_plan(s, configs, reg, &cache);
+    if (wave > 0) out.plan = make_plan(s, configs, reg, &probe);
     const ExecReport r = run_jobs(out.plan.jobs, reg, cache, opt);
     out.exec.ran += r.ran;
     out.exec.failed += r.failed;

@@ -62,5 +62,10 @@ struct SweepRun {
   ExecReport exec;   // summed over the waves; total = the final plan's jobs
 };
 SweepRun run_sweep(const Sweep& s, const MethodRegistry& reg, const Cache& cache, const ExecOptions& opt);
+// The same with the sweep's configurations expanded and its first plan made
+// (with a reference_target.h CacheProbe of this cache) by the caller, who
+// validated them before any work: neither is made twice.
+SweepRun run_sweep(const Sweep& s, const std::vector<Config>& configs, Plan first, const MethodRegistry& reg,
+                   const Cache& cache, const ExecOptions& opt);
 
 }  // namespace bs::cmp

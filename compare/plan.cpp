@@ -5,14 +5,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cmath>
 #include <functional>
+
+#include <set>
 
 #include "core/error.h"
 #include "core/fileio.h"
-#include "cache.h"
 #include "hash.h"
-#include "metrics.h"
+#include "json_path.h"
+#include "json_record.h"
 #include "reference_chunks.h"
 
 namespace bs::cmp {
@@ -33,36 +34,37 @@ const Job& Plan::job(const std::string& key) const {
   return jobs[it->second];
 }
 
-const json* lookup(const json& j, const std::string& path) {
-  const json* node = &j;
-  size_t a = 0;
-  while (node) {
-    const size_t b = path.find('.', a);
-    const std::string part = path.substr(a, b == std::string::npos ? std::string::npos : b - a);
-    if (node->is_object()) {
-      node = node->contains(part) ? &(*node)[part] : nullptr;
-    } else if (node->is_array()) {
-      char* end = nullptr;
-      const unsigned long i = std::strtoul(part.c_str(), &end, 10);
-      node = (*end == '\0' && i < node->size()) ? &(*node)[i] : nullptr;
-    } else {
-      node = nullptr;
-    }
-    if (b == std::string::npos) break;
-    a = b + 1;
+namespace {
+
+// Content hashes of OBJ files, each file read once per sweep.
+class FileHashes {
+ public:
+  const std::string& of(const std::string& path) {
+    auto it = hashes_.find(path);
+    if (it == hashes_.end()) it = hashes_.emplace(path, hash_hex(read_text_file(path))).first;
+    return it->second;
   }
-  return node;
+
+ private:
+  std::map<std::string, std::string> hashes_;
+};
+
+// The OBJ files an effective scene names, as it records them (absolute).
+std::vector<std::string> mesh_files(const json& scene) {
+  std::vector<std::string> out;
+  for (const auto& shape : scene.at("geometry"))
+    if (shape.value("type", "") == "obj") out.push_back(shape.at("file").get<std::string>());
+  return out;
 }
 
-std::string cache_key(const Job& job, const MethodEntry& e, const Scene& scene) {
+std::string cache_key(const Job& job, const MethodEntry& e, FileHashes& hashes) {
   json s = job.scene;
   s.erase("name");
   s.erase("description");
   for (const auto& b : e.ignored_scene_blocks) s.erase(b);
   json files = json::object();
   if (s.contains("geometry"))
-    for (const auto& shape : scene.shapes)
-      if (shape.kind == ShapeSpec::Kind::Mesh) files[shape.file] = hash_hex(read_text_file(shape.file));
+    for (const auto& f : mesh_files(s)) files[f] = hashes.of(f);
   json k = {{"format", kCacheFormat}, {"kind", job.kind},       {"method", job.method},
             {"method_version", job.method_version},             {"budget", job.budget},
             {"samples", job.samples},   {"scene", s},           {"files", files}};
@@ -70,8 +72,11 @@ std::string cache_key(const Job& job, const MethodEntry& e, const Scene& scene) 
   return hash_json(k);
 }
 
-std::string expected_key(const Job& job, const MethodRegistry& reg, const Scene& scene) {
-  return cache_key(job, reg.get(job.kind, job.method), scene);
+}  // namespace
+
+std::string expected_key(const Job& job, const MethodRegistry& reg) {
+  FileHashes hashes;
+  return cache_key(job, reg.get(job.kind, job.method), hashes);
 }
 
 bool is_key(const std::string& k) {
@@ -94,10 +99,57 @@ bool is_safe_name(const std::string& n) {
 
 namespace {
 
-Job make_job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget,
-             uint64_t seed, const Config& cfg, const Sweep& sw, const MethodRegistry& reg) {
-  const MethodEntry& e = reg.get(kind, method);
-  const auto m = reg.instance(kind, method);
+struct ReferencePlan {
+  std::vector<Job> jobs;  // the jobs to run (all chunks, or the pilot while pending)
+  bool pending = false;   // the rows wait: the pilot or more chunks must run first
+  std::string label;
+};
+
+// One sweep's planning: the jobs of its configurations, each scene taken as
+// parsed once by the sweep (a budget written into its field, never parsed
+// again) and each OBJ hashed once.
+class Planner {
+ public:
+  Planner(const Sweep& s, const MethodRegistry& reg, const ReferenceProbe* probe) : s_(s), reg_(reg), probe_(probe) {}
+  Job job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget, uint64_t seed,
+          const Config& cfg);
+  ReferencePlan reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg);
+
+ private:
+  uint64_t scene_budget(const MethodEntry& e, const Config& cfg) const;
+  void check_budget_field(const MethodEntry& e, uint64_t budget, const Config& cfg);
+  ReferencePlan chunked_reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg);
+
+  const Sweep& s_;
+  const MethodRegistry& reg_;
+  const ReferenceProbe* probe_;
+  FileHashes hashes_;
+  std::set<std::pair<std::string, uint64_t>> checked_;  // (budget field, budget) the scene parser accepted
+};
+
+// A budget 0 with a budget field: the scene's own value.
+uint64_t Planner::scene_budget(const MethodEntry& e, const Config& cfg) const {
+  const json* v = json_get(cfg.scene.effective, e.budget_field);
+  if (!v || !v->is_number_integer())
+    throw InputError(fmt::format("{}: {}: the scene has no integer {} to take method '{}''s budget from", s_.file,
+                                 cfg.id, e.budget_field, e.name));
+  return v->get<uint64_t>();
+}
+
+// The scene parser's verdict on a budget in its field (its range), asked
+// once per field and value: the field's checks do not depend on the rest of
+// the scene.
+void Planner::check_budget_field(const MethodEntry& e, uint64_t budget, const Config& cfg) {
+  if (!checked_.insert({e.budget_field, budget}).second) return;
+  std::vector<std::string> ov = cfg.overrides;
+  ov.push_back(fmt::format("{}={}", e.budget_field, budget));
+  (void)parse_scene(s_.base_scene, cfg.scene.source, s_.base_dir, ov);
+}
+
+Job Planner::job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget,
+                 uint64_t seed, const Config& cfg) {
+  const MethodEntry& e = reg_.get(kind, method);
+  const auto m = reg_.instance(kind, method);
   Job j;
   j.role = role;
   j.kind = kind;
@@ -106,132 +158,49 @@ Job make_job(const std::string& role, const std::string& kind, const std::string
   j.deterministic = m->deterministic();
   j.budget_unit = e.budget_unit;
   j.seed = seed;
-  j.base_dir = sw.base_dir;
-  const Scene* scene = &cfg.scene;
-  Scene with_budget;
+  j.base_dir = s_.base_dir;
+  j.scene = cfg.scene.effective;
   if (!e.budget_field.empty()) {
-    if (budget == 0) {
-      const json* v = lookup(cfg.scene.effective, e.budget_field);
-      if (!v || !v->is_number_integer())
-        throw InputError(fmt::format("{}: {}: the scene has no integer {} to take method '{}''s budget from",
-                                     sw.file, cfg.id, e.budget_field, method));
-      budget = v->get<uint64_t>();
-    }
-    std::vector<std::string> ov = cfg.overrides;
-    ov.push_back(fmt::format("{}={}", e.budget_field, budget));
-    with_budget = parse_scene(sw.base_scene, cfg.scene.source, sw.base_dir, ov);
-    scene = &with_budget;
+    if (budget == 0) budget = scene_budget(e, cfg);
+    else check_budget_field(e, budget, cfg);
+    // As the field reader records an integer (core/json_fields.h).
+    json_set(j.scene, e.budget_field, json(static_cast<long long>(budget)));
     j.samples = 0;
   } else {
     if (budget == 0) budget = e.default_budget;
     j.samples = budget;
   }
   j.budget = budget;
-  j.scene = scene->effective;
   j.configs = {cfg.id};
-  j.key = cache_key(j, e, *scene);
+  j.key = cache_key(j, e, hashes_);
   return j;
 }
 
-}  // namespace
-
-namespace {
-
-// Reference budget reaching the target noise, from the pilot's noise floor;
-// 0 while the pilot is not in the cache.
-uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const Cache* cache, const MetricsSpec& m) {
-  if (!cache) return 0;
-  const auto res = cache->load(pilot);
-  if (!res) return 0;
-  const std::string ch = value_channel(pilot.kind);
-  const Image& im = res->out;
-  if (im.channel_index(ch + ".var") < 0) return r.budget;
-  const double nf0 = reference_noise_floor(pilot.kind, im.width, im.height, im.channel(ch), &im.channel(ch + ".var"), m,
-                                           psi_dr_of(im));
-  // Noise falls as 1/sqrt(budget): the budget that reaches the target, 10%
-  // over for the pilot's own noise, in whole multiples of the pilot's.
-  if (!std::isfinite(nf0)) return r.max_budget;
-  const double want = 1.1 * static_cast<double>(r.budget) * (nf0 * nf0) / (r.target_noise * r.target_noise);
-  if (want <= static_cast<double>(r.budget)) return r.budget;
-  if (want >= static_cast<double>(r.max_budget)) return r.max_budget;
-  const uint64_t k = static_cast<uint64_t>(std::ceil(want / static_cast<double>(r.budget)));
-  return std::min(k * r.budget, r.max_budget);
-}
-
-// Chunks a target-noise reference needs, from the chunks 0..n-1 already in
-// the cache (merged as reference_chunks.h merges them, value channel only):
-// n when their floor meets the target or n is the cap, else the prediction
-// ceil(1.1 n nf^2 / target^2), at least n + 1. 0 while chunk 0 is missing.
-// present: n.
-uint64_t target_chunks(uint64_t& present, const ReferenceSpec& r, const std::function<Job(uint64_t)>& chunk, const Cache* cache,
-                       const MetricsSpec& m) {
-  if (!cache) return 0;
-  std::vector<double> s1, s2;  // sum n_k mean_k, sum n_k^2 var_k
-  double n_total = 0;
-  int w = 0, h = 0;
-  double dr = 0;
-  uint64_t n = 0;
-  bool has_var = true;
-  for (; n < r.max_chunks; ++n) {
-    const Job j = chunk(n);
-    const auto res = cache->load(j);
-    if (!res) break;
-    const std::string ch = value_channel(j.kind);
-    const Image& im = res->out;
-    const double nk = static_cast<double>(res->samples_done ? res->samples_done : j.budget);
-    const auto& mean = im.channel(ch);
-    if (n == 0) w = im.width, h = im.height, dr = psi_dr_of(im), s1.assign(mean.size(), 0.0), s2.assign(mean.size(), 0.0);
-    if (mean.size() != s1.size()) break;  // a chunk of another raster: recomputed as missing would be
-    has_var = has_var && im.channel_index(ch + ".var") >= 0;
-    for (size_t p = 0; p < mean.size(); ++p) {
-      s1[p] += nk * static_cast<double>(mean[p]);
-      if (has_var) s2[p] += nk * nk * static_cast<double>(im.channel(ch + ".var")[p]);
-    }
-    n_total += nk;
-  }
-  present = n;
-  if (n == 0) return 0;
-  std::vector<float> mean(s1.size()), var(s1.size());
-  for (size_t p = 0; p < s1.size(); ++p) {
-    mean[p] = static_cast<float>(s1[p] / n_total);
-    var[p] = static_cast<float>(s2[p] / (n_total * n_total));
-  }
-  const double nf = reference_noise_floor(chunk(0).kind, w, h, mean, has_var ? &var : nullptr, m, dr);
-  if (nf <= r.target_noise || n >= r.max_chunks) return n;
-  const double want = std::isfinite(nf) ? std::ceil(1.1 * static_cast<double>(n) * nf * nf / (r.target_noise * r.target_noise))
-                                        : static_cast<double>(r.max_chunks);
-  return std::min<uint64_t>(r.max_chunks, std::max<uint64_t>(n + 1, static_cast<uint64_t>(std::min(want, 1e15))));
-}
-
-struct ReferencePlan {
-  std::vector<Job> jobs;  // the jobs to run (all chunks, or the pilot while pending)
-  bool pending = false;   // the rows wait: the pilot or more chunks must run first
-  std::string label;
-};
-
-ReferencePlan plan_reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg, const Sweep& s,
-                             const MethodRegistry& reg, const Cache* cache) {
+ReferencePlan Planner::reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg) {
+  if (r.chunked()) return chunked_reference(r, kind, cfg);
   ReferencePlan out;
-  if (!r.chunked()) {
-    Job rj = make_job("reference", kind, r.method, r.budget, r.seed, cfg, s, reg);
-    if (r.target_noise > 0) {
-      const uint64_t b = target_budget(r, rj, cache, s.metrics);
-      if (b == 0) out.pending = true;  // rj is the pilot
-      else if (b != r.budget) rj = make_job("reference", kind, r.method, b, r.seed, cfg, s, reg);
-    }
-    out.label = fmt::format("{} {}={} seed={}", r.method, rj.budget_unit, rj.budget, r.seed);
-    out.jobs.push_back(std::move(rj));
-    return out;
+  Job rj = job("reference", kind, r.method, r.budget, r.seed, cfg);
+  if (r.target_noise > 0) {
+    const uint64_t b = probe_ ? probe_->target_budget(r, rj, s_.metrics) : 0;
+    if (b == 0) out.pending = true;  // rj is the pilot
+    else if (b != r.budget) rj = job("reference", kind, r.method, b, r.seed, cfg);
   }
+  out.label = fmt::format("{} {}={} seed={}", r.method, rj.budget_unit, rj.budget, r.seed);
+  out.jobs.push_back(std::move(rj));
+  return out;
+}
+
+ReferencePlan Planner::chunked_reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg) {
+  ReferencePlan out;
   const auto chunk = [&](uint64_t k) {
-    Job j = make_job("reference", kind, r.method, r.budget, chunk_seed(r.seed, k), cfg, s, reg);
+    Job j = job("reference", kind, r.method, r.budget, chunk_seed(r.seed, k), cfg);
     j.chunk = static_cast<int64_t>(k);
     return j;
   };
   uint64_t k_chunks = r.chunks;
   if (r.target_noise > 0) {
     uint64_t present = 0;
-    const uint64_t k = target_chunks(present, r, chunk, cache, s.metrics);
+    const uint64_t k = probe_ ? probe_->target_chunks(present, r, chunk, s_.metrics) : 0;
     if (k == 0) {
       out.pending = true;  // chunk 0 is the pilot
       k_chunks = 1;
@@ -254,7 +223,9 @@ std::vector<std::string> Row::reference_keys() const {
   return ref_keys.empty() ? std::vector<std::string>{ref_key} : ref_keys;
 }
 
-Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg, const Cache* cache) {
+Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg,
+               const ReferenceProbe* probe) {
+  Planner planner(s, reg, probe);
   Plan p;
   p.sweep = s.as_run;
   p.metrics = s.metrics;
@@ -277,7 +248,7 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
       if (ref == s.reference.end()) continue;  // no method of this kind
       if (kind == "image" && !cfg.scene.camera)
         throw InputError(fmt::format("{}: {}: kind 'image' needs a camera in the scene", s.file, cfg.id));
-      ReferencePlan rp = plan_reference(ref->second, kind, cfg, s, reg, cache);
+      ReferencePlan rp = planner.reference(ref->second, kind, cfg);
       std::vector<std::string> ref_keys;
       for (Job& j : rp.jobs) ref_keys.push_back(add_job(std::move(j)));
       if (rp.pending) {
@@ -289,7 +260,7 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
         const auto b = m.budgets.find(kind);
         if (b == m.budgets.end()) continue;
         for (uint64_t budget : b->second) {
-          Job mj = make_job("method", kind, m.name, budget, s.seed, cfg, s, reg);
+          Job mj = planner.job("method", kind, m.name, budget, s.seed, cfg);
           Row row{cfg.id, cfg.params, kind, m.name, mj.budget_unit, mj.budget, mj.deterministic ? 0 : mj.seed,
                   "", rp.pending ? std::string() : ref_keys.front(), rp.pending ? std::vector<std::string>() : ref_keys,
                   rp.label};
@@ -302,30 +273,68 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
   return p;
 }
 
+namespace {
+
+// The plan file's fields, one table per struct (json_record.h).
+constexpr auto kJobFields = std::make_tuple(
+    json_field("key", &Job::key), json_field("role", &Job::role), json_field("kind", &Job::kind),
+    json_field("method", &Job::method), json_field("method_version", &Job::method_version),
+    json_field("budget_unit", &Job::budget_unit), json_field("budget", &Job::budget),
+    json_field("samples", &Job::samples), json_field("seed", &Job::seed),
+    json_field("deterministic", &Job::deterministic), json_field("scene", &Job::scene),
+    json_field("base_dir", &Job::base_dir), json_field("configs", &Job::configs));
+// Row::ref_keys is written as reference_keys() and read optionally (a plan
+// older than chunked references has ref_key alone).
+constexpr auto kRowFields = std::make_tuple(
+    json_field("config_id", &Row::config_id), json_field("params", &Row::params), json_field("kind", &Row::kind),
+    json_field("method", &Row::method), json_field("budget_unit", &Row::budget_unit),
+    json_field("budget", &Row::budget), json_field("seed", &Row::seed), json_field("job_key", &Row::job_key),
+    json_field("ref_key", &Row::ref_key), json_field("reference", &Row::reference));
+constexpr auto kConfigFields = std::make_tuple(
+    json_field("id", &PlannedConfig::id), json_field("index", &PlannedConfig::index),
+    json_field("params", &PlannedConfig::params), json_field("scene", &PlannedConfig::scene),
+    json_field("base_dir", &PlannedConfig::base_dir));
+constexpr auto kReferenceFields = std::make_tuple(
+    json_field("config_id", &PlannedReference::config_id), json_field("kind", &PlannedReference::kind),
+    json_field("label", &PlannedReference::label), json_field("keys", &PlannedReference::keys));
+
+template <class S, class Table>
+json to_json_by(const S& s, const Table& t) {
+  json j = json::object();
+  write_fields(s, j, t);
+  return j;
+}
+
+template <class S, class Table>
+S from_json_by(const json& j, const Table& t) {
+  S s;
+  read_fields(j, s, t);
+  return s;
+}
+
+json row_to_json(const Row& r) {
+  json j = to_json_by(r, kRowFields);
+  j["ref_keys"] = r.reference_keys();
+  return j;
+}
+
+Row row_from_json(const json& v) {
+  Row r = from_json_by<Row>(v, kRowFields);
+  r.ref_keys = v.value("ref_keys", std::vector<std::string>());
+  return r;
+}
+
+}  // namespace
+
+// Job::chunk is written for a chunk of a reference only (-1 otherwise).
 json job_to_json(const Job& j) {
-  json out = {{"key", j.key},         {"role", j.role},       {"kind", j.kind},         {"method", j.method},
-          {"method_version", j.method_version},           {"budget_unit", j.budget_unit},
-          {"budget", j.budget},   {"samples", j.samples}, {"seed", j.seed},         {"deterministic", j.deterministic},
-          {"scene", j.scene},     {"base_dir", j.base_dir}, {"configs", j.configs}};
+  json out = to_json_by(j, kJobFields);
   if (j.chunk >= 0) out["chunk"] = j.chunk;
   return out;
 }
 
 Job job_from_json(const json& v) {
-  Job j;
-  j.key = v.at("key").get<std::string>();
-  j.role = v.at("role").get<std::string>();
-  j.kind = v.at("kind").get<std::string>();
-  j.method = v.at("method").get<std::string>();
-  j.method_version = v.at("method_version").get<std::string>();
-  j.budget_unit = v.at("budget_unit").get<std::string>();
-  j.budget = v.at("budget").get<uint64_t>();
-  j.samples = v.at("samples").get<uint64_t>();
-  j.seed = v.at("seed").get<uint64_t>();
-  j.deterministic = v.at("deterministic").get<bool>();
-  j.scene = v.at("scene");
-  j.base_dir = v.at("base_dir").get<std::string>();
-  j.configs = v.at("configs").get<std::vector<std::string>>();
+  Job j = from_json_by<Job>(v, kJobFields);
   j.chunk = v.value("chunk", int64_t{-1});
   return j;
 }
@@ -333,20 +342,13 @@ Job job_from_json(const json& v) {
 json plan_to_json(const Plan& p) {
   json j = {{"format", "beamshaft-compare-plan/1"}, {"sweep", p.sweep}, {"pending_references", p.pending_references}};
   j["configs"] = json::array();
-  for (const auto& c : p.configs)
-    j["configs"].push_back({{"id", c.id}, {"index", c.index}, {"params", c.params}, {"scene", c.scene},
-                            {"base_dir", c.base_dir}});
+  for (const auto& c : p.configs) j["configs"].push_back(to_json_by(c, kConfigFields));
   j["jobs"] = json::array();
   for (const auto& job : p.jobs) j["jobs"].push_back(job_to_json(job));
   j["rows"] = json::array();
-  for (const auto& r : p.rows)
-    j["rows"].push_back({{"config_id", r.config_id}, {"params", r.params}, {"kind", r.kind}, {"method", r.method},
-                         {"budget_unit", r.budget_unit}, {"budget", r.budget}, {"seed", r.seed},
-                         {"job_key", r.job_key}, {"ref_key", r.ref_key}, {"ref_keys", r.reference_keys()},
-                         {"reference", r.reference}});
+  for (const auto& r : p.rows) j["rows"].push_back(row_to_json(r));
   j["references"] = json::array();
-  for (const auto& r : p.references)
-    j["references"].push_back({{"config_id", r.config_id}, {"kind", r.kind}, {"label", r.label}, {"keys", r.keys}});
+  for (const auto& r : p.references) j["references"].push_back(to_json_by(r, kReferenceFields));
   return j;
 }
 
@@ -406,22 +408,14 @@ Plan plan_from_json(const json& j, const std::string& source) {
     p.metrics.above_noise_factor = m.at("above_noise_factor").get<double>();
     p.metrics.resolve_width = m.value("resolve_width", 0.05);
     p.metrics.resolve_fraction = m.value("resolve_fraction", 0.1);
-    for (const auto& c : j.at("configs"))
-      p.configs.push_back({c.at("id").get<std::string>(), c.at("index").get<int>(), c.at("params"), c.at("scene"),
-                           c.at("base_dir").get<std::string>()});
+    for (const auto& c : j.at("configs")) p.configs.push_back(from_json_by<PlannedConfig>(c, kConfigFields));
     for (const auto& v : j.at("jobs")) {
       p.job_index[v.at("key").get<std::string>()] = p.jobs.size();
       p.jobs.push_back(job_from_json(v));
     }
-    for (const auto& r : j.at("rows"))
-      p.rows.push_back({r.at("config_id").get<std::string>(), r.at("params"), r.at("kind").get<std::string>(),
-                        r.at("method").get<std::string>(), r.at("budget_unit").get<std::string>(),
-                        r.at("budget").get<uint64_t>(), r.at("seed").get<uint64_t>(),
-                        r.at("job_key").get<std::string>(), r.at("ref_key").get<std::string>(),
-                        r.value("ref_keys", std::vector<std::string>()), r.at("reference").get<std::string>()});
+    for (const auto& r : j.at("rows")) p.rows.push_back(row_from_json(r));
     for (const auto& r : j.value("references", json::array()))
-      p.references.push_back({r.at("config_id").get<std::string>(), r.at("kind").get<std::string>(),
-                              r.at("label").get<std::string>(), r.at("keys").get<std::vector<std::string>>()});
+      p.references.push_back(from_json_by<PlannedReference>(r, kReferenceFields));
     check_plan_names(p, source);
     return p;
   } catch (const json::exception& e) {

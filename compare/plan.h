@@ -15,6 +15,7 @@
 // estimator's own code version and `compare regress` (which always runs cold)
 // catches a change that forgot to bump it.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -65,7 +66,20 @@ struct PlannedConfig {
   std::string base_dir;
 };
 
-class Cache;
+// What planning may know of runs already made, asked for target-noise
+// references: the executor's side answers from the cache
+// (reference_target.h); planning itself never opens the cache.
+class ReferenceProbe {
+ public:
+  virtual ~ReferenceProbe() = default;
+  // A one-run reference's budget reaching r.target_noise, from its pilot's
+  // result; 0 while the pilot has not run.
+  virtual uint64_t target_budget(const ReferenceSpec& r, const Job& pilot, const MetricsSpec& m) const = 0;
+  // A chunked reference's chunk count (reference_target.h says the rule); 0
+  // while chunk 0 has not run. present: how many chunks 0..n-1 have run.
+  virtual uint64_t target_chunks(uint64_t& present, const ReferenceSpec& r, const std::function<Job(uint64_t)>& chunk,
+                                 const MetricsSpec& m) const = 0;
+};
 
 // One configuration's reference of one kind, as the rows use it: the cache
 // keys of its chunks. Listed even for a sweep without methods (references
@@ -90,21 +104,18 @@ struct Plan {
   const Job& job(const std::string& key) const;  // throws std::out_of_range
 };
 
-// cache: where pilot runs of target-noise references are looked up (may be null).
+// Pure: the same arguments give the same plan. probe (may be null: every
+// target-noise reference waits for its pilot) answers what has run.
 Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodRegistry& reg,
-               const Cache* cache = nullptr);
+               const ReferenceProbe* probe = nullptr);
 nlohmann::json plan_to_json(const Plan& p);
 Plan plan_from_json(const nlohmann::json& j, const std::string& source);  // throws InputError
 nlohmann::json job_to_json(const Job& j);
 
-// Reads a dotted field path ("narrowbeam.steps", "beams.0.B_l") from JSON;
-// null where the path names nothing.
-const nlohmann::json* lookup(const nlohmann::json& j, const std::string& path);
-
 // The key a job's content gives (what make_plan computed): run-job checks a
 // plan's key against it, so an edited plan cannot store a result under
 // another job's key.
-std::string expected_key(const Job& job, const MethodRegistry& reg, const Scene& scene);
+std::string expected_key(const Job& job, const MethodRegistry& reg);
 bool is_key(const std::string& k);          // 32 lowercase hex digits
 bool is_config_id(const std::string& id);   // "c<index>-<8 hex digits>"
 // Sweep, method and output names: [A-Za-z0-9_.+-], 1-64 characters, not "." or

@@ -194,7 +194,8 @@ std::string default_regress_baselines() { return std::string(BS_SOURCE_DIR) + "/
 
 int run_regress(const RegressOptions& opt, const MethodRegistry& reg, const std::string& command) {
   const Sweep sweep = load_sweep(opt.sweep, reg);
-  make_plan(sweep, expand(sweep), reg);  // every configuration valid before any work
+  const std::vector<Config> configs = expand(sweep);
+  Plan first = make_plan(sweep, configs, reg);  // every configuration valid before any work
   json baseline = json::object();
   const bool have_baseline = fs::is_regular_file(opt.baselines);
   if (have_baseline) {
@@ -208,7 +209,8 @@ int run_regress(const RegressOptions& opt, const MethodRegistry& reg, const std:
   const std::string cache_dir = (fs::path(opt.out) / "cache").string();
   fs::remove_all(cache_dir);
   const Cache cache(cache_dir);
-  const SweepRun sr = run_sweep(sweep, reg, cache, opt.exec);
+  // The cache is empty: the plan without it is the first wave's.
+  const SweepRun sr = run_sweep(sweep, configs, std::move(first), reg, cache, opt.exec);
   const Plan& plan = sr.plan;
   const ExecReport& ex = sr.exec;
   if (ex.interrupted) {

@@ -11,6 +11,7 @@
 #include "core/json_fields.h"
 #include "external_method.h"
 #include "hash.h"
+#include "json_path.h"
 #include "plan.h"
 #include "reference_chunks.h"
 
@@ -70,6 +71,53 @@ Axis parse_axis(const Fields& f) {
   return a;
 }
 
+// The kinds a method entry runs for: its "kinds", else every sweep kind the
+// method exists for.
+std::vector<std::string> parse_method_kinds(const Fields& f, const std::string& method,
+                                            const std::vector<std::string>& sweep_kinds, const MethodRegistry& reg) {
+  std::vector<std::string> out;
+  if (f.has("kinds")) {
+    for (const auto& k : f.array("kinds")) {
+      if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
+        f.fail("kinds", "entries must be \"image\" or \"psi\"");
+      reg.get(k.get<std::string>(), method);  // throws InputError if absent
+      out.push_back(k.get<std::string>());
+    }
+    return out;
+  }
+  for (const auto& k : sweep_kinds)
+    if (reg.find(k, method)) out.push_back(k);
+  if (out.empty()) {
+    try {
+      reg.get(sweep_kinds.empty() ? "image" : sweep_kinds.front(), method);
+    } catch (const InputError& e) {
+      f.fail("name", e.what());
+    }
+  }
+  return out;
+}
+
+// "budgets": one list for every kind, or a list per kind; none = {0}, the
+// scene's value (budget_field) or the method's default.
+std::vector<uint64_t> parse_method_budgets(const Fields& f, const MethodSpec& m, const std::string& k,
+                                           const MethodRegistry& reg) {
+  std::vector<uint64_t> b;
+  if (f.has("budgets")) {
+    const json& bj = f.raw("budgets");
+    if (bj.is_object()) {
+      if (bj.contains(k)) b = parse_budget_list(f, "budgets." + k, bj.at(k));
+      for (auto it = bj.begin(); it != bj.end(); ++it)
+        if (std::find(m.kinds.begin(), m.kinds.end(), it.key()) == m.kinds.end())
+          f.fail("budgets", fmt::format("'{}' is not a kind this method runs for", it.key()));
+    } else {
+      b = parse_budget_list(f, "budgets", bj);
+    }
+  }
+  if (b.empty()) b.push_back(0);
+  if (m.outside.is_null()) check_budget_limit(f, "budgets", reg.get(k, m.name), b);
+  return b;
+}
+
 MethodSpec parse_method(const json& v, const std::string& source, const std::string& path,
                         const std::vector<std::string>& sweep_kinds, const MethodRegistry& reg,
                         const std::string& sweep_dir) {
@@ -79,62 +127,22 @@ MethodSpec parse_method(const json& v, const std::string& source, const std::str
   m.name = f.string("name");
   if (!is_safe_name(m.name)) f.fail("name", "must be 1-64 letters, digits and _-.+ (it names output files)");
   if (f.has("command")) m.outside = external_json(parse_external(f, sweep_dir));  // registry_for registered it
-  if (f.has("kinds")) {
-    for (const auto& k : f.array("kinds")) {
-      if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
-        f.fail("kinds", "entries must be \"image\" or \"psi\"");
-      reg.get(k.get<std::string>(), m.name);  // throws InputError if absent
-      m.kinds.push_back(k.get<std::string>());
-    }
-  } else {
-    for (const auto& k : sweep_kinds)
-      if (reg.find(k, m.name)) m.kinds.push_back(k);
-    if (m.kinds.empty()) {
-      try {
-        reg.get(sweep_kinds.empty() ? "image" : sweep_kinds.front(), m.name);
-      } catch (const InputError& e) {
-        f.fail("name", e.what());
-      }
-    }
-  }
-  for (const auto& k : m.kinds) {
-    std::vector<uint64_t> b;
-    if (f.has("budgets")) {
-      const json& bj = f.raw("budgets");
-      if (bj.is_object()) {
-        if (bj.contains(k)) b = parse_budget_list(f, "budgets." + k, bj.at(k));
-        for (auto it = bj.begin(); it != bj.end(); ++it)
-          if (std::find(m.kinds.begin(), m.kinds.end(), it.key()) == m.kinds.end())
-            f.fail("budgets", fmt::format("'{}' is not a kind this method runs for", it.key()));
-      } else {
-        b = parse_budget_list(f, "budgets", bj);
-      }
-    }
-    if (b.empty()) b.push_back(0);  // 0: the scene's value (budget_field) or the method's default
-    if (m.outside.is_null()) check_budget_limit(f, "budgets", reg.get(k, m.name), b);
-    m.budgets[k] = b;
-  }
+  m.kinds = parse_method_kinds(f, m.name, sweep_kinds, reg);
+  for (const auto& k : m.kinds) m.budgets[k] = parse_method_budgets(f, m, k, reg);
   f.finish();
   return m;
 }
 
 }  // namespace
 
-Sweep parse_sweep(const json& j, const std::string& file, const std::string& base_dir, const MethodRegistry& reg) {
-  Sweep s;
-  s.file = file;
-  s.base_dir = base_dir;
-  const std::string sweep_dir = base_dir;
-  const Fields top(j, file, "");
-  s.name = top.string("name");
-  if (!is_safe_name(s.name))
-    top.fail("name", "must be 1-64 letters, digits and _-.+ (it names the output folder and cluster jobs)");
-  top.string("description", "");
-  top.boolean("paper_table", false);  // read by the report: put the paper's published RMS next to these rows
+namespace {
+
+// "scene": a file name (relative to the sweep's folder) or an inline object.
+void read_base_scene(const Fields& top, const std::string& file, const std::string& sweep_dir, Sweep& s) {
   const json& sc = top.raw("scene");
   if (sc.is_string()) {
     const fs::path p(sc.get<std::string>());
-    s.scene_source = p.is_absolute() ? p.string() : (fs::path(base_dir) / p).string();
+    s.scene_source = p.is_absolute() ? p.string() : (fs::path(sweep_dir) / p).string();
     const std::string text = read_text_file(s.scene_source);
     s.base_scene = json::parse(text, nullptr, false);
     if (s.base_scene.is_discarded()) throw InputError(fmt::format("{}: not valid JSON", s.scene_source));
@@ -149,30 +157,22 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
   } else {
     top.fail("scene", "expected a scene file name or an inline scene object");
   }
-  if (top.has("set"))
-    for (const auto& v : top.array("set")) {
-      if (!v.is_string()) top.fail("set", "expected strings \"field=value\"");
-      s.set.push_back(v.get<std::string>());
-    }
-  s.design = top.choice("design", {"product", "one_at_a_time"}, "product");
-  if (top.has("axes")) {
-    const json& axes = top.array("axes");
-    for (size_t i = 0; i < axes.size(); ++i) s.axes.push_back(parse_axis(Fields(axes[i], file, fmt::format("axes.{}", i))));
+}
+
+std::vector<std::string> parse_kinds(const Fields& top) {
+  if (!top.has("kinds")) return kKinds;
+  std::vector<std::string> out;
+  for (const auto& k : top.array("kinds")) {
+    if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
+      top.fail("kinds", "entries must be \"image\" or \"psi\"");
+    out.push_back(k.get<std::string>());
   }
-  if (top.has("kinds")) {
-    for (const auto& k : top.array("kinds")) {
-      if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
-        top.fail("kinds", "entries must be \"image\" or \"psi\"");
-      s.kinds.push_back(k.get<std::string>());
-    }
-  } else {
-    s.kinds = kKinds;
-  }
-  s.seed = static_cast<uint64_t>(top.integer("seed", 0, 1LL << 62, 2));
+  return out;
+}
+
+void parse_methods(const Fields& top, const std::string& file, const std::string& sweep_dir, const MethodRegistry& reg,
+                   Sweep& s) {
   const json& methods = top.array("methods");
-  // No methods: a sweep of references only (made ahead, e.g. on a cluster;
-  // `compare reference` is one).
-  const bool no_methods = methods.empty();
   for (size_t i = 0; i < methods.size(); ++i) {
     MethodSpec m = parse_method(methods[i], file, fmt::format("methods.{}", i), s.kinds, reg, sweep_dir);
     for (const auto& k : m.kinds)
@@ -180,7 +180,43 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
         top.fail(fmt::format("methods.{}.kinds", i), fmt::format("kind '{}' is not in the sweep's kinds", k));
     s.methods.push_back(std::move(m));
   }
-  // References: only for the kinds some method needs.
+}
+
+ReferenceSpec parse_reference(const Fields& r, const std::string& kind, const std::string& file,
+                              const MethodRegistry& reg) {
+  ReferenceSpec rs;
+  rs.method = r.string("method", kind == "image" ? "pathtracer" : "photon_count");
+  try {
+    const MethodEntry& e = reg.get(kind, rs.method);
+    if (e.make()->deterministic()) r.fail("method", "a reference must be a Monte Carlo method (its noise floor comes from its variance)");
+  } catch (const InputError& e) {
+    if (std::string(e.what()).find(file) == 0) throw;
+    r.fail("method", e.what());
+  }
+  rs.budget = static_cast<uint64_t>(r.integer("budget", 1, 1000000000000000LL));
+  check_budget_limit(r, "budget", reg.get(kind, rs.method), {rs.budget});
+  rs.seed = static_cast<uint64_t>(r.integer("seed", 0, 1LL << 62, 1));
+  rs.target_noise = r.number("target_noise", 0.0);
+  require_range(r, "target_noise", rs.target_noise, 0, 1, false, true);
+  rs.max_budget = static_cast<uint64_t>(r.integer("max_budget", 1, 1000000000000000LL, 0));
+  if (rs.target_noise == 0 && rs.max_budget != 0) r.fail("max_budget", "only meaningful with target_noise");
+  if (rs.max_budget && rs.max_budget < rs.budget) r.fail("max_budget", "must be at least budget (the pilot's)");
+  check_budget_limit(r, "max_budget", reg.get(kind, rs.method), {rs.max_budget});
+  rs.chunks = static_cast<uint64_t>(r.integer("chunks", 1, kMaxChunks, 1));
+  rs.max_chunks = static_cast<uint64_t>(r.integer("max_chunks", 1, kMaxChunks, 0));
+  if (rs.max_chunks && rs.target_noise == 0) r.fail("max_chunks", "only meaningful with target_noise (else give chunks)");
+  if (rs.max_chunks && rs.max_budget) r.fail("max_chunks", "give max_budget (one run) or max_chunks (runs of budget each), not both");
+  if (rs.target_noise > 0 && rs.chunks > 1) r.fail("chunks", "with target_noise the chunk count follows from it: give max_chunks");
+  if (rs.target_noise > 0 && rs.max_budget == 0 && rs.max_chunks == 0)
+    r.fail("max_budget", "required with target_noise (the most the reference may cost), or max_chunks");
+  r.finish();
+  return rs;
+}
+
+// References: only for the kinds some method needs (every kind given, for a
+// sweep of references only).
+void parse_references(const Fields& top, const std::string& file, const MethodRegistry& reg, Sweep& s) {
+  const bool no_methods = s.methods.empty();
   const json no_refs = json::object();
   const Fields refs = top.has("reference") ? top.object("reference") : Fields(no_refs, file, "reference");
   for (const auto& kind : s.kinds) {
@@ -190,40 +226,17 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
       if (used) refs.fail(kind, "required field is missing (the reference method, budget and seed for this kind)");
       continue;
     }
-    const Fields r = refs.object(kind);
-    ReferenceSpec rs;
-    rs.method = r.string("method", kind == "image" ? "pathtracer" : "photon_count");
-    try {
-      const MethodEntry& e = reg.get(kind, rs.method);
-      if (e.make()->deterministic()) r.fail("method", "a reference must be a Monte Carlo method (its noise floor comes from its variance)");
-    } catch (const InputError& e) {
-      if (std::string(e.what()).find(file) == 0) throw;
-      r.fail("method", e.what());
-    }
-    rs.budget = static_cast<uint64_t>(r.integer("budget", 1, 1000000000000000LL));
-    check_budget_limit(r, "budget", reg.get(kind, rs.method), {rs.budget});
-    rs.seed = static_cast<uint64_t>(r.integer("seed", 0, 1LL << 62, 1));
-    rs.target_noise = r.number("target_noise", 0.0);
-    require_range(r, "target_noise", rs.target_noise, 0, 1, false, true);
-    rs.max_budget = static_cast<uint64_t>(r.integer("max_budget", 1, 1000000000000000LL, 0));
-    if (rs.target_noise == 0 && rs.max_budget != 0) r.fail("max_budget", "only meaningful with target_noise");
-    if (rs.max_budget && rs.max_budget < rs.budget) r.fail("max_budget", "must be at least budget (the pilot's)");
-    check_budget_limit(r, "max_budget", reg.get(kind, rs.method), {rs.max_budget});
-    rs.chunks = static_cast<uint64_t>(r.integer("chunks", 1, kMaxChunks, 1));
-    rs.max_chunks = static_cast<uint64_t>(r.integer("max_chunks", 1, kMaxChunks, 0));
-    if (rs.max_chunks && rs.target_noise == 0) r.fail("max_chunks", "only meaningful with target_noise (else give chunks)");
-    if (rs.max_chunks && rs.max_budget) r.fail("max_chunks", "give max_budget (one run) or max_chunks (runs of budget each), not both");
-    if (rs.target_noise > 0 && rs.chunks > 1) r.fail("chunks", "with target_noise the chunk count follows from it: give max_chunks");
-    if (rs.target_noise > 0 && rs.max_budget == 0 && rs.max_chunks == 0)
-      r.fail("max_budget", "required with target_noise (the most the reference may cost), or max_chunks");
-    r.finish();
+    const ReferenceSpec rs = parse_reference(refs.object(kind), kind, file, reg);
     if (used || no_methods) s.reference[kind] = rs;
   }
   refs.finish();
   if (no_methods && s.reference.empty())
     top.fail("methods", "needs at least one method, or a reference block to make references only");
-  // A Monte Carlo method run with its reference's seed replays the reference's
-  // first samples: its error against the reference would be too small.
+}
+
+// A Monte Carlo method run with its reference's seed replays the reference's
+// first samples: its error against the reference would be too small.
+void check_seeds_independent(const Fields& top, const Sweep& s) {
   for (size_t i = 0; i < s.methods.size(); ++i)
     for (const auto& k : s.methods[i].kinds) {
       const auto it = s.reference.find(k);
@@ -234,62 +247,66 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
           top.fail("seed", fmt::format("equals the seed of the {} reference{}; method '{}' would not be independent "
                                        "of its reference", k, c ? fmt::format("'s chunk {}", c) : "", s.methods[i].name));
     }
-  if (top.has("metrics")) {
-    const Fields m = top.object("metrics");
-    if (m.has("psi_axis_bins")) {
-      if (m.has("psi_axis_radius")) m.fail("psi_axis_bins", "give psi_axis_radius or psi_axis_bins, not both");
-      s.metrics.psi_axis_bins = static_cast<int>(m.integer("psi_axis_bins", 0, 1000000, 1));
-      s.metrics.psi_axis_radius = 0;
-    } else {
-      s.metrics.psi_axis_radius = m.number("psi_axis_radius", s.metrics.psi_axis_radius);
-      require_range(m, "psi_axis_radius", s.metrics.psi_axis_radius, 0, 1e9, false);
-    }
-    s.metrics.floor_fraction = m.number("floor_fraction", 1e-2);
-    require_range(m, "floor_fraction", s.metrics.floor_fraction, 0, 1, true, true);
-    s.metrics.above_noise_factor = m.number("above_noise_factor", 3);
-    require_range(m, "above_noise_factor", s.metrics.above_noise_factor, 0, 1e6, true);
-    s.metrics.resolve_width = m.number("resolve_width", 0.05);
-    require_range(m, "resolve_width", s.metrics.resolve_width, 0, 10, true);
-    s.metrics.resolve_fraction = m.number("resolve_fraction", 0.1);
-    require_range(m, "resolve_fraction", s.metrics.resolve_fraction, 0, 10, false);
-    m.finish();
-  }
-  top.finish();
+}
 
-  // The sweep as run, every default written out.
-  json& a = s.as_run;
-  a = j;
+MetricsSpec parse_metrics(const Fields& m) {
+  MetricsSpec out;
+  if (m.has("psi_axis_bins")) {
+    if (m.has("psi_axis_radius")) m.fail("psi_axis_bins", "give psi_axis_radius or psi_axis_bins, not both");
+    out.psi_axis_bins = static_cast<int>(m.integer("psi_axis_bins", 0, 1000000, 1));
+    out.psi_axis_radius = 0;
+  } else {
+    out.psi_axis_radius = m.number("psi_axis_radius", out.psi_axis_radius);
+    require_range(m, "psi_axis_radius", out.psi_axis_radius, 0, 1e9, false);
+  }
+  out.floor_fraction = m.number("floor_fraction", 1e-2);
+  require_range(m, "floor_fraction", out.floor_fraction, 0, 1, true, true);
+  out.above_noise_factor = m.number("above_noise_factor", 3);
+  require_range(m, "above_noise_factor", out.above_noise_factor, 0, 1e6, true);
+  out.resolve_width = m.number("resolve_width", 0.05);
+  require_range(m, "resolve_width", out.resolve_width, 0, 10, true);
+  out.resolve_fraction = m.number("resolve_fraction", 0.1);
+  require_range(m, "resolve_fraction", out.resolve_fraction, 0, 10, false);
+  m.finish();
+  return out;
+}
+
+// A method's budgets as the sweep runs them: a budget 0 ("the scene's value,
+// or the method's default") is written as the value it stands for, unless an
+// axis varies its field (then the rows say it per configuration).
+std::vector<uint64_t> resolved_budgets(const Sweep& s, const std::string& kind, const MethodSpec& m,
+                                       const MethodRegistry& reg, std::optional<Scene>& base) {
+  std::vector<uint64_t> out = m.budgets.at(kind);
+  const MethodEntry* e = m.outside.is_null() ? reg.find(kind, m.name) : nullptr;
+  if (!e) return out;
+  for (auto& b : out) {
+    if (b != 0) continue;
+    if (e->budget_field.empty()) {
+      b = e->default_budget;
+      continue;
+    }
+    for (const auto& ax : s.axes)
+      if (std::find(ax.fields.begin(), ax.fields.end(), e->budget_field) != ax.fields.end()) return out;
+    if (!base) base = parse_scene(s.base_scene, s.scene_source, s.base_dir, s.set);
+    const json* v = json_get(base->effective, e->budget_field);
+    if (v && v->is_number_integer() && v->get<int64_t>() > 0) b = v->get<uint64_t>();
+  }
+  return out;
+}
+
+// The sweep as run, every default written out.
+json as_run_record(const json& j, const Sweep& s, const MethodRegistry& reg) {
+  json a = j;
   a["scene_file"] = s.scene_source;
   a["design"] = s.design;
   a["scene"] = s.base_scene;
   a["kinds"] = s.kinds;
   a["seed"] = s.seed;
   a["methods"] = json::array();
-  // A budget 0 ("the scene's value, or the method's default") is written as
-  // the value it stands for, unless an axis varies its field (then the rows
-  // say it per configuration).
   std::optional<Scene> base;
-  auto resolved = [&](const std::string& kind, const MethodSpec& m) {
-    std::vector<uint64_t> out = m.budgets.at(kind);
-    const MethodEntry* e = m.outside.is_null() ? reg.find(kind, m.name) : nullptr;
-    if (!e) return out;
-    for (auto& b : out) {
-      if (b != 0) continue;
-      if (e->budget_field.empty()) {
-        b = e->default_budget;
-        continue;
-      }
-      for (const auto& ax : s.axes)
-        if (std::find(ax.fields.begin(), ax.fields.end(), e->budget_field) != ax.fields.end()) return out;
-      if (!base) base = parse_scene(s.base_scene, s.scene_source, s.base_dir, s.set);
-      const json* v = lookup(base->effective, e->budget_field);
-      if (v && v->is_number_integer() && v->get<int64_t>() > 0) b = v->get<uint64_t>();
-    }
-    return out;
-  };
   for (const auto& m : s.methods) {
     json budgets = json::object();
-    for (const auto& [k, b] : m.budgets) budgets[k] = resolved(k, m);
+    for (const auto& [k, b] : m.budgets) budgets[k] = resolved_budgets(s, k, m, reg, base);
     json e = {{"name", m.name}, {"kinds", m.kinds}, {"budgets", budgets}};
     if (!m.outside.is_null()) e.update(m.outside);
     a["methods"].push_back(e);
@@ -304,6 +321,42 @@ Sweep parse_sweep(const json& j, const std::string& file, const std::string& bas
     if (r.chunks > 1) a["reference"][k]["chunks"] = r.chunks;
   }
   a["metrics"] = metrics_spec_json(s.metrics);
+  return a;
+}
+
+}  // namespace
+
+Sweep parse_sweep(const json& j, const std::string& file, const std::string& base_dir, const MethodRegistry& reg) {
+  Sweep s;
+  s.file = file;
+  s.base_dir = base_dir;
+  const Fields top(j, file, "");
+  s.name = top.string("name");
+  if (!is_safe_name(s.name))
+    top.fail("name", "must be 1-64 letters, digits and _-.+ (it names the output folder and cluster jobs)");
+  top.string("description", "");
+  top.boolean("paper_table", false);  // read by the report: put the paper's published RMS next to these rows
+  read_base_scene(top, file, base_dir, s);
+  if (top.has("set"))
+    for (const auto& v : top.array("set")) {
+      if (!v.is_string()) top.fail("set", "expected strings \"field=value\"");
+      s.set.push_back(v.get<std::string>());
+    }
+  s.design = top.choice("design", {"product", "one_at_a_time"}, "product");
+  if (top.has("axes")) {
+    const json& axes = top.array("axes");
+    for (size_t i = 0; i < axes.size(); ++i) s.axes.push_back(parse_axis(Fields(axes[i], file, fmt::format("axes.{}", i))));
+  }
+  s.kinds = parse_kinds(top);
+  s.seed = static_cast<uint64_t>(top.integer("seed", 0, 1LL << 62, 2));
+  // No methods: a sweep of references only (made ahead, e.g. on a cluster;
+  // `compare reference` is one).
+  parse_methods(top, file, base_dir, reg, s);
+  parse_references(top, file, reg, s);
+  check_seeds_independent(top, s);
+  if (top.has("metrics")) s.metrics = parse_metrics(top.object("metrics"));
+  top.finish();
+  s.as_run = as_run_record(j, s, reg);
   return s;
 }
 
@@ -319,7 +372,7 @@ namespace {
 // A field's value in a parsed scene: the effective scene's own, else the
 // derived block's (sigma_s of a scene written with sigma_t and albedo).
 json field_value(const Scene& sc, const std::string& field) {
-  if (const json* node = lookup(sc.effective, field)) return *node;
+  if (const json* node = json_get(sc.effective, field)) return *node;
   const json d = sc.derived();
   const std::string last = field.substr(field.rfind('.') + 1);
   return field.rfind("medium.", 0) == 0 && d.contains(last) ? d.at(last) : json(nullptr);

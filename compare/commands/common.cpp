@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "compare/methods.h"
+#include "compare/reference_target.h"
 #include "core/error.h"
 #include "core/fileio.h"
 #include "core/parallel.h"
@@ -78,7 +79,8 @@ Plan load_plan_or_sweep(const std::string& path, const Cache& cache) {
     return p;
   }
   const LoadedSweep ls = load_sweep_and_methods(path);
-  return make_plan(ls.sweep, expand(ls.sweep), *ls.reg, &cache);
+  const CacheProbe probe(cache);
+  return make_plan(ls.sweep, expand(ls.sweep), *ls.reg, &probe);
 }
 
 LoadedSweep load_sweep_and_methods(const std::string& path) {

@@ -94,7 +94,7 @@ JobOutcome run_job(const Job& job, const MethodRegistry& reg, const Cache& cache
     if (cache.has(job)) {
       o.status = JobStatus::Cached;
     } else {
-      const auto method = reg.instance(job.kind, job.method);
+      const auto method = reg.instance(job.kind, job.method, job.options);
       if (method->version() != job.method_version)
         throw InputError(fmt::format("the plan was made with {} version {}, this build has {}: make the plan again",
                                      job.method, job.method_version, method->version()));

@@ -4,20 +4,19 @@
 
 #include "core/error.h"
 #include "core/json_fields.h"
+#include "core/method_description.h"
 #include "external_method.h"
 
-#if defined(BS_HAVE_PATHTRACER) && __has_include("pathtracer/pathtracer_method.h")
-#include "pathtracer/pathtracer_method.h"
+#if defined(BS_HAVE_PATHTRACER) && __has_include("pathtracer/pathtracer_description.h")
+#include "pathtracer/pathtracer_description.h"
 #define BS_CMP_PATHTRACER 1
 #endif
-#if defined(BS_HAVE_PHOTON_COUNT) && __has_include("photon_count/photon_count_method.h")
-#include "photon_count/photon_count_method.h"
+#if defined(BS_HAVE_PHOTON_COUNT) && __has_include("photon_count/photon_count_description.h")
+#include "photon_count/photon_count_description.h"
 #define BS_CMP_PHOTON_COUNT 1
 #endif
-#if defined(BS_HAVE_NARROWBEAM) && __has_include("narrowbeam/psi/psi_model.h") && \
-    __has_include("narrowbeam/render/renderer.h")
-#include "narrowbeam/psi/psi_model.h"
-#include "narrowbeam/render/renderer.h"
+#if defined(BS_HAVE_NARROWBEAM) && __has_include("narrowbeam/narrowbeam_description.h")
+#include "narrowbeam/narrowbeam_description.h"
 #define BS_CMP_NARROWBEAM 1
 #endif
 
@@ -41,11 +40,19 @@ const MethodEntry& MethodRegistry::get(const std::string& kind, const std::strin
                                known.empty() ? "none" : known));
 }
 
-std::shared_ptr<const Method> MethodRegistry::instance(const std::string& kind, const std::string& name) const {
+std::shared_ptr<const Method> MethodRegistry::instance(const std::string& kind, const std::string& name,
+                                                       const nlohmann::json& options) const {
   const MethodEntry& e = get(kind, name);
+  const bool defaults = options.is_null() || options.empty();
+  if (!defaults && !e.make_with) throw InputError(fmt::format("method '{}' takes no options", name));
   std::lock_guard<std::mutex> lock(mu_);
-  auto& slot = instances_[kind + "/" + name];
-  if (!slot) slot = e.make();
+  std::string key = kind + "/" + name;
+  if (!defaults) {
+    key += '/';
+    key += options.dump();
+  }
+  auto& slot = instances_[key];
+  if (!slot) slot = defaults ? e.make() : e.make_with(options);
   return slot;
 }
 
@@ -60,27 +67,25 @@ std::string value_channel(const std::string& kind) { return kind == "psi" ? "psi
 
 namespace {
 
+// One entry per kind the description declares: its budget, the blocks it
+// never reads (out of the cache key) and its options.
+[[maybe_unused]] void add_description(MethodRegistry& r, const MethodDescription& d) {
+  for (const MethodKind& k : d.kinds) {
+    r.add({k.kind, d.name, k.budget_unit, k.budget_field, k.default_budget, k.ignored_scene_blocks,
+           [make = k.make] { return make(nlohmann::json::object()); }, k.max_budget, d.options,
+           d.options ? k.make : nullptr});
+  }
+}
+
 void add_default_methods(MethodRegistry& r) {
 #ifdef BS_CMP_PATHTRACER
-  // Budget limits: pathtracer --spp and photon_count --photons refuse more.
-  r.add({"image", "pathtracer", "spp", "", 64, {"psi", "narrowbeam"},
-         [] { return std::shared_ptr<const Method>(bs::pt::make_pathtracer_method()); }, 10000000});
+  add_description(r, bs::pt::pathtracer_description());
 #endif
 #ifdef BS_CMP_PHOTON_COUNT
-  // A row scores the psi channel alone (compare/metrics.h), so the other
-  // tallies (orders, direct, moments: about 17% of the run) are left out.
-  r.add({"psi", "photon_count", "photons", "", 1000000, {"camera", "narrowbeam"},
-         [] { return std::shared_ptr<const Method>(bs::pc::make_photon_count_method(bs::pc::Tallies::parse("psi"))); },
-         100000000000});
+  add_description(r, bs::pc::photon_count_description());
 #endif
 #ifdef BS_CMP_NARROWBEAM
-  for (const char* m : {"single", "direct", "proposed"}) {
-    const std::string name = m;
-    r.add({"psi", name, "axis_samples", "narrowbeam.axis_samples", 0, {"camera"},
-           [name] { return std::shared_ptr<const Method>(bs::nb::make_psi_method(name)); }});
-    r.add({"image", name, "steps", "narrowbeam.steps", 0, {"psi"},
-           [name] { return std::shared_ptr<const Method>(bs::nb::make_render_method(name)); }});
-  }
+  for (const auto& d : bs::nb::narrowbeam_descriptions()) add_description(r, d);
 #endif
   (void)r;
 }
@@ -107,7 +112,7 @@ std::unique_ptr<MethodRegistry> registry_for(const nlohmann::json& sweep, const 
         f.fail("name", fmt::format("'{}' already names a {} method", spec.name, kind));
       // Like the built-in methods: a camera change does not recompute Psi, nor a grid change an image.
       r->add({kind, spec.name, spec.budget_unit, "", 0, {kind == "psi" ? "camera" : "psi"},
-              [spec, kind] { return make_external_method(spec, kind); }});
+              [spec, kind] { return make_external_method(spec, kind); }, 0, nullptr, nullptr});
     }
   }
   return r;

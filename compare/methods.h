@@ -3,6 +3,8 @@
 // bs::Method through it; methods.cpp alone knows the concrete libraries, and
 // tests build their own registry of fake methods with known answers.
 //
+// The built-in methods describe themselves (core/method_description.h);
+// methods.cpp turns each description into one entry per kind.
 // A method is registered per output kind: "image" (channel "medium", camera
 // raster) or "psi" (channel "psi", nr x nz grid). The same name may exist for
 // both kinds ("proposed" renders images and evaluates Psi).
@@ -16,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/estimator.h"
+#include "core/json_fields.h"
 
 namespace bs::cmp {
 
@@ -34,6 +37,12 @@ struct MethodEntry {
   // The largest budget the method's own tool accepts (its CLI's limit, where
   // larger is a typo); 0 = no limit beyond the scene's checks of budget_field.
   uint64_t max_budget = 0;
+  // A sweep entry's "options" read strictly into their record
+  // (core/method_description.h MethodDescription::options); empty = the
+  // method takes no options.
+  std::function<nlohmann::json(const Fields&)> parse_options;
+  // The method with an options record (what parse_options returned).
+  std::function<std::shared_ptr<const Method>(const nlohmann::json&)> make_with;
 };
 
 class MethodRegistry {
@@ -42,8 +51,10 @@ class MethodRegistry {
   const MethodEntry* find(const std::string& kind, const std::string& name) const;
   // Throws InputError naming the methods that exist for `kind`.
   const MethodEntry& get(const std::string& kind, const std::string& name) const;
-  // One shared instance per entry (Method::run is const and thread-safe).
-  std::shared_ptr<const Method> instance(const std::string& kind, const std::string& name) const;
+  // One shared instance per entry and options record (Method::run is const
+  // and thread-safe); options null or {} = the defaults (make()).
+  std::shared_ptr<const Method> instance(const std::string& kind, const std::string& name,
+                                         const nlohmann::json& options = nullptr) const;
   std::vector<std::string> names(const std::string& kind) const;
 
  private:

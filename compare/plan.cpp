@@ -24,6 +24,7 @@ std::string Job::label() const {
   std::string s = fmt::format("{} {} {}", role, kind, method);
   if (budget) s += fmt::format(" {}={}", budget_unit, budget);
   if (chunk >= 0) s += fmt::format(" chunk {}", chunk);
+  if (!options.is_null()) s += " options=" + options.dump();
   if (!deterministic) s += fmt::format(" seed={}", seed);
   return s;
 }
@@ -69,6 +70,7 @@ std::string cache_key(const Job& job, const MethodEntry& e, FileHashes& hashes) 
             {"method_version", job.method_version},             {"budget", job.budget},
             {"samples", job.samples},   {"scene", s},           {"files", files}};
   if (!job.deterministic) k["seed"] = job.seed;
+  if (!job.options.is_null()) k["options"] = job.options;  // absent for the defaults: their keys stay
   return hash_json(k);
 }
 
@@ -112,7 +114,7 @@ class Planner {
  public:
   Planner(const Sweep& s, const MethodRegistry& reg, const ReferenceProbe* probe) : s_(s), reg_(reg), probe_(probe) {}
   Job job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget, uint64_t seed,
-          const Config& cfg);
+          const Config& cfg, const json& options = nullptr);
   ReferencePlan reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg);
 
  private:
@@ -147,10 +149,11 @@ void Planner::check_budget_field(const MethodEntry& e, uint64_t budget, const Co
 }
 
 Job Planner::job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget,
-                 uint64_t seed, const Config& cfg) {
+                 uint64_t seed, const Config& cfg, const json& options) {
   const MethodEntry& e = reg_.get(kind, method);
-  const auto m = reg_.instance(kind, method);
+  const auto m = reg_.instance(kind, method, options);
   Job j;
+  if (options.is_object() && !options.empty()) j.options = options;
   j.role = role;
   j.kind = kind;
   j.method = method;
@@ -260,7 +263,7 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
         const auto b = m.budgets.find(kind);
         if (b == m.budgets.end()) continue;
         for (uint64_t budget : b->second) {
-          Job mj = planner.job("method", kind, m.name, budget, s.seed, cfg);
+          Job mj = planner.job("method", kind, m.method, budget, s.seed, cfg, m.options);
           Row row{cfg.id, cfg.params, kind, m.name, mj.budget_unit, mj.budget, mj.deterministic ? 0 : mj.seed,
                   "", rp.pending ? std::string() : ref_keys.front(), rp.pending ? std::vector<std::string>() : ref_keys,
                   rp.label};
@@ -312,6 +315,16 @@ S from_json_by(const json& j, const Table& t) {
   return s;
 }
 
+}  // namespace
+
+json row_columns_json(const Row& r) {
+  json j = to_json_by(r, kRowFields);
+  for (const char* k : {"job_key", "ref_key", "seed"}) j.erase(k);  // the cache's business; a row's seed is null when deterministic
+  return j;
+}
+
+namespace {
+
 json row_to_json(const Row& r) {
   json j = to_json_by(r, kRowFields);
   j["ref_keys"] = r.reference_keys();
@@ -326,16 +339,19 @@ Row row_from_json(const json& v) {
 
 }  // namespace
 
-// Job::chunk is written for a chunk of a reference only (-1 otherwise).
+// Job::chunk is written for a chunk of a reference only (-1 otherwise),
+// Job::options for a method run with options other than its defaults.
 json job_to_json(const Job& j) {
   json out = to_json_by(j, kJobFields);
   if (j.chunk >= 0) out["chunk"] = j.chunk;
+  if (!j.options.is_null()) out["options"] = j.options;
   return out;
 }
 
 Job job_from_json(const json& v) {
   Job j = from_json_by<Job>(v, kJobFields);
   j.chunk = v.value("chunk", int64_t{-1});
+  j.options = v.value("options", json());
   return j;
 }
 
@@ -368,6 +384,7 @@ void check_plan_names(const Plan& p, const std::string& source) {
     if (!is_key(jb.key)) bad("job key", jb.key);
     if (!is_safe_name(jb.method)) bad("method name", jb.method);
     if (jb.kind != "image" && jb.kind != "psi") bad("kind", jb.kind);
+    if (!jb.options.is_null() && (!jb.options.is_object() || jb.options.empty())) bad("job options", jb.options.dump());
     for (const auto& c : jb.configs)
       if (!is_config_id(c)) bad("config id", c);
   }

@@ -7,7 +7,8 @@
 // results table compares; collecting reads only the cache.
 //
 // Cache key = hash of {format, kind, method, Method::version(), budget, the
-// RunSettings samples, seed (Monte Carlo methods only), the effective scene
+// RunSettings samples, seed (Monte Carlo methods only), the method's options
+// record when it has options other than its defaults, the effective scene
 // without "name", "description" and the blocks the method never reads, and
 // the content hash of every OBJ file the scene names}. The repository's git
 // version is deliberately not in it: it changes with every unrelated commit
@@ -43,6 +44,9 @@ struct Job {
   std::string base_dir;     // relative paths in the scene resolve against it
   std::vector<std::string> configs;  // configuration ids that use this job
   int64_t chunk = -1;       // a reference's chunk index (reference_chunks.h), for labels; not in the key
+  // The method's options record (a sweep entry's "options", core/method_description.h):
+  // null for the defaults; in the key when given.
+  nlohmann::json options;
   std::string label() const;          // "reference psi photon_count photons=200000 seed=1"
 };
 
@@ -58,6 +62,10 @@ struct Row {
   std::string reference;    // "pathtracer spp=4096 seed=1", "pathtracer 8 chunks of spp=64 seed=1+"
   std::vector<std::string> reference_keys() const;  // ref_keys, or {ref_key} (an older plan)
 };
+// What a results row says of its Row (collect.h): config_id, params, kind,
+// method, budget, budget_unit and reference, from the plan file's table of Row
+// (the keys and the seed left out).
+nlohmann::json row_columns_json(const Row& r);
 
 struct PlannedConfig {
   std::string id;

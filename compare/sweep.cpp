@@ -114,8 +114,16 @@ std::vector<uint64_t> parse_method_budgets(const Fields& f, const MethodSpec& m,
     }
   }
   if (b.empty()) b.push_back(0);
-  if (m.outside.is_null()) check_budget_limit(f, "budgets", reg.get(k, m.name), b);
+  if (m.outside.is_null()) check_budget_limit(f, "budgets", reg.get(k, m.method), b);
   return b;
+}
+
+// "options": read by the method's own description (MethodEntry::parse_options).
+json parse_method_options(const Fields& f, const MethodSpec& m, const MethodRegistry& reg) {
+  if (!m.outside.is_null()) f.fail("options", "an outside method takes its settings through its command");
+  const MethodEntry* e = m.kinds.empty() ? nullptr : reg.find(m.kinds.front(), m.method);
+  if (!e || !e->parse_options) f.fail("options", fmt::format("method '{}' takes no options", m.method));
+  return e->parse_options(f.object("options"));
 }
 
 MethodSpec parse_method(const json& v, const std::string& source, const std::string& path,
@@ -127,8 +135,10 @@ MethodSpec parse_method(const json& v, const std::string& source, const std::str
   m.name = f.string("name");
   if (!is_safe_name(m.name)) f.fail("name", "must be 1-64 letters, digits and _-.+ (it names output files)");
   if (f.has("command")) m.outside = external_json(parse_external(f, sweep_dir));  // registry_for registered it
-  m.kinds = parse_method_kinds(f, m.name, sweep_kinds, reg);
+  m.method = m.outside.is_null() ? f.string("method", m.name) : m.name;
+  m.kinds = parse_method_kinds(f, m.method, sweep_kinds, reg);
   for (const auto& k : m.kinds) m.budgets[k] = parse_method_budgets(f, m, k, reg);
+  if (f.has("options")) m.options = parse_method_options(f, m, reg);
   f.finish();
   return m;
 }
@@ -240,7 +250,7 @@ void check_seeds_independent(const Fields& top, const Sweep& s) {
   for (size_t i = 0; i < s.methods.size(); ++i)
     for (const auto& k : s.methods[i].kinds) {
       const auto it = s.reference.find(k);
-      if (it == s.reference.end() || it->second.method != s.methods[i].name) continue;
+      if (it == s.reference.end() || it->second.method != s.methods[i].method) continue;
       const ReferenceSpec& r = it->second;
       for (uint64_t c = 0; c < std::max(r.chunks, r.max_chunks); ++c)
         if (chunk_seed(r.seed, c) == s.seed)
@@ -277,7 +287,7 @@ MetricsSpec parse_metrics(const Fields& m) {
 std::vector<uint64_t> resolved_budgets(const Sweep& s, const std::string& kind, const MethodSpec& m,
                                        const MethodRegistry& reg, std::optional<Scene>& base) {
   std::vector<uint64_t> out = m.budgets.at(kind);
-  const MethodEntry* e = m.outside.is_null() ? reg.find(kind, m.name) : nullptr;
+  const MethodEntry* e = m.outside.is_null() ? reg.find(kind, m.method) : nullptr;
   if (!e) return out;
   for (auto& b : out) {
     if (b != 0) continue;
@@ -308,6 +318,8 @@ json as_run_record(const json& j, const Sweep& s, const MethodRegistry& reg) {
     json budgets = json::object();
     for (const auto& [k, b] : m.budgets) budgets[k] = resolved_budgets(s, k, m, reg, base);
     json e = {{"name", m.name}, {"kinds", m.kinds}, {"budgets", budgets}};
+    if (m.method != m.name) e["method"] = m.method;
+    if (!m.options.is_null()) e["options"] = m.options;
     if (!m.outside.is_null()) e.update(m.outside);
     a["methods"].push_back(e);
   }

@@ -21,10 +21,14 @@ struct Axis {
 };
 
 struct MethodSpec {
-  std::string name;
+  std::string name;    // names its rows and output files
+  std::string method;  // the registry's method it runs ("method", default: name)
   std::vector<std::string> kinds;                      // resolved against the registry
   std::map<std::string, std::vector<uint64_t>> budgets;  // per kind; never empty after parsing
   nlohmann::json outside;  // an outside method's settings (external_method.h), working_dir absolute; else null
+  // Its "options", as the method's description records them (the values
+  // other than the defaults; {} for none); null when the entry gives none.
+  nlohmann::json options;
 };
 
 inline constexpr long long kMaxChunks = 100000;  // chunks of one reference

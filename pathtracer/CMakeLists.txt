@@ -7,7 +7,7 @@
 add_library(bs_pathtracer
   truncated_normal.cpp equiangular.cpp beam_profile.cpp options.cpp tracing_context.cpp beam_line.cpp
   integrator.cpp camera_walk.cpp path_share.cpp bidir_connect.cpp splat.cpp light_tracer.cpp film.cpp pathtracer_method.cpp
-  guide_fit.cpp guide_train.cpp join_pool.cpp gaussian_phase_fast.cpp)
+  guide_fit.cpp guide_train.cpp join_pool.cpp gaussian_phase_fast.cpp options_json.cpp pathtracer_description.cpp)
 target_link_libraries(bs_pathtracer PUBLIC bs_core)
 add_executable(pathtracer main.cpp)
 target_link_libraries(pathtracer PRIVATE bs_pathtracer)

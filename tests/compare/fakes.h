@@ -122,7 +122,7 @@ struct FakeSet {
     c.psi = kind == "psi";
     auto f = std::make_shared<FakeMethod>(c);
     m[kind + "/" + c.name] = f;
-    reg.add({kind, c.name, unit, field, default_budget, std::move(ignored), [f] { return f; }});
+    reg.add({kind, c.name, unit, field, default_budget, std::move(ignored), [f] { return f; }, 0, nullptr, nullptr});
   }
 };
 
@@ -143,14 +143,14 @@ inline std::unique_ptr<FakeSet> make_fakes(int delay_ms = 0, double good_bias = 
 
 // A small scene: 12x8 camera, 10x6 Psi grid.
 inline nlohmann::json small_scene() {
-  return nlohmann::json::parse(R"({
-    "name": "fake test scene",
-    "medium": {"sigma_t": 1.0, "albedo": 0.9},
-    "phase": {"type": "gaussian", "B": 0.05},
-    "beams": [{"position": [-4, 0, 0], "direction": [1, 0, 0], "B_l": 0.005, "power": 1.0}],
-    "camera": {"position": [0, 0, 8], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_deg": 60, "width": 12, "height": 8},
-    "psi": {"beam": 0, "z_max": 8, "nz": 6, "r_max": 1.6, "nr": 10}
-  })");
+  using nlohmann::json;
+  json s = {{"name", "fake test scene"}, {"medium", {{"sigma_t", 1.0}, {"albedo", 0.9}}},
+            {"phase", {{"type", "gaussian"}, {"B", 0.05}}}};
+  s["beams"] = json::array({{{"position", {-4, 0, 0}}, {"direction", {1, 0, 0}}, {"B_l", 0.005}, {"power", 1.0}}});
+  s["camera"] = {{"position", {0, 0, 8}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}},
+                 {"fov_deg", 60},         {"width", 12},          {"height", 8}};
+  s["psi"] = {{"beam", 0}, {"z_max", 8}, {"nz", 6}, {"r_max", 1.6}, {"nr", 10}};
+  return s;
 }
 
 // A sweep over medium.albedo x phase.B with both kinds, every fake, the Monte

@@ -91,7 +91,7 @@ TEST_CASE("cache: keys follow method versions and seeds, not what does not matte
   auto g = test::make_fakes();
   g->reg.add({"image", "good", "steps", "", 0, {"psi"}, [] {
                 return std::make_shared<test::FakeMethod>(test::FakeConfig{"good", false, true, 0.01, 0, "2"});
-              }});
+              }, 0, nullptr, nullptr});
   const Plan b = plan_of(test::test_sweep(), *g);
   CHECK(keys_of(a, "good", "method") != keys_of(b, "good", "method"));
   CHECK(keys_of(a, "bad", "method") == keys_of(b, "bad", "method"));

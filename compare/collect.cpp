@@ -90,23 +90,17 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
                               {variance_dof_of(xo), variance_dof_of(ro)});
   if (row.kind == "image") m.flip = image_flip(xo.channel(ch), ro.channel(ch), ro.width, ro.height);
   const std::string dir = "configs/" + row.config_id + "/";
-  json r = {{"config_id", row.config_id},
-            {"params", row.params},
-            {"kind", row.kind},
-            {"method", row.method},
-            {"budget", row.budget},
-            {"budget_unit", row.budget_unit},
-            {"region", region.description},
+  json r = row_columns_json(row);
+  r.update({{"region", region.description},
             {"wall_time_s", x.run_seconds},
             {"preprocess_s", x.preprocess_seconds},
-            {"reference", row.reference},
             {"reference_time_s", ref.run_seconds + ref.preprocess_seconds},
             {"output", dir + output_name(row)},
             {"reference_output", dir + row.kind + "_reference.exr"},
             {"seed", row.seed ? json(row.seed) : json(nullptr)},
             {"samples_done", x.samples_done},
             {"timing_repeats", x.timing_repeats},
-            {"timing", x.timing}};
+            {"timing", x.timing}});
   r.update(metrics_json(m, xv != nullptr));
   return r;
 }

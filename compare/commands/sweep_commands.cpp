@@ -43,6 +43,17 @@ void build_report(const std::string& out, bool report) {
   }
 }
 
+// What plan and collect both take: one input file, --out and --cache.
+struct FileOutCache {
+  std::string in, out;
+  std::string cache = default_cache();
+  void add_to(CLI::App* c, const char* in_name, const char* in_help, const char* out_help, const char* cache_help) {
+    c->add_option(in_name, in, in_help)->required();
+    c->add_option("--out", out, out_help);
+    c->add_option("--cache", cache, cache_help)->capture_default_str();
+  }
+};
+
 }  // namespace
 
 Command add_run_command(CLI::App& app) {
@@ -94,18 +105,13 @@ Command add_run_command(CLI::App& app) {
 }
 
 Command add_plan_command(CLI::App& app) {
-  struct Args {
-    std::string sweep, out;
-    std::string cache = default_cache();
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<FileOutCache>();
   CLI::App* plan = app.add_subcommand("plan", "Write the sweep's job list with cache keys and cache status");
-  plan->add_option("sweep", a->sweep, "Sweep file (JSON)")->required();
-  plan->add_option("--out", a->out, "Plan file (default: out/<sweep name>/plan.json under the current directory)");
-  plan->add_option("--cache", a->cache, "Cache folder whose status is recorded")->capture_default_str();
+  a->add_to(plan, "sweep", "Sweep file (JSON)", "Plan file (default: out/<sweep name>/plan.json under the current directory)",
+            "Cache folder whose status is recorded");
   return {plan, [a](const Invocation&) -> int {
     const std::string& cache = a->cache;
-    const LoadedSweep ls = load_sweep_and_methods(a->sweep);
+    const LoadedSweep ls = load_sweep_and_methods(a->in);
     const Sweep& s = ls.sweep;
     std::optional<Cache> pc;
     if (fs::is_directory(cache)) pc.emplace(cache);
@@ -181,23 +187,20 @@ Command add_run_job_command(CLI::App& app) {
 }
 
 Command add_collect_command(CLI::App& app) {
-  struct Args {
-    std::string plan, out;
+  struct Args : FileOutCache {
     bool partial = false;
-    std::string cache = default_cache();
   };
   auto a = std::make_shared<Args>();
   CLI::App* col = app.add_subcommand("collect", "Build the output folder from the cache alone");
-  col->add_option("plan", a->plan, "Plan file, or a sweep file (planned again)")->required();
-  col->add_option("--out", a->out, "Output folder (default: out/<sweep name> under the current directory)");
-  col->add_option("--cache", a->cache, "Cache folder")->capture_default_str();
+  a->add_to(col, "plan", "Plan file, or a sweep file (planned again)",
+            "Output folder (default: out/<sweep name> under the current directory)", "Cache folder");
   col->add_flag("--partial", a->partial, "Leave out rows whose results are missing instead of failing");
   return {col, [a](const Invocation& inv) -> int {
     const Cache c(a->cache);
-    const Plan p = load_plan_or_sweep(a->plan, c);
+    const Plan p = load_plan_or_sweep(a->in, c);
     const std::string out = a->out.empty() ? "out/" + p.sweep.at("name").get<std::string>() : a->out;
     const OutputFolder folder(out);
-    const CollectReport cr = collect(p, c, out, provenance(inv, a->cache, a->plan, 0), a->partial);
+    const CollectReport cr = collect(p, c, out, provenance(inv, a->cache, a->in, 0), a->partial);
     fmt::print("compare: {} rows ({} missing) in {} and {}\n", cr.rows, cr.missing, cr.results_csv, cr.results_json);
     print_removed(cr, out);
     return 0;

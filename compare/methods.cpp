@@ -6,6 +6,7 @@
 #include "core/json_fields.h"
 #include "core/method_description.h"
 #include "external_method.h"
+#include "vocabulary.h"
 
 #if defined(BS_HAVE_PATHTRACER) && __has_include("pathtracer/pathtracer_description.h")
 #include "pathtracer/pathtracer_description.h"
@@ -63,7 +64,9 @@ std::vector<std::string> MethodRegistry::names(const std::string& kind) const {
   return out;
 }
 
-std::string value_channel(const std::string& kind) { return kind == "psi" ? "psi" : "medium"; }
+std::string value_channel(const std::string& kind) {
+  return output_kind_from(kind) == OutputKind::Psi ? "psi" : "medium";
+}
 
 namespace {
 
@@ -107,7 +110,7 @@ std::unique_ptr<MethodRegistry> registry_for(const nlohmann::json& sweep, const 
       f.fail("kinds", "an outside method must list the kinds it produces: [\"image\"], [\"psi\"] or both");
     for (const auto& k : f.raw("kinds")) {
       const std::string kind = k.is_string() ? k.get<std::string>() : "";
-      if (kind != "image" && kind != "psi") f.fail("kinds", "entries must be \"image\" or \"psi\"");
+      if (!output_kind_from(kind)) f.fail("kinds", "entries must be \"image\" or \"psi\"");
       if (r->find(kind, spec.name))  // a built-in method, or this one listed twice
         f.fail("name", fmt::format("'{}' already names a {} method", spec.name, kind));
       // Like the built-in methods: a camera change does not recompute Psi, nor a grid change an image.

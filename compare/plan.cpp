@@ -21,7 +21,7 @@ namespace bs::cmp {
 using nlohmann::json;
 
 std::string Job::label() const {
-  std::string s = fmt::format("{} {} {}", role, kind, method);
+  std::string s = fmt::format("{} {} {}", to_string(role), kind, method);
   if (budget) s += fmt::format(" {}={}", budget_unit, budget);
   if (chunk >= 0) s += fmt::format(" chunk {}", chunk);
   if (!options.is_null()) s += " options=" + options.dump();
@@ -113,7 +113,7 @@ struct ReferencePlan {
 class Planner {
  public:
   Planner(const Sweep& s, const MethodRegistry& reg, const ReferenceProbe* probe) : s_(s), reg_(reg), probe_(probe) {}
-  Job job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget, uint64_t seed,
+  Job job(JobRole role, const std::string& kind, const std::string& method, uint64_t budget, uint64_t seed,
           const Config& cfg, const json& options = nullptr);
   ReferencePlan reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg);
 
@@ -148,7 +148,7 @@ void Planner::check_budget_field(const MethodEntry& e, uint64_t budget, const Co
   (void)parse_scene(s_.base_scene, cfg.scene.source, s_.base_dir, ov);
 }
 
-Job Planner::job(const std::string& role, const std::string& kind, const std::string& method, uint64_t budget,
+Job Planner::job(JobRole role, const std::string& kind, const std::string& method, uint64_t budget,
                  uint64_t seed, const Config& cfg, const json& options) {
   const MethodEntry& e = reg_.get(kind, method);
   const auto m = reg_.instance(kind, method, options);
@@ -182,11 +182,11 @@ Job Planner::job(const std::string& role, const std::string& kind, const std::st
 ReferencePlan Planner::reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg) {
   if (r.chunked()) return chunked_reference(r, kind, cfg);
   ReferencePlan out;
-  Job rj = job("reference", kind, r.method, r.budget, r.seed, cfg);
+  Job rj = job(JobRole::Reference, kind, r.method, r.budget, r.seed, cfg);
   if (r.target_noise > 0) {
     const uint64_t b = probe_ ? probe_->target_budget(r, rj, s_.metrics) : 0;
     if (b == 0) out.pending = true;  // rj is the pilot
-    else if (b != r.budget) rj = job("reference", kind, r.method, b, r.seed, cfg);
+    else if (b != r.budget) rj = job(JobRole::Reference, kind, r.method, b, r.seed, cfg);
   }
   out.label = fmt::format("{} {}={} seed={}", r.method, rj.budget_unit, rj.budget, r.seed);
   out.jobs.push_back(std::move(rj));
@@ -196,7 +196,7 @@ ReferencePlan Planner::reference(const ReferenceSpec& r, const std::string& kind
 ReferencePlan Planner::chunked_reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg) {
   ReferencePlan out;
   const auto chunk = [&](uint64_t k) {
-    Job j = job("reference", kind, r.method, r.budget, chunk_seed(r.seed, k), cfg);
+    Job j = job(JobRole::Reference, kind, r.method, r.budget, chunk_seed(r.seed, k), cfg);
     j.chunk = static_cast<int64_t>(k);
     return j;
   };
@@ -263,7 +263,7 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
         const auto b = m.budgets.find(kind);
         if (b == m.budgets.end()) continue;
         for (uint64_t budget : b->second) {
-          Job mj = planner.job("method", kind, m.method, budget, s.seed, cfg, m.options);
+          Job mj = planner.job(JobRole::Method, kind, m.method, budget, s.seed, cfg, m.options);
           Row row{cfg.id, cfg.params, kind, m.name, mj.budget_unit, mj.budget, mj.deterministic ? 0 : mj.seed,
                   "", rp.pending ? std::string() : ref_keys.front(), rp.pending ? std::vector<std::string>() : ref_keys,
                   rp.label};
@@ -383,14 +383,14 @@ void check_plan_names(const Plan& p, const std::string& source) {
   for (const auto& jb : p.jobs) {
     if (!is_key(jb.key)) bad("job key", jb.key);
     if (!is_safe_name(jb.method)) bad("method name", jb.method);
-    if (jb.kind != "image" && jb.kind != "psi") bad("kind", jb.kind);
+    if (!output_kind_from(jb.kind)) bad("kind", jb.kind);
     if (!jb.options.is_null() && (!jb.options.is_object() || jb.options.empty())) bad("job options", jb.options.dump());
     for (const auto& c : jb.configs)
       if (!is_config_id(c)) bad("config id", c);
   }
   for (const auto& r : p.references) {
     if (!is_config_id(r.config_id)) bad("config id", r.config_id);
-    if (r.kind != "image" && r.kind != "psi") bad("kind", r.kind);
+    if (!output_kind_from(r.kind)) bad("kind", r.kind);
     if (r.keys.empty()) bad("reference keys", "");
     for (const auto& k : r.keys)
       if (!is_key(k) || !p.job_index.count(k)) bad("reference key", k);
@@ -403,7 +403,7 @@ void check_plan_names(const Plan& p, const std::string& source) {
       if (!is_key(k) || !p.job_index.count(k)) bad("row ref_keys entry", k);
     if (!r.ref_keys.empty() && r.ref_keys.front() != r.ref_key) bad("row ref_keys (not led by ref_key)", r.ref_key);
     if (!is_safe_name(r.method)) bad("method name", r.method);
-    if (r.kind != "image" && r.kind != "psi") bad("kind", r.kind);
+    if (!output_kind_from(r.kind)) bad("kind", r.kind);
   }
   const std::string name = p.sweep.value("name", "");
   if (!is_safe_name(name)) bad("sweep name", name);

@@ -24,6 +24,7 @@
 
 #include "methods.h"
 #include "sweep.h"
+#include "vocabulary.h"
 
 namespace bs::cmp {
 
@@ -31,7 +32,7 @@ inline constexpr int kCacheFormat = 1;
 
 struct Job {
   std::string key;
-  std::string role;         // "reference" | "method"
+  JobRole role = JobRole::Method;
   std::string kind;         // "image" | "psi"
   std::string method;
   std::string method_version;

@@ -14,6 +14,7 @@
 #include "json_path.h"
 #include "plan.h"
 #include "reference_chunks.h"
+#include "vocabulary.h"
 
 namespace bs::cmp {
 
@@ -30,8 +31,6 @@ void check_budget_limit(const Fields& f, const std::string& field, const MethodE
     if (e.max_budget && b > e.max_budget)
       f.fail(field, fmt::format("{} {} is more than {} accepts ({} at most)", b, e.budget_unit, e.name, e.max_budget));
 }
-
-const std::vector<std::string> kKinds = {"image", "psi"};
 
 std::vector<uint64_t> parse_budget_list(const Fields& f, const std::string& key, const json& v) {
   if (!v.is_array() || v.empty()) f.fail(key, "expected a non-empty array of positive integers");
@@ -78,7 +77,7 @@ std::vector<std::string> parse_method_kinds(const Fields& f, const std::string& 
   std::vector<std::string> out;
   if (f.has("kinds")) {
     for (const auto& k : f.array("kinds")) {
-      if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
+      if (!k.is_string() || std::find(output_kind_names().begin(), output_kind_names().end(), k.get<std::string>()) == output_kind_names().end())
         f.fail("kinds", "entries must be \"image\" or \"psi\"");
       reg.get(k.get<std::string>(), method);  // throws InputError if absent
       out.push_back(k.get<std::string>());
@@ -170,10 +169,10 @@ void read_base_scene(const Fields& top, const std::string& file, const std::stri
 }
 
 std::vector<std::string> parse_kinds(const Fields& top) {
-  if (!top.has("kinds")) return kKinds;
+  if (!top.has("kinds")) return output_kind_names();
   std::vector<std::string> out;
   for (const auto& k : top.array("kinds")) {
-    if (!k.is_string() || std::find(kKinds.begin(), kKinds.end(), k.get<std::string>()) == kKinds.end())
+    if (!k.is_string() || std::find(output_kind_names().begin(), output_kind_names().end(), k.get<std::string>()) == output_kind_names().end())
       top.fail("kinds", "entries must be \"image\" or \"psi\"");
     out.push_back(k.get<std::string>());
   }

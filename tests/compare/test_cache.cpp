@@ -84,7 +84,7 @@ TEST_CASE("cache: keys follow method versions and seeds, not what does not matte
   auto keys_of = [](const Plan& p, const std::string& method, const std::string& role) {
     std::set<std::string> k;
     for (const auto& j : p.jobs)
-      if (j.method == method && j.role == role) k.insert(j.key);
+      if (j.method == method && to_string(j.role) == role) k.insert(j.key);
     return k;
   };
   // A new version of "good" changes its keys only.

@@ -1,0 +1,27 @@
+#pragma once
+// compare's typed vocabularies, each with its one spelling in JSON (plan
+// files, sweep files and results keep these strings).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace bs::cmp {
+
+// A job's role: the reference of its configuration and kind, or a method under test.
+enum class JobRole { Reference, Method };
+const char* to_string(JobRole r);                           // "reference" | "method"
+std::optional<JobRole> job_role_from(const std::string& s);  // nullopt for anything else
+
+// Output kinds (methods.h): "image" (channel "medium") or "psi" (channel "psi").
+enum class OutputKind { Image, Psi };
+const char* to_string(OutputKind k);
+std::optional<OutputKind> output_kind_from(const std::string& s);
+const std::vector<std::string>& output_kind_names();  // {"image", "psi"}, in that order
+
+// JSON as the strings above; reading anything else throws json::other_error.
+void to_json(nlohmann::json& j, JobRole r);
+void from_json(const nlohmann::json& j, JobRole& r);
+
+}  // namespace bs::cmp

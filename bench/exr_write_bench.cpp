@@ -1,4 +1,4 @@
-// EXR write time and size per compression of each part (core/image_exr.h),
+// EXR write time and size per compression of each part (core/util/image_exr.h),
 // and the cost of the first write of a process (start-up, issue 19.2).
 //   bench_exr_write [--repeats N] [--first-only] [FILE.exr ...]
 // Images: "render4", a synthetic 640x480 narrowbeam render output (medium,
@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "core/image.h"
-#include "core/image_exr.h"
+#include "core/util/image.h"
+#include "core/util/image_exr.h"
 
 namespace {
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }

@@ -21,8 +21,8 @@
 #include <cstdio>
 #include <ctime>
 
-#include "core/parallel.h"
-#include "core/scene.h"
+#include "core/util/parallel.h"
+#include "core/scene/scene.h"
 #include "render/render_methods.h"
 #include "render/renderer.h"
 

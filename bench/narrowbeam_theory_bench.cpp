@@ -11,9 +11,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/parallel.h"
-#include "core/progress.h"
-#include "core/scene.h"
+#include "core/util/parallel.h"
+#include "core/util/progress.h"
+#include "core/scene/scene.h"
 #include "psi/psi_model.h"
 #include "theory/beam_params.h"
 

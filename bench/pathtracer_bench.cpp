@@ -43,8 +43,8 @@
 #include <fstream>
 #include <functional>
 
-#include "core/parallel.h"
-#include "core/scene.h"
+#include "core/util/parallel.h"
+#include "core/scene/scene.h"
 #include "pathtracer/pathtracer_method.h"
 
 using namespace bs;

@@ -23,11 +23,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/fileio.h"
-#include "core/parallel.h"
-#include "core/progress.h"
-#include "core/rng.h"
-#include "core/scene.h"
+#include "core/util/fileio.h"
+#include "core/util/parallel.h"
+#include "core/util/progress.h"
+#include "core/util/rng.h"
+#include "core/scene/scene.h"
 #include "photon_count/batch_tally.h"
 #include "photon_count/photon_count.h"
 

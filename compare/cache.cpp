@@ -10,7 +10,7 @@
 #include <cerrno>
 #include <filesystem>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "hash.h"
 #include "methods.h"
 
@@ -55,7 +55,7 @@ std::string content_hash(const Image& img) {
     bytes.append(reinterpret_cast<const char*>(plane.data()), plane.size() * sizeof(float));
   }
   for (const auto& [k, v] : img.meta) {
-    // An empty value is not stored by the EXR writer (core/image_exr.cpp drops empty
+    // An empty value is not stored by the EXR writer (core/util/image_exr.cpp drops empty
     // string attributes), so it cannot count.
     if (k == "content_hash" || v.empty()) continue;
     bytes += k;

@@ -9,8 +9,8 @@
 #include <optional>
 #include <set>
 
-#include "core/error.h"
-#include "core/fileio.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
 #include "metrics.h"
 #include "methods.h"
 #include "reference_chunks.h"

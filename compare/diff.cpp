@@ -8,8 +8,8 @@
 #include <limits>
 #include <map>
 
-#include "core/error.h"
-#include "core/fileio.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
 #include "metrics.h"
 
 namespace bs::cmp {

@@ -9,10 +9,10 @@
 #include <mutex>
 #include <thread>
 
-#include "core/error.h"
-#include "core/interrupt.h"
-#include "core/parallel.h"
-#include "core/progress.h"
+#include "core/util/error.h"
+#include "core/util/interrupt.h"
+#include "core/util/parallel.h"
+#include "core/util/progress.h"
 #include "reference_target.h"
 
 namespace bs::cmp {

@@ -11,7 +11,7 @@
 // which helps sweeps of many small jobs; their wall times then are those of a
 // 1/N share of the machine.
 //
-// Interruption (SIGINT/SIGTERM through core/interrupt.h): running jobs stop
+// Interruption (SIGINT/SIGTERM through core/util/interrupt.h): running jobs stop
 // at the method's next check and are not stored; no new job starts; every job
 // already stored stays, so a rerun continues where this one stopped.
 #include <string>

@@ -20,10 +20,10 @@
 
 #include <fmt/format.h>
 
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/interrupt.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/interrupt.h"
+#include "core/util/parallel.h"
 #include "hash.h"
 #include "methods.h"
 

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "core/estimator.h"
-#include "core/json_fields.h"
+#include "core/scene/json_fields.h"
 
 namespace bs::cmp {
 

@@ -21,8 +21,8 @@
 #include <limits>
 #include <string>
 
-#include "core/error.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace bs::cmp {
 namespace {

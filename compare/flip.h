@@ -15,7 +15,7 @@
 // per-pixel maximum of the LDR-FLIP maps.
 //
 // Conventions:
-// - Pixels are row-major, row 0 at the top (core/image.h); with 3 channels
+// - Pixels are row-major, row 0 at the top (core/util/image.h); with 3 channels
 //   they are interleaved R,G,B per pixel. One channel is grey: R = G = B.
 // - Values are linear RGB (sRGB primaries, D65): radiance for HDR, [0,1] for
 //   LDR (FlipOptions::srgb_encoded takes sRGB-encoded LDR values instead).
@@ -56,7 +56,7 @@ struct FlipResult {
 };
 
 // channels is 1 or 3, width and height >= 1, both images the same size.
-// Throws InputError (core/error.h) for a bad size or option, for a
+// Throws InputError (core/util/error.h) for a bad size or option, for a
 // non-finite or negative value (naming the image and pixel), for an LDR value
 // above 1, and for an automatic exposure range of an all-black reference.
 FlipResult flip_hdr(const float* reference, const float* test, int width, int height, int channels,

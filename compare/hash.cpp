@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "core/rng.h"
+#include "core/util/rng.h"
 
 namespace bs::cmp {
 

@@ -3,7 +3,7 @@
 // for reading and writing, used by the sweep (field values of a
 // configuration) and the plan (a budget read from or written to its scene
 // field). A path part names an object key, or an array index in decimal.
-// core's apply_override (core/scene.cpp) still walks its own copy, with the
+// core's apply_override (core/scene/scene.cpp) still walks its own copy, with the
 // medium-form rule before it; it would use set() if this moved into core.
 #include <nlohmann/json.hpp>
 #include <string>

@@ -15,8 +15,8 @@
 
 #include "commands/commands.h"
 #include "core/cli.h"
-#include "core/interrupt.h"
-#include "core/progress.h"
+#include "core/util/interrupt.h"
+#include "core/util/progress.h"
 
 int main(int argc, char** argv) {
   using namespace bs::cmp;

@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "core/error.h"
-#include "core/json_fields.h"
+#include "core/util/error.h"
+#include "core/scene/json_fields.h"
 #include "core/method_description.h"
 #include "external_method.h"
 #include "vocabulary.h"

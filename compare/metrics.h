@@ -82,9 +82,9 @@
 #include <string>
 #include <vector>
 
-#include "core/image.h"
+#include "core/util/image.h"
 #include "flip.h"
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "sweep.h"
 
 namespace bs::cmp {

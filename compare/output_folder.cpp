@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <regex>
 
-#include "core/error.h"
+#include "core/util/error.h"
 
 namespace bs::cmp {
 

@@ -4,7 +4,7 @@
 // <out>/.compare.lock (opened without following links), so a second run into
 // the same folder stops at once with a message instead of mixing its files
 // in. The kernel drops the lock when the holder dies. While it holds the
-// lock, temporaries a killed run left (core/fileio.cpp's "<stem>.tmp-<pid>-<hex>")
+// lock, temporaries a killed run left (core/util/fileio.cpp's "<stem>.tmp-<pid>-<hex>")
 // are removed, and collect removes configuration folders of other sweeps.
 #include <string>
 

@@ -9,8 +9,8 @@
 
 #include <set>
 
-#include "core/error.h"
-#include "core/fileio.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
 #include "hash.h"
 #include "json_path.h"
 #include "json_record.h"
@@ -166,7 +166,7 @@ Job Planner::job(JobRole role, const std::string& kind, const std::string& metho
   if (!e.budget_field.empty()) {
     if (budget == 0) budget = scene_budget(e, cfg);
     else check_budget_field(e, budget, cfg);
-    // As the field reader records an integer (core/json_fields.h).
+    // As the field reader records an integer (core/scene/json_fields.h).
     json_set(j.scene, e.budget_field, json(static_cast<long long>(budget)));
     j.samples = 0;
   } else {

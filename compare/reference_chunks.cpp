@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "core/rng.h"
+#include "core/util/rng.h"
 
 namespace bs::cmp {
 

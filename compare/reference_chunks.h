@@ -15,12 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "core/image.h"
+#include "core/util/image.h"
 
 namespace bs::cmp {
 
 // Seed of chunk k: the reference's own seed for k = 0, else a 64-bit mix of
-// (seed, k). The tools hash seeds into their streams (core/rng.h), so any two
+// (seed, k). The tools hash seeds into their streams (core/util/rng.h), so any two
 // distinct seeds are independent; the mix keeps chunk seeds away from the
 // small seeds users give methods.
 uint64_t chunk_seed(uint64_t seed, uint64_t k);

@@ -7,11 +7,11 @@
 #include <ctime>
 #include <filesystem>
 
-#include "core/progress.h"
+#include "core/util/progress.h"
 #include "metrics.h"
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/interrupt.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/interrupt.h"
 
 namespace bs::cmp {
 

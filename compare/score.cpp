@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/error.h"
-#include "core/image_png.h"
-#include "core/preview.h"
+#include "core/util/error.h"
+#include "core/util/image_png.h"
+#include "core/util/preview.h"
 #include "methods.h"
 
 namespace bs::cmp {

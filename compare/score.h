@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/image.h"
+#include "core/util/image.h"
 #include "metrics.h"
 
 namespace bs::cmp {
@@ -44,7 +44,7 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o);
 // The PNG written beside --map's EXR, for looking at: reference | candidate
 // (cubehelix on one log scale, the reference's) | error (blue below, red
 // above the reference, +-99th percentile of |error| over the scored region),
-// each panel with its colour bar (core/preview.h).
+// each panel with its colour bar (core/util/preview.h).
 std::vector<unsigned char> encode_score_png(const Image& ref, const Image& cand, const Score& s, const std::string& path);
 
 // The score as JSON: the result-row metrics plus kind, channels, region,

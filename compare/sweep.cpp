@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <optional>
 
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/json_fields.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/scene/json_fields.h"
 #include "external_method.h"
 #include "hash.h"
 #include "json_path.h"
@@ -159,7 +159,7 @@ void read_base_scene(const Fields& top, const std::string& file, const std::stri
   } else if (sc.is_object()) {
     s.scene_source = file + ":scene";
     s.base_scene = sc;
-    // The scene files' limit (core/scene.cpp load_scene): every job's cache
+    // The scene files' limit (core/scene/scene.cpp load_scene): every job's cache
     // entry carries its scene.
     if (sc.dump().size() > kMaxInlineSceneBytes)
       top.fail("scene", fmt::format("an inline scene of more than {} MiB (the scene files' limit)", kMaxInlineSceneBytes >> 20));

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "methods.h"
 
 namespace bs::cmp {
@@ -32,7 +32,7 @@ struct MethodSpec {
 };
 
 inline constexpr long long kMaxChunks = 100000;  // chunks of one reference
-inline constexpr size_t kMaxInlineSceneBytes = size_t{64} << 20;  // as a scene file (core/scene.cpp)
+inline constexpr size_t kMaxInlineSceneBytes = size_t{64} << 20;  // as a scene file (core/scene/scene.cpp)
 
 struct ReferenceSpec {
   std::string method;    // "pathtracer" (image), "photon_count" (psi)

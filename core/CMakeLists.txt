@@ -1,7 +1,12 @@
+# Three rooms, each using only the ones before it: util (numbers, files, images,
+# threads; knows no light), physics (media, phase functions, the beam), scene
+# (the scene model, its parser, camera, geometry). cli.cpp and estimator.h, the
+# conventions every tool and method shares, sit on top.
 add_library(bs_core
-  quadrature.cpp gaussian_lobe.cpp phase.cpp phase_isotropic.cpp phase_hg.cpp phase_gaussian.cpp
-  beam.cpp density.cpp table_index.cpp obj_reader.cpp medium.cpp camera.cpp geometry.cpp image.cpp image_exr.cpp image_png.cpp preview.cpp fileio.cpp
-  parallel.cpp progress.cpp interrupt.cpp json_fields.cpp scene.cpp cli.cpp output_check.cpp)
+  util/fileio.cpp util/image.cpp util/image_exr.cpp util/image_png.cpp util/interrupt.cpp util/output_check.cpp util/parallel.cpp util/preview.cpp util/progress.cpp util/quadrature.cpp util/table_index.cpp
+  physics/beam.cpp physics/density.cpp physics/gaussian_lobe.cpp physics/medium.cpp physics/phase.cpp physics/phase_gaussian.cpp physics/phase_hg.cpp physics/phase_isotropic.cpp
+  scene/camera.cpp scene/geometry.cpp scene/json_fields.cpp scene/obj_reader.cpp scene/scene.cpp
+  cli.cpp)
 target_include_directories(bs_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(bs_core PUBLIC embree OpenEXR::OpenEXR PNG::PNG TBB::tbb
   nlohmann_json::nlohmann_json CLI11::CLI11 fmt::fmt tinyobjloader::tinyobjloader)

@@ -4,9 +4,9 @@
 
 #include <beamshaft/version.h>
 
-#include "error.h"
-#include "fileio.h"
-#include "output_check.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/output_check.h"
 
 namespace bs {
 

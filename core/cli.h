@@ -1,7 +1,7 @@
 #pragma once
 // What every command-line tool shares: the scene, overrides, seed, threads,
 // output path, and one error policy (one line on stderr, exit 2 for bad
-// input, 3 for non-finite output (core/output_check.h), 1 for anything else,
+// input, 3 for non-finite output (core/util/output_check.h), 1 for anything else,
 // 130 after an interrupt that still wrote output).
 #include <CLI/CLI.hpp>
 #include <cstdint>
@@ -9,10 +9,17 @@
 #include <string>
 #include <vector>
 
-#include "image.h"
-#include "scene.h"
+#include "core/util/image.h"
+#include "core/scene/scene.h"
 
 namespace bs {
+
+// One subcommand of a tool with several (narrowbeam psi|render): its CLI11 app
+// and what runs when it was given.
+struct Subcommand {
+  CLI::App* app = nullptr;
+  std::function<int()> run;  // called after parsing when this subcommand was given
+};
 
 struct CommonOptions {
   std::string scene_path;

@@ -18,8 +18,8 @@
 #include <memory>
 #include <string>
 
-#include "image.h"
-#include "scene.h"
+#include "core/util/image.h"
+#include "core/scene/scene.h"
 
 namespace bs {
 

@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/estimator.h"
-#include "core/json_fields.h"
+#include "core/scene/json_fields.h"
 
 namespace bs {
 

@@ -7,16 +7,18 @@
 //                  (it does not integrate to 1: the rest is the escape/hit
 //                  probability T(0, t_end)). Used to continue paths.
 //  - Equiangular:  Kulla & Fajardo 2012, density ~ 1 / (h^2 + (t - Delta)^2)
-//                  about a point light (docs/paper-notes.md, "Exact references").
+//                  about a point light (docs/paper-notes.md, "Exact references"),
+//                  uniform in the angle of the frame core/physics/equiangular.h.
 //  - BeamProfile:  equiangular change of variable t <-> theta (the angle at
 //                  the light), then theta drawn from a truncated Gaussian
 //                  matching the beam's angular profile exp(-theta_l^2/(4 B_l))
 //                  as seen along the ray. In theta the integrand of single
 //                  scattering is the beam profile times slowly varying
 //                  factors, so the relative noise does not grow as B_l -> 0.
-#include "core/beam.h"
-#include "core/math.h"
-#include "core/medium.h"
+#include "core/physics/beam.h"
+#include "core/physics/equiangular.h"
+#include "core/util/math.h"
+#include "core/physics/medium.h"
 #include "pathtracer/truncated_normal.h"
 
 namespace bs::pt {
@@ -51,15 +53,16 @@ class Equiangular : public SegmentSampler {
   double sample(double u) const;
   double pdf(double t) const;
   // Angle of the ray point t seen from the light, measured from the foot point.
-  double theta_of(double t) const { return std::atan2(t - delta_, h_); }
-  double delta() const { return delta_; }  // ray parameter of the foot point
-  double h() const { return h_; }          // light's distance from the ray's line
+  double theta_of(double t) const { return f_.theta(t); }
+  double delta() const { return f_.delta; }  // ray parameter of the foot point
+  double h() const { return f_.h; }          // light's distance from the ray's line
   double theta_a() const { return theta_a_; }
   double theta_b() const { return theta_b_; }
   const Vec3& foot_dir() const { return e_h_; }  // unit, light -> foot point
 
  private:
-  double t0_, t1_, delta_ = 0, h_ = 0, theta_a_ = 0, theta_b_ = 0;
+  EquiangularFrame f_;
+  double t0_, t1_, theta_a_ = 0, theta_b_ = 0;
   Vec3 e_h_;
 };
 

@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/image.h"
+#include "core/util/image.h"
 #include "pathtracer/integrator.h"
 
 namespace bs::pt {

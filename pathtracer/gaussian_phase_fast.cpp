@@ -3,7 +3,7 @@
 namespace bs::pt {
 namespace {
 
-// Everything but eval() is core's GaussianPhase (core/phase.h).
+// Everything but eval() is core's GaussianPhase (core/physics/phase.h).
 class FastGaussianPhase final : public GaussianPhase {
  public:
   explicit FastGaussianPhase(double B)

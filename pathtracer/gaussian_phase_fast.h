@@ -1,8 +1,8 @@
 #pragma once
-// The Gaussian phase function (core/gaussian_lobe.h) as the path tracer
+// The Gaussian phase function (core/physics/gaussian_lobe.h) as the path tracer
 // evaluates it: the same lobe, sampled by the lobe's exact sampler, but eval()
 // without acos (issue 19.5: the phase value is taken at every join and
-// connection). Conventions as core/phase.h: wi, wo directions of propagation.
+// connection). Conventions as core/physics/phase.h: wi, wo directions of propagation.
 //
 // theta^2 from the chords of unit vectors a, b: x = |a - b|^2 = 4 sin^2(theta/2)
 // and y = |a + b|^2 = 4 cos^2(theta/2), through
@@ -23,8 +23,8 @@
 // consistent, as with acos, whose own rounding near mu = +-1 is worse.
 #include <memory>
 
-#include "core/gaussian_lobe.h"
-#include "core/phase.h"
+#include "core/physics/gaussian_lobe.h"
+#include "core/physics/phase.h"
 
 namespace bs::pt {
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <array>
 
-#include "core/parallel.h"
+#include "core/util/parallel.h"
 #include "pathtracer/guide_field.h"
 
 namespace bs::pt {

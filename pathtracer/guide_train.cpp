@@ -6,7 +6,7 @@
 // what lets --resume rebuild it exactly instead of storing it.
 #include "pathtracer/guide_train.h"
 
-#include "core/parallel.h"
+#include "core/util/parallel.h"
 #include "pathtracer/light_walk.h"
 
 namespace bs::pt {

@@ -18,8 +18,8 @@
 // path_mis.h are p too (CameraGuide evaluates it for the light side); the
 // light walk's stay the phase function's (light_walk.h says why).
 // Units: p in 1/sr.
-#include "core/phase.h"
-#include "core/rng.h"
+#include "core/physics/phase.h"
+#include "core/util/rng.h"
 #include "pathtracer/guide_field.h"
 
 namespace bs::pt {

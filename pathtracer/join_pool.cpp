@@ -5,7 +5,7 @@
 
 #include <memory>
 
-#include "core/parallel.h"
+#include "core/util/parallel.h"
 #include "pathtracer/integrator.h"
 
 namespace bs::pt {

@@ -21,7 +21,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/rng.h"
+#include "core/util/rng.h"
 #include "pathtracer/light_subpath.h"
 
 namespace bs::pt {

@@ -28,7 +28,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/phase.h"
+#include "core/physics/phase.h"
 
 namespace bs::pt {
 

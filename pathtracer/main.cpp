@@ -4,7 +4,7 @@
 // written and verified before either replaces an old file). After Ctrl-C /
 // SIGTERM it writes what it has, with its true sample count, and exits 130.
 // A non-finite value anywhere in the image (a checkpoint or the end) writes
-// OUT.nonfinite.exr instead and exits 3 (core/output_check.h).
+// OUT.nonfinite.exr instead and exits 3 (core/util/output_check.h).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -13,11 +13,11 @@
 #include <variant>
 
 #include "core/cli.h"
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/interrupt.h"
-#include "core/output_check.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/interrupt.h"
+#include "core/util/output_check.h"
+#include "core/util/parallel.h"
 #include "pathtracer/pathtracer_method.h"
 
 int main(int argc, char** argv) {

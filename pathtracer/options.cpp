@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "core/error.h"
+#include "core/util/error.h"
 
 namespace bs::pt {
 

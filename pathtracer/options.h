@@ -3,7 +3,7 @@
 #include <functional>
 #include <string>
 
-#include "core/image.h"
+#include "core/util/image.h"
 
 namespace bs::pt {
 

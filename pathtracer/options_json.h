@@ -12,7 +12,7 @@
 // Not settable here: the checkpoint (a tool's output, not the estimator).
 #include <nlohmann/json.hpp>
 
-#include "core/json_fields.h"
+#include "core/scene/json_fields.h"
 #include "pathtracer/options.h"
 
 namespace bs::pt {

@@ -8,10 +8,10 @@
 #include <limits>
 #include <memory>
 
-#include "core/error.h"
-#include "core/interrupt.h"
-#include "core/parallel.h"
-#include "core/progress.h"
+#include "core/util/error.h"
+#include "core/util/interrupt.h"
+#include "core/util/parallel.h"
+#include "core/util/progress.h"
 #include "pathtracer/film.h"
 #include "pathtracer/guide_train.h"
 #include "pathtracer/integrator.h"

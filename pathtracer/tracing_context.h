@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "core/geometry.h"
-#include "core/scene.h"
+#include "core/scene/geometry.h"
+#include "core/scene/scene.h"
 #include "pathtracer/options.h"
 
 namespace bs::pt {

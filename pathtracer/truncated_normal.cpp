@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/math.h"
+#include "core/util/math.h"
 
 namespace bs::pt {
 

@@ -10,7 +10,7 @@
 // learned mixture closed-form.
 #include <cmath>
 
-#include "core/math.h"
+#include "core/util/math.h"
 
 namespace bs::pt {
 

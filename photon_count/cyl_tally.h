@@ -1,6 +1,6 @@
 #pragma once
 // Exact track-length scoring of straight path pieces on the cylindrical
-// (z, r) grid of core/scene.h PsiGrid, in the beam frame (z = axis, r = sqrt(x^2 + y^2)).
+// (z, r) grid of core/scene/scene.h PsiGrid, in the beam frame (z = axis, r = sqrt(x^2 + y^2)).
 //
 // A piece p + d t, t in [0, L] (L may be +inf), deposits w * (length inside
 // bin) into bin (i, j) = z in [i dz, (i+1) dz), r in [j dr, (j+1) dr). Bin
@@ -16,8 +16,8 @@
 // rounding, and a rounding-level mis-assignment can only happen at a bin edge.
 #include <vector>
 
-#include "core/math.h"
-#include "core/scene.h"
+#include "core/util/math.h"
+#include "core/scene/scene.h"
 
 namespace bs::pc {
 

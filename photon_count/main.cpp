@@ -12,7 +12,7 @@
 // finished one, to more photons) to exactly what one uninterrupted run gives.
 // The three outputs are written and verified before any replaces an old file
 // (a full disk changes none of them); a non-finite value in the image writes
-// FILE.nonfinite.exr instead and exits 3 (core/output_check.h).
+// FILE.nonfinite.exr instead and exits 3 (core/util/output_check.h).
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -20,11 +20,11 @@
 #include <beamshaft/version.h>
 
 #include "core/cli.h"
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/interrupt.h"
-#include "core/output_check.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/interrupt.h"
+#include "core/util/output_check.h"
+#include "core/util/parallel.h"
 #include "photon_count.h"
 #include "photon_output.h"
 #include "resume_state.h"

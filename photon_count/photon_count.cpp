@@ -8,10 +8,10 @@
 #include <optional>
 
 #include "batch_tally.h"
-#include "core/error.h"
-#include "core/interrupt.h"
-#include "core/parallel.h"
-#include "core/progress.h"
+#include "core/util/error.h"
+#include "core/util/interrupt.h"
+#include "core/util/parallel.h"
+#include "core/util/progress.h"
 #include "reduction.h"
 #include "transport.h"
 

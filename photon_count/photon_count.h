@@ -7,7 +7,7 @@
 // absorbed by weight (implicit capture) or by termination. Russian roulette
 // keeps every estimate unbiased (weights are raised by 1/survival).
 //
-// Coordinates: the beam frame of core/beam.h, origin at the beam's position,
+// Coordinates: the beam frame of core/physics/beam.h, origin at the beam's position,
 // z along its axis, r = distance from the axis (length units).
 //
 // Tallies (all per photon of the beam's power, i.e. in W/... for power W):
@@ -45,7 +45,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scene.h"
+#include "core/scene/scene.h"
 
 namespace bs::pc {
 

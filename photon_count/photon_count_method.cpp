@@ -3,7 +3,7 @@
 #include <beamshaft/version.h>
 #include <fmt/format.h>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "photon_count.h"
 #include "photon_output.h"
 #include "resume_state.h"

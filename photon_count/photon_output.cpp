@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "batch_tally.h"
-#include "core/error.h"
+#include "core/util/error.h"
 
 namespace bs::pc {
 

@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/image.h"
+#include "core/util/image.h"
 #include "photon_count.h"
 
 namespace bs::pc {

@@ -6,7 +6,7 @@
 #include <array>
 #include <cmath>
 
-#include "core/error.h"
+#include "core/util/error.h"
 
 namespace bs::pc {
 

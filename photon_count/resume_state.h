@@ -14,8 +14,8 @@
 #include <map>
 #include <string>
 
-#include "core/image.h"
-#include "core/scene.h"
+#include "core/util/image.h"
+#include "core/scene/scene.h"
 #include "photon_count.h"
 
 namespace bs::pc {

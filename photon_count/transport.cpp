@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/interrupt.h"
-#include "core/progress.h"
+#include "core/util/interrupt.h"
+#include "core/util/progress.h"
 
 namespace bs::pc {
 
@@ -55,7 +55,7 @@ PhotonTracer::PhotonTracer(const Scene& scene, const PhotonCountSettings& s, dou
 Vec3 PhotonTracer::scatter(const Vec3& d, Sampler& s) const {
   double cos_t, sin_t;
   if (phase_kind_ == PhaseKind::HG) {
-    // core/phase_hg.cpp's inversion, with its constants precomputed.
+    // core/physics/phase_hg.cpp's inversion, with its constants precomputed.
     const double sq = hg_a_ / (hg_b_ + hg_c_ * s.next());
     cos_t = std::clamp((hg_d_ - sq * sq) * hg_e_, -1.0, 1.0);
     sin_t = std::sqrt(std::max(0.0, (1 - cos_t) * (1 + cos_t)));

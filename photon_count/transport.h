@@ -2,7 +2,7 @@
 // One photon's random walk, scored into a BatchTally. Everything happens in
 // the beam frame (origin at the beam's position, z = its axis); the medium's
 // layer coordinate is h = h_offset + dot(x_local, axis_local), which is the
-// world h = dot(x_world, axis) of core/density.h after the rigid change of frame.
+// world h = dot(x_world, axis) of core/physics/density.h after the rigid change of frame.
 //
 // Photon `index` draws all its numbers from Sampler(seed, index, 0), so its
 // walk does not depend on which thread runs it or when.
@@ -18,7 +18,7 @@
 #include <memory>
 
 #include "batch_tally.h"
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "cyl_tally.h"
 #include "photon_count.h"
 
@@ -73,7 +73,7 @@ class PhotonTracer {
   std::vector<double> cosine_at_;
   Tallies tallies_;  // what the pieces are scored into (the walk itself does not depend on it)
   // Henyey-Greenstein and isotropic are sampled in cos(theta) directly (the
-  // formulas of core/phase_hg.cpp and phase_isotropic.cpp), which avoids an
+  // formulas of core/physics/phase_hg.cpp and phase_isotropic.cpp), which avoids an
   // acos/cos round trip per collision; others go through sample_theta().
   enum class PhaseKind { Generic, HG, Isotropic } phase_kind_ = PhaseKind::Generic;
   double g_ = 0;

@@ -1,9 +1,9 @@
-"""Reading beamshaft EXRs (core/image.h layout) with the OpenEXR 3.2 bindings.
+"""Reading beamshaft EXRs (core/util/image.h layout) with the OpenEXR 3.2 bindings.
 
-Layout (docs/compare-output.md, core/image.h): float32 channels, row-major,
+Layout (docs/compare-output.md, core/util/image.h): float32 channels, row-major,
 row 0 at the top. Psi grids: width = nr (column j = r bin), height = nz
 (row i = z bin). Metadata are string attributes "beamshaft:<key>".
-Multi-part files (core/image_exr.h): InputFile reads part 0 "image", which
+Multi-part files (core/util/image_exr.h): InputFile reads part 0 "image", which
 holds every channel and the metadata but the resume state ("pt.state.*",
 "pc.state.*" in part 1, which reports never need), and "Y", the writer's copy
 of "medium" for viewers, marked by the attribute LUMINANCE_MARK and dropped

@@ -9,10 +9,10 @@
 #include "commands.h"
 #include "compare/methods.h"
 #include "compare/reference_target.h"
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/parallel.h"
-#include "core/progress.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/parallel.h"
+#include "core/util/progress.h"
 
 namespace bs::cmp {
 

@@ -12,9 +12,9 @@
 #include "compare/methods.h"
 #include "compare/output_folder.h"
 #include "compare/reference_target.h"
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/parallel.h"
 
 namespace bs::cmp {
 

@@ -12,9 +12,9 @@
 #include "compare/methods.h"
 #include "compare/regress.h"
 #include "compare/score.h"
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/parallel.h"
 
 namespace bs::cmp {
 

@@ -9,8 +9,8 @@
 #include <cstdio>
 
 #include "core/cli.h"
-#include "core/error.h"
-#include "core/scene.h"
+#include "core/util/error.h"
+#include "core/scene/scene.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
 #pragma once
 // Globally adaptive Gauss-Kronrod (7, 15) over a list of breakpoints, for the
-// nested quadratures of psi_single.cpp. Unlike core/quadrature.h's integrate()
+// nested quadratures of psi_single.cpp. Unlike core/util/quadrature.h's integrate()
 // it starts from several panels (so kinks and jumps at known points are panel
 // edges, never inside a panel), takes the integrand as a template (no
 // std::function call in the innermost loop) and needs no heap allocation for
@@ -10,7 +10,7 @@
 #include <array>
 #include <cmath>
 
-#include "core/gauss_kronrod.h"
+#include "core/util/gauss_kronrod.h"
 
 namespace bs::nb {
 

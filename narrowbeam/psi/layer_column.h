@@ -1,7 +1,7 @@
 #pragma once
 // Column density (int rho ds, length) along straight segments through a
 // layered medium, for the innermost loop of psi_single.cpp's general path.
-// Same profile and slab semantics as core/density.h (rho depends on the layer
+// Same profile and slab semantics as core/physics/density.h (rho depends on the layer
 // coordinate h = dot(x, axis) only; vacuum outside [h_min, h_max]), and the
 // same closed forms, but with no allocation per call: a segment of length len
 // whose layer coordinate runs from ha to hb has column
@@ -13,7 +13,7 @@
 #include <cmath>
 #include <vector>
 
-#include "core/density.h"
+#include "core/physics/density.h"
 
 namespace bs::nb {
 

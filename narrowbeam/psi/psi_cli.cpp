@@ -3,7 +3,7 @@
 // beam parameters, effective scene) and FILE.csv (moments at the planes z_i),
 // all three written and verified before any replaces an old file (a full disk
 // changes none of them). A non-finite value in the grid writes
-// FILE.nonfinite.exr instead and exits 3 (core/output_check.h).
+// FILE.nonfinite.exr instead and exits 3 (core/util/output_check.h).
 #include "psi/psi_cli.h"
 
 #include <fmt/format.h>
@@ -12,11 +12,11 @@
 #include <memory>
 
 #include "core/cli.h"
-#include "core/fileio.h"
-#include "core/image.h"
-#include "core/interrupt.h"
-#include "core/output_check.h"
-#include "core/parallel.h"
+#include "core/util/fileio.h"
+#include "core/util/image.h"
+#include "core/util/interrupt.h"
+#include "core/util/output_check.h"
+#include "core/util/parallel.h"
 #include "psi/psi_model.h"
 
 namespace bs::nb {

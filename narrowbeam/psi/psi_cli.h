@@ -1,6 +1,6 @@
 #pragma once
 // `narrowbeam psi` subcommand (implemented in psi/psi_cli.cpp).
-#include "subcommand.h"
+#include "core/cli.h"
 
 namespace bs::nb {
 Subcommand add_psi_command(CLI::App& app);

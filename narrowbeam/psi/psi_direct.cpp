@@ -14,7 +14,7 @@
 #include <cmath>
 #include <functional>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "gk_adaptive.h"
 #include "psi_model.h"
 #include "theory/step_moments.h"

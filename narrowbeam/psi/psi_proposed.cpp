@@ -6,7 +6,7 @@
 // (linear between axis samples), the z integral is adaptive Gauss-Kronrod.
 #include <cmath>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "psi_model.h"
 #include "theory/heuristic.h"
 

@@ -28,8 +28,8 @@
 #include <cmath>
 #include <vector>
 
-#include "core/parallel.h"
-#include "core/quadrature.h"
+#include "core/util/parallel.h"
+#include "core/util/quadrature.h"
 #include "gk_adaptive.h"
 #include "layer_column.h"
 #include "psi_model.h"

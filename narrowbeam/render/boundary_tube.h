@@ -17,7 +17,7 @@
 // below Psi_th: tube_cut_bound() turns that into a bound on what is dropped.
 #include <vector>
 
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "theory/beam_params.h"
 
 namespace bs::nb {

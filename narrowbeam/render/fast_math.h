@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/math.h"
+#include "core/util/math.h"
 
 namespace bs::nb {
 

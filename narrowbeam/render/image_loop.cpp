@@ -2,9 +2,9 @@
 
 #include <atomic>
 
-#include "core/interrupt.h"
-#include "core/parallel.h"
-#include "core/progress.h"
+#include "core/util/interrupt.h"
+#include "core/util/parallel.h"
+#include "core/util/progress.h"
 
 namespace bs::nb {
 

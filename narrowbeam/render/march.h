@@ -14,7 +14,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "render/fast_math.h"
 
 namespace bs::nb {

@@ -54,7 +54,7 @@ struct SingleKernelData {
 };
 
 // For the equiangular nodes theta_i (|theta_i| < pi/2) of the ray o + t d
-// with foot point delta and source distance h (single_scatter.h Equiangular):
+// with foot point delta and source distance h (core/physics/equiangular.h):
 // g[i] = w[i] dt/dtheta f(t(theta_i)), t = delta + h tan(theta), the summand
 // of ProposedBeam::render's single term; n a multiple of 4.
 void single_nodes_avx2(const SingleKernelData& k, const double o[3], const double d[3], double delta, double h,

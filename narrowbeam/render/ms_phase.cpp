@@ -1,6 +1,6 @@
 #include "render/ms_phase.h"
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "render/fast_math.h"
 
 namespace bs::nb {

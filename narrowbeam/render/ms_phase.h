@@ -24,7 +24,7 @@
 // camera. Both are offered so that compare can let the path tracer judge.
 #include <vector>
 
-#include "core/phase.h"
+#include "core/physics/phase.h"
 #include "render/render_setup.h"
 
 namespace bs::nb {

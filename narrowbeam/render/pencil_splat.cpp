@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 
 namespace bs::nb {
 

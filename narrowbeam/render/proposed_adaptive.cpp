@@ -10,7 +10,7 @@ namespace bs::nb {
 // Single scattering: the equiangular angle over the beam cone's part of the interval.
 double ProposedBeam::single_adaptive(const Span& s) const {
   if (!s.cone) return 0.0;
-  const Equiangular e = single_.equiangular(s.ray);
+  const EquiangularFrame e = single_.equiangular(s.ray);
   const double th0 = fast_atan2(s.c0 - e.delta, e.h), th1 = fast_atan2(s.c1 - e.delta, e.h);
   if (vector_single_) return single_adaptive_vector(s, e, th0, th1);
   double sum = 0;
@@ -22,7 +22,7 @@ double ProposedBeam::single_adaptive(const Span& s) const {
 }
 
 // Blocks of up to 64 nodes, four per vector, added in node order.
-double ProposedBeam::single_adaptive_vector(const Span& s, const Equiangular& e, double th0, double th1) const {
+double ProposedBeam::single_adaptive_vector(const Span& s, const EquiangularFrame& e, double th0, double th1) const {
   constexpr int kBlock = 64;
   double thb[kBlock], wb[kBlock], gb[kBlock];
   const double o3[3] = {s.o.x, s.o.y, s.o.z}, d3[3] = {s.d.x, s.d.y, s.d.z};

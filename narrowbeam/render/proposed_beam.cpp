@@ -1,6 +1,6 @@
 #include "render/proposed_beam.h"
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "render/march.h"
 #include "render/quadratic.h"
 

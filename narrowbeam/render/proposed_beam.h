@@ -87,7 +87,7 @@ class ProposedBeam {
   void march_uniform_layered(const Span& s, Result* res) const;
   void march_uniform(const Span& s, Result* res) const;
   double single_adaptive(const Span& s) const;
-  double single_adaptive_vector(const Span& s, const Equiangular& e, double th0, double th1) const;
+  double single_adaptive_vector(const Span& s, const EquiangularFrame& e, double th0, double th1) const;
   // The Psi term's singular part about the ray's closest approach to the axis (proposed_adaptive.cpp).
   struct Singular;
   Singular singular_part(const Span& s) const;

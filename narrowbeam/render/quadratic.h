@@ -6,7 +6,7 @@
 #include <cmath>
 #include <utility>
 
-#include "core/math.h"
+#include "core/util/math.h"
 
 namespace bs::nb {
 

@@ -3,7 +3,7 @@
 // the renderer's options) and a PNG preview of "medium" beside it, the two
 // written and verified before either replaces an old file. A non-finite value
 // in the image writes FILE.nonfinite.exr instead and exits 3
-// (core/output_check.h). --timing-repeats N renders N more times after the
+// (core/util/output_check.h). --timing-repeats N renders N more times after the
 // first (a warm-up: page faults, thread pool, caches) and records the fastest
 // as wall_time_s, the protocol compare applies to its own fast methods
 // (compare/executor.cpp), so that a program calling this tool once per job
@@ -13,12 +13,12 @@
 #include <memory>
 
 #include "core/cli.h"
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/image.h"
-#include "core/interrupt.h"
-#include "core/output_check.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/image.h"
+#include "core/util/interrupt.h"
+#include "core/util/output_check.h"
+#include "core/util/parallel.h"
 #include "render/render_cli.h"
 #include "render/renderer.h"
 

@@ -1,6 +1,6 @@
 #pragma once
 // `narrowbeam render` subcommand (implemented in render/render_cli.cpp).
-#include "subcommand.h"
+#include "core/cli.h"
 
 namespace bs::nb {
 Subcommand add_render_command(CLI::App& app);

@@ -19,8 +19,8 @@
 // scattering term honours them.
 #include <fmt/format.h>
 
-#include "core/error.h"
-#include "core/quadrature.h"
+#include "core/util/error.h"
+#include "core/util/quadrature.h"
 #include "render/image_loop.h"
 #include "render/render_methods.h"
 #include "render/render_setup.h"

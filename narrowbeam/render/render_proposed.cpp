@@ -3,7 +3,7 @@
 // boundary tube (proposed_beam.h). Several beams add.
 #include <fmt/format.h>
 
-#include "core/progress.h"
+#include "core/util/progress.h"
 #include "render/image_loop.h"
 #include "render/pencil_splat.h"
 #include "render/proposed_beam.h"

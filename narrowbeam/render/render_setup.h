@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "core/estimator.h"
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "render/single_scatter.h"
 #include "theory/beam_params.h"
 

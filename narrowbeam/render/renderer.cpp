@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "render/render_methods.h"
 
 namespace bs::nb {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "render/fast_math.h"
 
 namespace bs::nb {
@@ -19,7 +19,7 @@ SingleScatter::SingleScatter(const Scene& scene, const Geometry& geometry, int b
     lobe_c_ = beam_.power() / l->normalization();
   }
   // The Gaussian phase function is the lobe exp(-theta^2 / (4B)) / N(B)
-  // (core/gaussian_lobe.h); confirm by value before folding it into one exp.
+  // (core/physics/gaussian_lobe.h); confirm by value before folding it into one exp.
   if (scene.phase->name() == "gaussian") {
     const GaussianLobe p(scene.phase->equivalent_B());
     bool same = true;
@@ -82,10 +82,8 @@ double SingleScatter::in_scatter_impl(const Vec3& x, const Vec3& view_d, bool ti
   return m.sigma_s * rho * T_l * scene_.phase->eval(wi, -view_d) * I / dist2;
 }
 
-Equiangular SingleScatter::equiangular(const Ray& ray) const {
-  Equiangular e;
-  e.delta = dot(beam_.position() - ray.o, ray.d);
-  e.h = length(ray.at(e.delta) - beam_.position());
+EquiangularFrame SingleScatter::equiangular(const Ray& ray) const {
+  EquiangularFrame e = EquiangularFrame::about(ray, beam_.position());
   // A ray through the source itself sees an infinite integrand; keep h > 0.
   e.h = std::max(e.h, 1e-10 * (1.0 + std::abs(e.delta)));
   return e;
@@ -93,12 +91,12 @@ Equiangular SingleScatter::equiangular(const Ray& ray) const {
 
 double SingleScatter::integrate(const Ray& ray, double t0, double t1, double rel_tol) const {
   if (!(t1 > t0) || beam_.is_delta()) return 0.0;
-  const Equiangular e = equiangular(ray);
+  const EquiangularFrame e = equiangular(ray);
   const double ta = e.theta(t0), tb = e.theta(t1);
   std::vector<double> br{ta, tb};
   for (int k = 1; k < 8; ++k) br.push_back(ta + (tb - ta) * k / 8.0);
   // Where the ray passes closest (in angle seen from the source) to the beam axis.
-  const Vec3 n = (ray.at(e.delta) - beam_.position()) / e.h;
+  const Vec3 n = e.foot / e.h;
   const double th_star = std::atan2(dot(ray.d, beam_.direction()), dot(n, beam_.direction()));
   for (double k : {-8.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0, 8.0}) br.push_back(th_star + k * sigma_b_);
   // The phase function's forward peak lies at theta = -pi/2 (light heading for the camera).

@@ -2,23 +2,15 @@
 // Single scattering of one beam along a camera ray (Eq. 56 without I_d):
 //   L_1 = int sigma_s rho(x) T(e, x) p(wi, -d) I(wi) T(x_l, x) V(x_l, x) / |x - x_l|^2 dt,
 // x = e + t d, x_l the beam source, wi = (x - x_l)/|x - x_l| (propagation
-// direction, core/phase.h convention), I the beam's radiant intensity (W/sr,
-// core/beam.h), V = 1 unless a surface lies between the source and x.
+// direction, core/physics/phase.h convention), I the beam's radiant intensity (W/sr,
+// core/physics/beam.h), V = 1 unless a surface lies between the source and x.
 // Radiance is W/(m^2 sr) for the beam's power.
-#include "core/scene.h"
+#include "core/physics/equiangular.h"
+#include "core/scene/scene.h"
 #include "render/ms_kernel.h"
 
 namespace bs::nb {
 
-// The equiangular parametrisation of a ray about the source (Kulla & Fajardo
-// 2012): t = delta + h tan(theta). It removes the 1/|x - x_l|^2 factor.
-struct Equiangular {
-  double delta = 0;  // ray parameter of the foot point, length
-  double h = 0;      // distance of the source from the ray line, length (floored > 0)
-  double theta(double t) const { return std::atan2(t - delta, h); }
-  double t_of(double theta) const { return delta + h * std::tan(theta); }
-  double dt_dtheta(double theta) const { const double c = std::cos(theta); return h / (c * c); }
-};
 
 class SingleScatter {
  public:
@@ -35,7 +27,7 @@ class SingleScatter {
   // both transmittances, the beam lobe and a Gaussian phase function): q = x - x_l
   // in the beam frame, d_local the view direction there, t the camera distance of x.
   double homogeneous_integrand(const Vec3& q, const Vec3& d_local, double t) const;
-  Equiangular equiangular(const Ray& ray) const;
+  EquiangularFrame equiangular(const Ray& ray) const;
   // The constants of homogeneous_integrand for the vector march (ms_kernel.h),
   // all but cos_cone; false where that form does not apply (surfaces, a pencil
   // beam, a phase function that is not the Gaussian lobe).

@@ -3,8 +3,8 @@
 
 #include "heuristic.h"
 
-#include "core/math.h"
-#include "core/quadrature.h"
+#include "core/util/math.h"
+#include "core/util/quadrature.h"
 
 namespace bs::nb {
 

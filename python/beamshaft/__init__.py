@@ -10,7 +10,7 @@ The work is done by the same C++ code the command-line tools run (the module
     print(bs.score(img, ref)["error"])
 
 Arrays are float32 of shape (height, width), row 0 at the top; for Psi
-outputs a row is a z bin and a column an r bin (core/image.h, core/scene.h).
+outputs a row is a z bin and a column an r bin (core/util/image.h, core/scene/scene.h).
 A channel ``X`` may have ``X.var``, the variance of its mean.
 """
 from __future__ import annotations
@@ -35,7 +35,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 
 class Scene:
-    """A validated scene: the C++ parser's result (core/scene.h).
+    """A validated scene: the C++ parser's result (core/scene/scene.h).
 
     ``effective`` is the scene after overrides with every default filled in
     (what every output records); ``derived`` the derived physical values."""
@@ -216,7 +216,7 @@ def _planes(channels: Mapping) -> tuple:
 
 
 def write_exr(path: PathLike, image: Union[Output, Mapping], meta: Optional[Mapping] = None) -> None:
-    """Writes an EXR as the tools do (float32, core/image.h's layout, metadata as beamshaft:<key>;
+    """Writes an EXR as the tools do (float32, core/util/image.h's layout, metadata as beamshaft:<key>;
     written to a temporary and renamed when verified). image: an Output or a
     dict of channel name -> 2-d array."""
     channels = image.channels if isinstance(image, Output) else image

@@ -1,8 +1,8 @@
 // beamshaft._core: the C++ library under the Python package (python/beamshaft).
-// Thin: scenes through core/scene.h's parser, runs through the same
+// Thin: scenes through core/scene/scene.h's parser, runs through the same
 // bs::Method objects the tools and compare build (pathtracer/main.cpp,
 // photon_count/main.cpp, narrowbeam/*_cli.cpp, compare/methods.cpp), EXRs
-// through core/image.h, metrics through compare/score.h. Images cross as
+// through core/util/image.h, metrics through compare/score.h. Images cross as
 // (width, height, [names], [float32 arrays of shape (height, width)], {meta}).
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
@@ -24,10 +24,10 @@
 #include "compare/methods.h"
 #include "compare/score.h"
 #include "core/cli.h"
-#include "core/error.h"
-#include "core/image.h"
-#include "core/output_check.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/image.h"
+#include "core/util/output_check.h"
+#include "core/util/parallel.h"
 #include "pathtracer/pathtracer_method.h"
 #include "photon_count/photon_count_method.h"
 #include "run_capture.h"

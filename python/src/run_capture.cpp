@@ -15,7 +15,7 @@
 #include <optional>
 #include <thread>
 
-#include "core/interrupt.h"
+#include "core/util/interrupt.h"
 
 namespace bs::py {
 namespace {

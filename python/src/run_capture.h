@@ -2,7 +2,7 @@
 // Runs a bs::Method off the Python thread so that the interpreter stays
 // responsive: the GIL is released for the work, Ctrl-C (Python's own SIGINT
 // handler) is turned into bs::set_interrupted(true) for the estimators' polls,
-// and the estimators' stderr progress (core/progress.h) is captured and handed
+// and the estimators' stderr progress (core/util/progress.h) is captured and handed
 // to a Python callback, so that a notebook shows it. The capture puts a
 // pseudo-terminal on fd 2 for the run, so Progress draws its terminal bar
 // (0.1 s redraws) rather than its 10 s log lines; without a pty it uses a pipe.

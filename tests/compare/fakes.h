@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "compare/methods.h"
-#include "core/interrupt.h"
-#include "core/rng.h"
+#include "core/util/interrupt.h"
+#include "core/util/rng.h"
 
 namespace bs::cmp::test {
 

@@ -8,8 +8,8 @@
 #include "compare/collect.h"
 #include "compare/executor.h"
 #include "compare/flip.h"
-#include "core/error.h"
-#include "core/fileio.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
 #include "fakes.h"
 
 using namespace bs::cmp;

@@ -8,8 +8,8 @@
 #include "compare/diff.h"
 #include "compare/metrics.h"
 #include "fakes.h"
-#include "core/error.h"
-#include "core/fileio.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
 
 using namespace bs;
 using namespace bs::cmp;

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "compare/flip.h"
-#include "core/error.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/parallel.h"
 
 using namespace bs::cmp;
 

@@ -7,8 +7,8 @@
 
 #include "compare/cache.h"
 #include "compare/executor.h"
-#include "core/error.h"
-#include "core/image.h"
+#include "core/util/error.h"
+#include "core/util/image.h"
 #include "fakes.h"
 
 using namespace bs::cmp;

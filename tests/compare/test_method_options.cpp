@@ -8,7 +8,7 @@
 #include "compare/executor.h"
 #include "compare/plan.h"
 #include "compare/sweep.h"
-#include "core/error.h"
+#include "core/util/error.h"
 #include "fakes.h"
 
 using namespace bs::cmp;

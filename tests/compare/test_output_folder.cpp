@@ -8,7 +8,7 @@
 #include "compare/collect.h"
 #include "compare/executor.h"
 #include "compare/output_folder.h"
-#include "core/error.h"
+#include "core/util/error.h"
 #include "fakes.h"
 
 using namespace bs::cmp;

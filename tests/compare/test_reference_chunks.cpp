@@ -11,7 +11,7 @@
 #include "compare/collect.h"
 #include "compare/executor.h"
 #include "compare/reference_chunks.h"
-#include "core/error.h"
+#include "core/util/error.h"
 #include "fakes.h"
 #include "support/stats.h"
 

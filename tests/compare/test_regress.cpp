@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "compare/regress.h"
-#include "core/error.h"
-#include "core/fileio.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
 #include "fakes.h"
 
 using namespace bs::cmp;

@@ -13,7 +13,7 @@
 
 #include "compare/collect.h"
 #include "compare/executor.h"
-#include "core/interrupt.h"
+#include "core/util/interrupt.h"
 #include "fakes.h"
 
 extern char** environ;

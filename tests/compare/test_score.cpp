@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "compare/score.h"
-#include "core/error.h"
-#include "core/preview.h"
+#include "core/util/error.h"
+#include "core/util/preview.h"
 #include "support/png_read.h"
 
 using namespace bs;

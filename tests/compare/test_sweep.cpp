@@ -3,7 +3,7 @@
 
 #include "compare/plan.h"
 #include "compare/sweep.h"
-#include "core/error.h"
+#include "core/util/error.h"
 #include "fakes.h"
 
 using namespace bs::cmp;

@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "core/error.h"
-#include "core/image.h"
+#include "core/util/error.h"
+#include "core/util/image.h"
 
 namespace bs::test {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "support/stats.h"
 
 namespace bs::test {

@@ -7,8 +7,8 @@
 #include <functional>
 #include <vector>
 
-#include "core/math.h"
-#include "core/rng.h"
+#include "core/util/math.h"
+#include "core/util/rng.h"
 
 namespace bs::test {
 

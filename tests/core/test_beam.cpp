@@ -4,8 +4,8 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
-#include "core/beam.h"
-#include "core/error.h"
+#include "core/physics/beam.h"
+#include "core/util/error.h"
 #include "lobe_checks.h"
 #include "support/stats.h"
 

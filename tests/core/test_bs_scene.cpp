@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "bad_scenes.h"
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "tmpdir.h"
 
 using bs::test::listing;

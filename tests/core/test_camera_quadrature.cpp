@@ -1,10 +1,10 @@
 // Camera raster conventions and pixel solid angles; quadrature self-tests.
 #include <catch2/catch.hpp>
 
-#include "core/camera.h"
-#include "core/error.h"
-#include "core/quadrature.h"
-#include "core/rng.h"
+#include "core/scene/camera.h"
+#include "core/util/error.h"
+#include "core/util/quadrature.h"
+#include "core/util/rng.h"
 
 using namespace bs;
 

@@ -1,4 +1,4 @@
-// Density tables at the documented size limit (1e5 knots, core/scene.cpp):
+// Density tables at the documented size limit (1e5 knots, core/scene/scene.cpp):
 // column, inversion and maximum on random segments against a brute-force
 // O(knots) reference written here in long double, which sums every piece of
 // the table that the segment overlaps. Issue 16 item 11: each query used to
@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "core/density.h"
+#include "core/physics/density.h"
 
 using namespace bs;
 

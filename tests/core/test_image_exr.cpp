@@ -1,4 +1,4 @@
-// The EXR layout of core/image_exr.h: every channel and attribute round-trips
+// The EXR layout of core/util/image_exr.h: every channel and attribute round-trips
 // bit-exactly through the multi-part files, part 0 lists no state channel,
 // files of the old single-part layout (written here through OpenEXR, as
 // OpenImageIO wrote them) read as before, and truncated or corrupt files
@@ -16,9 +16,9 @@
 #include <cstring>
 #include <limits>
 
-#include "core/error.h"
-#include "core/image.h"
-#include "core/image_exr.h"
+#include "core/util/error.h"
+#include "core/util/image.h"
+#include "core/util/image_exr.h"
 #include "exr_refusal.h"
 #include "tmpdir.h"
 

@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/image.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/image.h"
 #include "exr_refusal.h"
 #include "tmpdir.h"
 

@@ -1,4 +1,4 @@
-// Optical depth in closed form (core/density.h, core/medium.h) against
+// Optical depth in closed form (core/physics/density.h, core/physics/medium.h) against
 // high-accuracy quadrature of an independently written rho(h), for every
 // profile with and without a slab, along oblique, grazing (mu ~ 1e-12),
 // layer-parallel (mu = 0) and axis-parallel rays in both directions; the
@@ -8,9 +8,9 @@
 
 #include <functional>
 
-#include "core/medium.h"
-#include "core/quadrature.h"
-#include "core/rng.h"
+#include "core/physics/medium.h"
+#include "core/util/quadrature.h"
+#include "core/util/rng.h"
 #include "lobe_checks.h"
 #include "support/stats.h"
 

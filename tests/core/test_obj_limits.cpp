@@ -1,4 +1,4 @@
-// OBJ limits and reuse (issue 16 item 12, core/obj_reader.h): a face of more
+// OBJ limits and reuse (issue 16 item 12, core/scene/obj_reader.h): a face of more
 // than 1024 vertices and a file over 256 MiB are refused before parsing, with
 // a message naming the file (and the line); a file listed as many shapes is
 // read once per process, and read again once it changes; an OBJ path that is
@@ -16,9 +16,9 @@
 #include <sstream>
 #include <thread>
 
-#include "core/error.h"
-#include "core/obj_reader.h"
-#include "core/scene.h"
+#include "core/util/error.h"
+#include "core/scene/obj_reader.h"
+#include "core/scene/scene.h"
 #include "tmpdir.h"
 
 using namespace bs;

@@ -1,4 +1,4 @@
-// Non-finite output (issue 16 item 14, core/output_check.h): a NaN or an
+// Non-finite output (issue 16 item 14, core/util/output_check.h): a NaN or an
 // infinity in any channel is counted per channel, the image goes to
 // "<out>.nonfinite.exr", the regular output is not written (an old one stays),
 // and the error names the count and the channel. And one of its causes in
@@ -11,10 +11,10 @@
 #include <random>
 #include <sstream>
 
-#include "core/density.h"
-#include "core/fileio.h"
-#include "core/image.h"
-#include "core/output_check.h"
+#include "core/physics/density.h"
+#include "core/util/fileio.h"
+#include "core/util/image.h"
+#include "core/util/output_check.h"
 #include "tmpdir.h"
 
 using namespace bs;

@@ -7,8 +7,8 @@
 
 #include <memory>
 
-#include "core/error.h"
-#include "core/phase.h"
+#include "core/util/error.h"
+#include "core/physics/phase.h"
 #include "lobe_checks.h"
 #include "support/stats.h"
 

@@ -1,13 +1,13 @@
-// The previews people look at (core/preview.h): colour maps that keep their
+// The previews people look at (core/util/preview.h): colour maps that keep their
 // luminance order, scales that invert, bars that show what they say, PNGs
 // that decode to what was drawn.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
-#include "core/image.h"
-#include "core/image_png.h"
-#include "core/preview.h"
+#include "core/util/image.h"
+#include "core/util/image_png.h"
+#include "core/util/preview.h"
 #include "support/png_read.h"
 
 using namespace bs;

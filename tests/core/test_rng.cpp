@@ -2,7 +2,7 @@
 // [0, 1), and different keys give unrelated streams.
 #include <catch2/catch.hpp>
 
-#include "core/rng.h"
+#include "core/util/rng.h"
 #include "support/stats.h"
 
 using bs::Sampler;

@@ -24,10 +24,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/image.h"
-#include "core/scene.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/image.h"
+#include "core/scene/scene.h"
 #include "tmpdir.h"
 
 using namespace bs;

@@ -7,8 +7,8 @@
 #include <fstream>
 
 #include "bad_scenes.h"
-#include "core/error.h"
-#include "core/scene.h"
+#include "core/util/error.h"
+#include "core/scene/scene.h"
 #include "tmpdir.h"
 
 using namespace bs;

@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "core/estimator.h"
-#include "core/scene.h"
+#include "core/scene/scene.h"
 
 namespace bs::extreme {
 

@@ -1,12 +1,12 @@
-// libFuzzer target: the EXR reader used by --resume (core/image_exr.h's
+// libFuzzer target: the EXR reader used by --resume (core/util/image_exr.h's
 // decode_exr, what read_exr runs on a file's bytes), on arbitrary bytes.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
 
-#include "core/error.h"
-#include "core/image_exr.h"
+#include "core/util/error.h"
+#include "core/util/image_exr.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

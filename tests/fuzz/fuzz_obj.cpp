@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <string>
 
-#include "core/error.h"
-#include "core/obj_reader.h"
+#include "core/util/error.h"
+#include "core/scene/obj_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = "/tmp/bs_fuzz_obj_" + std::to_string(::getpid()) + ".obj";

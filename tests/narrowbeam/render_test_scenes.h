@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "core/estimator.h"
-#include "core/scene.h"
+#include "core/scene/scene.h"
 
 namespace bs::nb::test {
 

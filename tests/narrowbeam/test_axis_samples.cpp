@@ -6,7 +6,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "psi/psi_model.h"
 
 namespace {

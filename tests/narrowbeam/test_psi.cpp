@@ -5,9 +5,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
-#include "core/quadrature.h"
-#include "core/scene.h"
+#include "core/util/error.h"
+#include "core/util/quadrature.h"
+#include "core/scene/scene.h"
 #include "psi/psi_model.h"
 
 namespace {

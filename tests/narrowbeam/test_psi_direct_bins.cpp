@@ -7,8 +7,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "core/quadrature.h"
-#include "core/scene.h"
+#include "core/util/quadrature.h"
+#include "core/scene/scene.h"
 #include "psi/psi_model.h"
 
 namespace {

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "photon_count/photon_count.h"
 #include "psi/psi_model.h"
 #include "support/stats.h"

@@ -4,7 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "core/parallel.h"
+#include "core/util/parallel.h"
 #include "render/renderer.h"
 #include "render_test_scenes.h"
 

@@ -5,8 +5,8 @@
 // function forms of the marcher (fast_math.h) agree with long-double libm.
 #include <catch2/catch.hpp>
 
-#include "core/quadrature.h"
-#include "core/rng.h"
+#include "core/util/quadrature.h"
+#include "core/util/rng.h"
 #include "render/boundary_tube.h"
 #include "render/fast_math.h"
 #include "render/ms_phase.h"
@@ -139,7 +139,7 @@ TEST_CASE("boundary tube: hull equals brute-force sampling of r <= R(z)", "[rend
   CHECK(hits > 100);
 }
 
-// The beam's angular extent (core/beam.h), which the cone of the single term,
+// The beam's angular extent (core/physics/beam.h), which the cone of the single term,
 // the tube radii and Psi-single's lobe cap all take from one place: the
 // intensity there is e^-c (cone_angle) and e^-1/2 (sigma_angle) of the peak.
 TEST_CASE("beam: cone_angle and sigma_angle are where the lobe falls by e^-c and e^-1/2", "[render][beam]") {

@@ -5,7 +5,7 @@
 // The reference is an independent 1-D quadrature over many equal panels.
 #include <catch2/catch.hpp>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "render/renderer.h"
 #include "render_test_scenes.h"
 

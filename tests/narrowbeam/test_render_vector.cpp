@@ -5,8 +5,8 @@
 // image bit for bit across thread counts. Skipped where the CPU has no AVX2 + FMA.
 #include <catch2/catch.hpp>
 
-#include "core/parallel.h"
-#include "core/rng.h"
+#include "core/util/parallel.h"
+#include "core/util/rng.h"
 #include "render/fast_math.h"
 #include "render/ms_kernel.h"
 #include "render/proposed_beam.h"

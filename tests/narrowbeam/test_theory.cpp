@@ -5,8 +5,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "core/quadrature.h"
-#include "core/scene.h"
+#include "core/util/quadrature.h"
+#include "core/scene/scene.h"
 #include "theory/beam_params.h"
 #include "theory/heuristic.h"
 

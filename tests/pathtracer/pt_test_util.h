@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/parallel.h"
-#include "core/scene.h"
+#include "core/util/parallel.h"
+#include "core/scene/scene.h"
 #include "pathtracer/pathtracer_method.h"
 #include "support/stats.h"
 

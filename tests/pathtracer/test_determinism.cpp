@@ -5,8 +5,8 @@
 
 #include <filesystem>
 
-#include "core/error.h"
-#include "core/interrupt.h"
+#include "core/util/error.h"
+#include "core/util/interrupt.h"
 #include "pt_test_util.h"
 
 using namespace bs;

@@ -12,7 +12,7 @@
 // with other guide options is refused.
 #include <catch2/catch.hpp>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "pt_test_util.h"
 #include "support/stats.h"
 

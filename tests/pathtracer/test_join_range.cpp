@@ -14,7 +14,7 @@
 
 #include <cstdio>
 
-#include "core/phase.h"
+#include "core/physics/phase.h"
 #include "pathtracer/join_thinning.h"
 #include "pt_test_util.h"
 #include "support/stats.h"

@@ -9,7 +9,7 @@
 
 #include <cstdio>
 
-#include "core/rng.h"
+#include "core/util/rng.h"
 #include "pathtracer/join_resample.h"
 #include "pt_test_util.h"
 #include "support/stats.h"

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <memory>
 
-#include "core/rng.h"
+#include "core/util/rng.h"
 #include "pathtracer/path_share.h"
 
 using namespace bs;

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "pathtracer/gaussian_phase_fast.h"
 #include "support/stats.h"
 

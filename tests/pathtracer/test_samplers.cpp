@@ -4,7 +4,7 @@
 // point density on a known volume integral.
 #include <catch2/catch.hpp>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "pathtracer/beam_line.h"
 #include "pathtracer/distance_samplers.h"
 #include "pathtracer/truncated_normal.h"

@@ -8,7 +8,7 @@
 // every strategy (and each of equiangular and beam-profile alone).
 #include <catch2/catch.hpp>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "pt_test_util.h"
 #include "support/stats.h"
 

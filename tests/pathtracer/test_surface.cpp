@@ -14,7 +14,7 @@
 #include <fstream>
 #include <map>
 
-#include "core/quadrature.h"
+#include "core/util/quadrature.h"
 #include "pt_test_util.h"
 #include "support/stats.h"
 

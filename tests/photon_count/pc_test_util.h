@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "core/fileio.h"
-#include "core/interrupt.h"
-#include "core/scene.h"
+#include "core/util/fileio.h"
+#include "core/util/interrupt.h"
+#include "core/scene/scene.h"
 #include "photon_count/photon_count.h"
 #include "support/stats.h"
 

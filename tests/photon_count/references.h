@@ -2,9 +2,9 @@
 // Independent reference answers for the photon_count tests (docs/paper-notes.md).
 #include <cmath>
 
-#include "core/math.h"
-#include "core/quadrature.h"
-#include "core/scene.h"
+#include "core/util/math.h"
+#include "core/util/quadrature.h"
+#include "core/scene/scene.h"
 
 namespace bs::pc::pct {
 

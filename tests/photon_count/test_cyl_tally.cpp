@@ -5,7 +5,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "core/rng.h"
+#include "core/util/rng.h"
 #include "photon_count/cyl_tally.h"
 
 using namespace bs;

@@ -3,8 +3,8 @@
 // interrupted run returns a valid, balanced partial result with its true count.
 #include <catch2/catch.hpp>
 
-#include "core/error.h"
-#include "core/interrupt.h"
+#include "core/util/error.h"
+#include "core/util/interrupt.h"
 #include "pc_test_util.h"
 #include "photon_count/photon_count.h"
 

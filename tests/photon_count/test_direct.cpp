@@ -4,8 +4,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "core/gaussian_lobe.h"
-#include "core/quadrature.h"
+#include "core/physics/gaussian_lobe.h"
+#include "core/util/quadrature.h"
 #include "pc_test_util.h"
 #include "photon_count/photon_count.h"
 #include "support/stats.h"

@@ -5,10 +5,10 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/image.h"
-#include "core/interrupt.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/image.h"
+#include "core/util/interrupt.h"
 #include "pc_test_util.h"
 #include "photon_count/photon_count.h"
 #include "photon_count/photon_output.h"

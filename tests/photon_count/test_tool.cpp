@@ -3,8 +3,8 @@
 #include <catch2/catch.hpp>
 #include <fstream>
 
-#include "core/fileio.h"
-#include "core/image.h"
+#include "core/util/fileio.h"
+#include "core/util/image.h"
 #include "pc_test_util.h"
 #include "photon_count/photon_count_method.h"
 

@@ -4,7 +4,7 @@
 // inside the walk. Without the in-walk polls the last two tests never return.
 #include <catch2/catch.hpp>
 
-#include "core/error.h"
+#include "core/util/error.h"
 #include "pc_test_util.h"
 #include "photon_count/photon_count.h"
 #include "photon_count/photon_output.h"

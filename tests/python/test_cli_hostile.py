@@ -270,7 +270,7 @@ def test_nonfinite_output_is_an_error(tmp_path):
     exe = need("pathtracer")
     # The resume state is in the EXR's second part, which the OpenEXR 3.2 Python
     # binding cannot read: the file is edited through the beamshaft module's
-    # read_exr/write_exr (core/image.h, the tools' own reader and writer).
+    # read_exr/write_exr (core/util/image.h, the tools' own reader and writer).
     sys.path.insert(0, str(pathlib.Path(exe).parent.parent / "python"))
     bs = pytest.importorskip("beamshaft", reason="beamshaft module not built in BS_BUILD_DIR/python")
     scene = scene_with(tmp_path, lambda s: s["camera"].update({"width": 8, "height": 6}))

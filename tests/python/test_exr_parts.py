@@ -1,4 +1,4 @@
-"""The tools' multi-part EXRs (core/image_exr.h) as Python reads them: the
+"""The tools' multi-part EXRs (core/util/image_exr.h) as Python reads them: the
 OpenEXR bindings' InputFile (reports/exr.py, the photon_count resume test)
 sees part 0 "image": every image channel and all metadata, none of the resume
 state, and a "Y" equal to "medium" that reports.exr.read_exr drops, as the

@@ -3,7 +3,7 @@ run` at a random (seeded) moment. The outputs the process had finished must be
 intact and valid, no truncated file may remain under a final name (only the
 atomic writer's "<name>.tmp-<pid>-<random>" temporaries may be partial), and a
 rerun completes; for compare, cache entries finished before the kill are
-reused, not recomputed (same inode and mtime: core/fileio's atomic rename would
+reused, not recomputed (same inode and mtime: core/util/fileio's atomic rename would
 replace both).
 
 Issue 16: a full disk (a small tmpfs, mounted here when the test may; skipped

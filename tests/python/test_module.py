@@ -105,7 +105,7 @@ def test_overrides_reach_the_parser():
     scene = bs.load_scene(SCENE_FILE, set=["medium.albedo=0.5", "camera.width=8"])
     eff = scene.effective
     assert eff["medium"]["albedo"] == 0.5 and eff["camera"]["width"] == 8
-    assert eff["medium"]["sigma_t"] == 1.0  # albedo keeps sigma_t (core/scene.h)
+    assert eff["medium"]["sigma_t"] == 1.0  # albedo keeps sigma_t (core/scene/scene.h)
     from_dict = bs.load_scene(json.loads(SCENE_FILE.read_text()), set=["medium.albedo=0.5", "camera.width=8"])
     assert from_dict.effective == eff
     assert scene.with_overrides(["camera.width=4"]).effective["camera"]["width"] == 4

@@ -13,10 +13,10 @@
 
 #include "compare/flip.h"
 #include "core/cli.h"
-#include "core/error.h"
-#include "core/fileio.h"
-#include "core/image.h"
-#include "core/parallel.h"
+#include "core/util/error.h"
+#include "core/util/fileio.h"
+#include "core/util/image.h"
+#include "core/util/parallel.h"
 
 namespace {
 

@@ -1,7 +1,0 @@
-#include "phase.h"
-
-namespace bs {
-
-std::unique_ptr<PhaseFunction> make_gaussian_phase(double B) { return std::make_unique<GaussianPhase>(B); }
-
-}  // namespace bs

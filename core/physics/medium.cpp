@@ -1,0 +1,20 @@
+#include "core/physics/medium.h"
+
+namespace bs {
+
+double Medium::column(const Ray& r, double t0, double t1) const {
+  if (!(t1 > t0)) return 0.0;
+  const double mu = dot(r.d, density.axis);
+  return density.column(dot(r.o, density.axis) + mu * t0, mu, t1 - t0);
+}
+
+double Medium::distance_for_optical_depth(const Ray& r, double tau) const {
+  if (!(sigma_t > 0)) return kInf;
+  return density.invert_column(dot(r.o, density.axis), dot(r.d, density.axis), tau / sigma_t);
+}
+
+double Medium::sample_free_flight(const Ray& r, double u) const {
+  return distance_for_optical_depth(r, -std::log1p(-u));
+}
+
+}  // namespace bs

@@ -1,7 +1,6 @@
 # compare: parameter sweeps of every method against the ground truths.
 #   sweep.*     sweep file -> configurations (docs/sweep-format.md)
 #   plan.*      configurations -> independent jobs with cache keys, and result rows (pure)
-#   json_path.* dotted field paths into JSON (get and set)
 #   vocabulary.*  typed job roles and output kinds, one spelling each
 #   reference_target.*  target-noise references: the cache answers the planner
 #   reference_chunks.*  a reference as K chunk jobs and their merge
@@ -17,7 +16,7 @@
 #   methods.cpp the only file that knows the concrete methods
 #   external_method.*  a method outside beamshaft, run as a program per job
 #   commands/   the compare tool's subcommands, one function each (main.cpp dispatches)
-add_library(bs_compare hash.cpp vocabulary.cpp json_path.cpp sweep.cpp plan.cpp reference_target.cpp reference_chunks.cpp cache.cpp executor.cpp metrics.cpp collect.cpp
+add_library(bs_compare hash.cpp vocabulary.cpp sweep.cpp plan.cpp reference_target.cpp reference_chunks.cpp cache.cpp executor.cpp metrics.cpp collect.cpp
   output_folder.cpp make_reference.cpp regress.cpp score.cpp diff.cpp external_method.cpp methods.cpp flip.cpp)
 target_link_libraries(bs_compare PUBLIC bs_core)
 target_compile_definitions(bs_compare PRIVATE BS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

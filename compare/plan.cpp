@@ -12,7 +12,7 @@
 #include "core/util/error.h"
 #include "core/util/fileio.h"
 #include "hash.h"
-#include "json_path.h"
+#include "core/util/json_path.h"
 #include "json_record.h"
 #include "reference_chunks.h"
 

@@ -11,7 +11,7 @@
 #include "core/scene/json_fields.h"
 #include "external_method.h"
 #include "hash.h"
-#include "json_path.h"
+#include "core/util/json_path.h"
 #include "plan.h"
 #include "reference_chunks.h"
 #include "vocabulary.h"

@@ -3,7 +3,7 @@
 # (the scene model, its parser, camera, geometry). cli.cpp and estimator.h, the
 # conventions every tool and method shares, sit on top.
 add_library(bs_core
-  util/fileio.cpp util/image.cpp util/image_exr.cpp util/image_png.cpp util/interrupt.cpp util/output_check.cpp util/parallel.cpp util/preview.cpp util/progress.cpp util/quadrature.cpp util/table_index.cpp
+  util/fileio.cpp util/image.cpp util/image_exr.cpp util/image_png.cpp util/interrupt.cpp util/json_path.cpp util/output_check.cpp util/parallel.cpp util/preview.cpp util/progress.cpp util/quadrature.cpp util/table_index.cpp
   physics/beam.cpp physics/density.cpp physics/gaussian_lobe.cpp physics/medium.cpp physics/phase.cpp physics/phase_gaussian.cpp physics/phase_hg.cpp physics/phase_isotropic.cpp
   scene/camera.cpp scene/geometry.cpp scene/json_fields.cpp scene/obj_reader.cpp scene/scene.cpp
   cli.cpp)

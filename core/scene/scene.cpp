@@ -6,6 +6,7 @@
 
 #include "core/util/fileio.h"
 #include "core/util/image.h"
+#include "core/util/json_path.h"
 #include "core/scene/obj_reader.h"
 #include "core/scene/json_fields.h"
 
@@ -284,35 +285,21 @@ void apply_override(json& j, const std::string& assignment, const std::string& s
   const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   json value = json::parse(text, nullptr, false);
   if (value.is_discarded()) value = text;  // a bare string, e.g. --set phase.type=isotropic
-  std::vector<std::string> parts;
-  for (size_t a = 0;;) {
-    const size_t b = key.find('.', a);
-    parts.push_back(key.substr(a, b == std::string::npos ? std::string::npos : b - a));
-    if (b == std::string::npos) break;
-    a = b + 1;
-  }
+  const std::vector<std::string> parts = split_path(key);
+  // The medium-form rule first: overriding one coefficient keeps its partner.
   if (parts.size() == 2 && parts[0] == "medium" && j.contains("medium") && j["medium"].is_object())
     normalise_medium_form(j["medium"], parts[1], source);
-  json* node = &j;
+  const JsonPathFault f = json_set(j, parts, std::move(value));
+  if (!f) return;
   std::string walked;
-  for (size_t i = 0; i < parts.size(); ++i) {
-    const std::string& p = parts[i];
-    if (p.empty()) throw InputError(fmt::format("{}: --set '{}': empty key component", source, assignment));
-    walked += (walked.empty() ? "" : ".") + p;
-    const bool last = i + 1 == parts.size();
-    if (node->is_array()) {
-      char* end = nullptr;
-      const unsigned long idx = std::strtoul(p.c_str(), &end, 10);
-      if (*end != '\0' || idx >= node->size())
-        throw InputError(fmt::format("{}: --set {}: no array element '{}'", source, walked, p));
-      node = &(*node)[idx];
-    } else if (node->is_object()) {
-      if (!last && !node->contains(p)) (*node)[p] = json::object();
-      node = &(*node)[p];
-    } else {
+  for (size_t i = 0; i <= f.part; ++i) walked += (i ? "." : "") + parts[i];
+  switch (f.kind) {
+    case JsonPathFault::EmptyPart:
+      throw InputError(fmt::format("{}: --set '{}': empty key component", source, assignment));
+    case JsonPathFault::NoElement:
+      throw InputError(fmt::format("{}: --set {}: no array element '{}'", source, walked, parts[f.part]));
+    default:
       throw InputError(fmt::format("{}: --set {}: parent is not an object or array", source, walked));
-    }
-    if (last) *node = value;
   }
 }
 

@@ -1,8 +1,8 @@
-#include "json_path.h"
+#include "core/util/json_path.h"
 
 #include <cstdlib>
 
-namespace bs::cmp {
+namespace bs {
 
 using nlohmann::json;
 
@@ -45,27 +45,28 @@ const json* json_get(const json& j, const std::string& path) {
   return node;
 }
 
-bool json_set(json& j, const std::string& path, json value) {
-  const std::vector<std::string> parts = split_path(path);
-  // Check the walk first, so that a refused path leaves j as it was.
-  const json* probe = &j;
-  for (size_t k = 0; k < parts.size() && probe; ++k) {
+JsonPathFault json_set(json& j, const std::vector<std::string>& parts, json value) {
+  // Check the whole walk first, so that a refused path leaves j as it was.
+  const json* probe = &j;  // null once the walk leaves what exists: the rest is created
+  for (size_t k = 0; k < parts.size(); ++k) {
+    if (parts[k].empty()) return {JsonPathFault::EmptyPart, k};
+    if (!probe) continue;
     if (probe->is_array()) {
       const size_t i = array_index(*probe, parts[k]);
-      if (i == std::string::npos) return false;
+      if (i == std::string::npos) return {JsonPathFault::NoElement, k};
       probe = &(*probe)[i];
     } else if (probe->is_object()) {
       const auto it = probe->find(parts[k]);
-      probe = it == probe->end() ? nullptr : &*it;  // the rest is created
+      probe = it == probe->end() ? nullptr : &*it;
     } else {
-      return false;
+      return {JsonPathFault::NotContainer, k};
     }
   }
   json* node = &j;
   for (const auto& part : parts)
     node = node->is_array() ? &(*node)[array_index(*node, part)] : &(*node)[part];
   *node = std::move(value);
-  return true;
+  return {};
 }
 
-}  // namespace bs::cmp
+}  // namespace bs

@@ -144,25 +144,25 @@ double ProposedBeam::ms_local(const Vec3& q, const Vec3& d_local, const Ray& ray
   } else {
     g_scaled = 0.5 * std::erfc(x);
   }
-  // P_MS about s_hat = (r_hat - r_z)/|..|, r_z = z/3 on the axis (ms_phase.h).
-  const Vec3 v{q.x, q.y, z * (2.0 / 3.0)};
-  const double vlen = std::sqrt(r2 + v.z * v.z);
-  const double l = ms_.factor() * zeta * (z * (1.0 / 3.0) + vlen) * inv_z;
-  const double theta = angle_atan2(length(cross(v, d_local)), -dot(v, d_local));
+  const auto [theta, l] = ms_geometry(q, r2, inv_z, d_local, zeta);
   const double c = sigma_s_power_ * rho * alpha * inv_r * g_scaled;
   if (!with_T) return c * ms_.eval_scaled(theta, l, log_g);
   if (homogeneous_) return c * ms_.eval_scaled(theta, l, log_g - sigma_t_rho_ * t);
   return attenuated(cam_transmittance(ray, t), c * ms_.eval_scaled(theta, l, log_g));
 }
 
-double ProposedBeam::ms_phase_at(const Vec3& q, const Vec3& d_local, double zeta_z) const {
-  // r_z = (0, 0, z/3): see ms_phase.h.
+ProposedBeam::MsGeometry ProposedBeam::ms_geometry(const Vec3& q, double r2, double inv_z, const Vec3& d_local,
+                                                   double zeta) const {
+  // P_MS about s_hat = (r_hat - r_z)/|..|, r_z = z/3 on the axis (ms_phase.h).
   const Vec3 v{q.x, q.y, q.z * (2.0 / 3.0)};
-  const double d2 = length(v);
-  if (!(d2 > 0)) return 0.0;
-  const double d_path = q.z / 3.0 + d2;
-  const double l = ms_.factor() * zeta_z * d_path / q.z;
-  return ms_.eval(angle_between(v / d2, -d_local), l);
+  const double vlen = std::sqrt(r2 + v.z * v.z);
+  return {angle_atan2(length(cross(v, d_local)), -dot(v, d_local)), ms_.factor() * zeta * (q.z * (1.0 / 3.0) + vlen) * inv_z};
+}
+
+double ProposedBeam::ms_phase_at(const Vec3& q, const Vec3& d_local, double zeta_z) const {
+  if (!(q.z > 0)) return 0.0;
+  const auto [theta, l] = ms_geometry(q, q.x * q.x + q.y * q.y, 1.0 / q.z, d_local, zeta_z);
+  return ms_.eval(theta, l);
 }
 
 double ProposedBeam::ms_in_scatter(const Ray& ray, double t) const {

@@ -56,6 +56,14 @@ class ProposedBeam {
   const std::string& axis_warning() const { return axis_warning_; }  // choose_axis_samples' warning, or ""
 
  private:
+  // P_MS's geometry at beam-frame point q (ms_phase.h): the angle between the
+  // view direction and s_hat, and the phase's width argument l, for zeta(z);
+  // r2 = q.x^2 + q.y^2 and inv_z = 1/q.z as the caller has them. The one place
+  // both the integrand and the tube-cut bound take it from.
+  struct MsGeometry {
+    double theta, l;
+  };
+  MsGeometry ms_geometry(const Vec3& q, double r2, double inv_z, const Vec3& d_local, double zeta) const;
   double ms_phase_at(const Vec3& local, const Vec3& d_local, double zeta_z) const;
   // The Psi term's integrand from beam-frame position q and direction d_local,
   // times the camera transmittance T(e, x) when with_T; r_perp (when given)

@@ -254,74 +254,83 @@ double cheb_eval(const std::vector<double>& f, int n, int stride, double s) {
   return num / den;
 }
 
-// r * phi1 at the world point x whose distance from the beam axis is r (any
-// layered medium). Directions about x^ in (beta, chi) on fixed Gauss-Legendre
-// nodes that resolve the lobe. For one beta, Lambda depends on chi only through
-// mu = dot(w, axis) (line_integral_layered), a smooth function on the interval
-// the chi nodes span: it is interpolated there at Chebyshev-Lobatto nodes of
-// degree 2, 4, 8, 16, 32 until the lobe-weighted chi sums of two successive
-// degrees agree (kChebTol of the point's total), instead of one line integral
-// per (beta, chi) node.
-double r_phi1(const Geometry& g, const Vec3& x, double r) {
+// The directions about x^ that r_phi1 integrates over: the beta range
+// [b_lo, b_hi] about the lobe, the chi panels, and the frame (xh, e1, e2) in
+// which e1 points toward the beam axis (the lobe sits at chi = 0).
+struct DirectionFrame {
+  Vec3 xh, e1, e2;
+  double D = 0, theta_x = 0;
+  std::vector<double> beta_cuts, chi_cuts;
+  double chi_w = 1;  // 2 where the integrand is even in chi (axisymmetric media)
+};
+
+DirectionFrame direction_frame(const Geometry& g, const Vec3& rel, double D) {
   const BeamLight& b = *g.beam;
-  if (b.is_delta()) return line_integral(g, b.direction(), x, kGammaTol, 1e-300).value;
-  const Vec3 rel = x - b.position();
-  const double D = length(rel);
-  if (!(D > 0)) return 0.0;
-  const Vec3 xh = rel / D, ax = b.direction();
-  const double theta_x = angle_between(xh, ax);
+  DirectionFrame f;
+  f.D = D;
+  f.xh = rel / D;
+  const Vec3 ax = b.direction();
+  f.theta_x = angle_between(f.xh, ax);
+  const double theta_x = f.theta_x;
   const double cap = std::min(kPi, b.cone_angle(kLobeCut));
   const double b_lo = std::max(0.0, theta_x - cap), b_hi = std::min(kPi, theta_x + cap);
   const bool pole_outside = theta_x > cap && theta_x + cap < kPi;
   const double chi_max = pole_outside ? std::asin(std::min(1.0, std::sin(cap) / std::sin(theta_x))) : kPi;
   // chi panels: one over the lobe's extent when x^ is outside the cap; else
   // panels graded toward chi = 0, where the lobe sits.
-  std::vector<double> chi_cuts;
-  if (pole_outside) chi_cuts = {0.0, chi_max};
-  else chi_cuts = {0.0, kPi / 8, kPi};
+  if (pole_outside) f.chi_cuts = {0.0, chi_max};
+  else f.chi_cuts = {0.0, kPi / 8, kPi};
   if (!g.axisymmetric) {
     std::vector<double> both;
-    for (auto it = chi_cuts.rbegin(); it != chi_cuts.rend(); ++it) both.push_back(-*it);
-    for (size_t k = 1; k < chi_cuts.size(); ++k) both.push_back(chi_cuts[k]);
-    chi_cuts = both;
+    for (auto it = f.chi_cuts.rbegin(); it != f.chi_cuts.rend(); ++it) both.push_back(-*it);
+    for (size_t k = 1; k < f.chi_cuts.size(); ++k) both.push_back(f.chi_cuts[k]);
+    f.chi_cuts = both;
   }
-  const double chi_w = g.axisymmetric ? 2.0 : 1.0;  // the integrand is even in chi when symmetric
-  // Frame about x^: e1 points toward the beam axis (the lobe sits at chi = 0).
-  Vec3 e1 = ax - xh * std::cos(theta_x);
-  if (length(e1) < 1e-300) e1 = Frame(xh).u;
-  e1 = normalize(e1);
-  const Vec3 e2 = cross(xh, e1);
+  f.chi_w = g.axisymmetric ? 2.0 : 1.0;  // the integrand is even in chi when symmetric
+  Vec3 e1 = ax - f.xh * std::cos(theta_x);
+  if (length(e1) < 1e-300) e1 = Frame(f.xh).u;
+  f.e1 = normalize(e1);
+  f.e2 = cross(f.xh, f.e1);
+  f.beta_cuts = {b_lo, b_hi};
+  if (theta_x > b_lo && theta_x < b_hi) f.beta_cuts = {b_lo, theta_x, b_hi};
+  return f;
+}
+
+// One beta node of r_phi1: its chi nodes' mu and weight (quadrature weight *
+// lobe), and Lambda at the Chebyshev-Lobatto nodes of the current degree.
+struct BetaNode {
+  double tf, rho_w, mu_lo, mu_hi;
+  std::vector<double> mu, weight;
+  std::vector<double> lam;  // Lambda at the Lobatto nodes of the current degree (stride 1)
+  int n = 0;
+  double value = 0, delta = 0;  // lobe-weighted chi sum at degree n; |change| from degree n/2
+};
+
+// The beta nodes (Gauss-Legendre per beta panel) whose chi nodes see the lobe.
+std::vector<BetaNode> beta_nodes(const Geometry& g, const DirectionFrame& f) {
+  const BeamLight& b = *g.beam;
+  const Vec3 ax = b.direction();
   const Vec3& a = g.med->density.axis;
-  const double hx = dot(x, a), a_x = dot(xh, a), a_1 = dot(e1, a), a_2 = dot(e2, a);
+  const double a_x = dot(f.xh, a), a_1 = dot(f.e1, a), a_2 = dot(f.e2, a);
   const double *bx, *bw, *cx, *cw;
   gauss_legendre(kNbeta, &bx, &bw);
   gauss_legendre(kNchi, &cx, &cw);
-  std::vector<double> beta_cuts = {b_lo, b_hi};
-  if (theta_x > b_lo && theta_x < b_hi) beta_cuts = {b_lo, theta_x, b_hi};
-  // Per beta node: the chi nodes' mu and weight (quadrature weight * lobe).
-  struct BetaNode {
-    double tf, rho_w, mu_lo, mu_hi;
-    std::vector<double> mu, weight;
-    std::vector<double> lam;  // Lambda at the Lobatto nodes of the current degree (stride 1)
-    int n = 0;
-    double value = 0, delta = 0;  // lobe-weighted chi sum at degree n; |change| from degree n/2
-  };
   std::vector<BetaNode> nodes;
-  for (size_t p = 0; p + 1 < beta_cuts.size(); ++p) {
-    const double pa = beta_cuts[p], pb = beta_cuts[p + 1];
+  for (size_t p = 0; p + 1 < f.beta_cuts.size(); ++p) {
+    const double pa = f.beta_cuts[p], pb = f.beta_cuts[p + 1];
     for (int kb = 0; kb < kNbeta; ++kb) {
       const double beta = 0.5 * (pa + pb) + 0.5 * (pb - pa) * bx[kb];
       const double wb = 0.5 * (pb - pa) * bw[kb];
       const double cb = std::cos(beta), sb = std::sin(beta);
       BetaNode nd;
-      nd.tf = D * cb;
-      nd.rho_w = D * sb;
-      for (size_t q = 0; q + 1 < chi_cuts.size(); ++q) {
-        const double ca = chi_cuts[q], cbnd = chi_cuts[q + 1];
+      nd.tf = f.D * cb;
+      nd.rho_w = f.D * sb;
+      for (size_t q = 0; q + 1 < f.chi_cuts.size(); ++q) {
+        const double ca = f.chi_cuts[q], cbnd = f.chi_cuts[q + 1];
         for (int kc = 0; kc < kNchi; ++kc) {
           const double chi = 0.5 * (ca + cbnd) + 0.5 * (cbnd - ca) * cx[kc];
           const double wc = 0.5 * (cbnd - ca) * cw[kc];
-          const Vec3 w = normalize(xh * cb + (e1 * std::cos(chi) + e2 * std::sin(chi)) * sb);
+          const Vec3 w = normalize(f.xh * cb + (f.e1 * std::cos(chi) + f.e2 * std::sin(chi)) * sb);
           const double fl = b.lobe()->eval_theta(angle_between(w, ax));
           if (!(fl > 0)) continue;
           nd.mu.push_back(std::clamp(a_x * cb + sb * (a_1 * std::cos(chi) + a_2 * std::sin(chi)), -1.0, 1.0));
@@ -334,6 +343,14 @@ double r_phi1(const Geometry& g, const Vec3& x, double r) {
       nodes.push_back(std::move(nd));
     }
   }
+  return nodes;
+}
+
+// The chi sums of the beta nodes with Lambda interpolated in mu: degree 2 then
+// 4 for every node (a constant if mu hardly varies), then each node doubled
+// until its change is below its share of kChebTol of the total. Sum of the
+// nodes' values; 0 where the first estimate is not positive.
+double chebyshev_chi_sums(const Geometry& g, std::vector<BetaNode>& nodes, double hx) {
   auto lambda = [&](const BetaNode& nd, double mu) {
     return line_integral_layered(g, nd.tf, nd.rho_w, mu, hx, kGammaTol, 0.0).value;
   };
@@ -360,7 +377,6 @@ double r_phi1(const Geometry& g, const Vec3& x, double r) {
     nd.lam = std::move(lam);
     nd.n = n2;
   };
-  // First pass: degree 2 then 4 for every beta node (a constant if mu hardly varies).
   double est = 0;
   for (BetaNode& nd : nodes) {
     if (!(nd.mu_hi - nd.mu_lo > 1e-12)) {
@@ -378,14 +394,137 @@ double r_phi1(const Geometry& g, const Vec3& x, double r) {
     est += nd.value;
   }
   if (!(est > 0)) return 0.0;
-  // Then each node until its change is below its share of kChebTol * total.
   const double share = kChebTol * est / static_cast<double>(nodes.size());
   double sum = 0;
   for (BetaNode& nd : nodes) {
     while (nd.n > 0 && nd.n < kChebMax && nd.delta > share) refine(nd);
     sum += nd.value;
   }
-  return chi_w * sum * r / D;
+  return sum;
+}
+
+// r * phi1 at the world point x whose distance from the beam axis is r (any
+// layered medium). Directions about x^ in (beta, chi) on fixed Gauss-Legendre
+// nodes that resolve the lobe. For one beta, Lambda depends on chi only through
+// mu = dot(w, axis) (line_integral_layered), a smooth function on the interval
+// the chi nodes span: it is interpolated there at Chebyshev-Lobatto nodes of
+// degree 2, 4, 8, 16, 32 until the lobe-weighted chi sums of two successive
+// degrees agree (kChebTol of the point's total), instead of one line integral
+// per (beta, chi) node.
+double r_phi1(const Geometry& g, const Vec3& x, double r) {
+  const BeamLight& b = *g.beam;
+  if (b.is_delta()) return line_integral(g, b.direction(), x, kGammaTol, 1e-300).value;
+  const Vec3 rel = x - b.position();
+  const double D = length(rel);
+  if (!(D > 0)) return 0.0;
+  const DirectionFrame f = direction_frame(g, rel, D);
+  std::vector<BetaNode> nodes = beta_nodes(g, f);
+  const double sum = chebyshev_chi_sums(g, nodes, dot(x, g.med->density.axis));
+  return f.chi_w * sum * r / D;
+}
+
+// The azimuths in [0, 2 pi) where the ring (z, r) about the beam axis crosses
+// a layer boundary (h(phi) = h_c + R cos(phi - phi_a) = knot): phi1 has a kink
+// there (and S, T of the lines a jump). Sorted, crossings of knot pairs a hair
+// apart merged.
+std::vector<double> layer_crossings(const Geometry& g, const BeamLight& b, double z, double r) {
+  const Frame& F = b.frame();
+  const Vec3 a = g.med->density.axis;
+  const double h_c = dot(b.position() + F.w * z, a);
+  const double A1 = r * dot(F.u, a), A2 = r * dot(F.v, a), R = std::hypot(A1, A2);
+  std::vector<double> cross;
+  if (R > 0)
+    for (double hk : g.knots_h) {
+      const double c = (hk - h_c) / R;
+      if (!(std::abs(c) < 1)) continue;
+      const double pa = std::atan2(A2, A1), d = std::acos(c);
+      for (double ph : {pa + d, pa - d}) cross.push_back(ph - 2 * kPi * std::floor(ph / (2 * kPi)));
+    }
+  std::sort(cross.begin(), cross.end());
+  size_t kept = 0;  // merge crossings of knot pairs a hair apart
+  for (size_t k = 0; k < cross.size(); ++k)
+    if (kept == 0 || cross[k] - cross[kept - 1] > 1e-9) cross[kept++] = cross[k];
+  cross.resize(kept);
+  if (cross.size() > 1 && cross.back() - cross.front() > 2 * kPi - 1e-9) cross.pop_back();
+  return cross;
+}
+
+// r * phi1 averaged over the azimuth phi of x on the ring (z, r).
+double ring_average(const Geometry& g, const BeamLight& b, double z, double r) {
+  const Frame& F = b.frame();
+  auto at = [&](double ph) {
+    return r_phi1(g, b.position() + F.to_world({r * std::cos(ph), r * std::sin(ph), z}), r);
+  };
+  if (g.homogeneous) return r_phi1_homogeneous(g, z, r);
+  if (g.axisymmetric) return at(0.0);
+  // Gauss-Legendre on each arc between layer crossings.
+  const std::vector<double> cross = layer_crossings(g, b, z, r);
+  if (!cross.empty()) {
+    const double *px, *pw;
+    gauss_legendre(kNphiArc, &px, &pw);
+    double acc = 0;
+    for (size_t k = 0; k < cross.size(); ++k) {
+      const double pa = cross[k], pb = k + 1 < cross.size() ? cross[k + 1] : cross[0] + 2 * kPi;
+      for (int q = 0; q < kNphiArc; ++q) acc += 0.5 * (pb - pa) * pw[q] * at(0.5 * (pa + pb) + 0.5 * (pb - pa) * px[q]);
+    }
+    return acc / (2 * kPi);
+  }
+  // Else the trapezoid rule in phi (periodic: fast convergence) on the
+  // nested node sets of 2, 4 and kNphi = 8 points; 4 suffice where they
+  // agree with 2 to kPhiTol (near the axis, where the ring is small
+  // against the layers' variation).
+  const double s2 = at(0.0) + at(kPi);
+  const double s4 = s2 + at(0.5 * kPi) + at(1.5 * kPi);
+  if (std::abs(s4 / 4 - s2 / 2) <= kPhiTol * std::abs(s4 / 4)) return s4 / 4;
+  double s8 = s4;
+  for (int k = 1; k < kNphi; k += 2) s8 += at(2 * kPi * k / kNphi);
+  return s8 / kNphi;
+}
+
+// int dz int r phi1 dr over bin (i, j) of the grid: z panels zc, r from j dr
+// to (j + 1) dr, wp the angular width of the light (phase or beam).
+double bin_integral(const Geometry& g, const BeamLight& b, const std::vector<double>& zc, int i, int j, double dr,
+                    double wp) {
+  const double *zx, *zw, *rx, *rw;
+  gauss_legendre(kNz, &zx, &zw);
+  gauss_legendre(kNr, &rx, &rw);
+  const double r0 = j * dr, r1 = (j + 1) * dr;
+  double sum = 0;
+  for (size_t pz = 0; pz + 1 < zc.size(); ++pz) {
+    const double za = zc[pz], zb = zc[pz + 1];
+    // Small panels (a quarter of the local scale or less: 1/sigma_t and the
+    // distance from the source in z, z * wp in r) take 3 Gauss nodes
+    // instead of 4: the rule's error there is O((h/L)^6), far below the
+    // line tolerances. Only in homogeneous media, whose scales are known.
+    const bool z_small = g.homogeneous && i > 0 && (zb - za) * g.sig_t < 0.25 && zb - za < 0.25 * za;
+    const int nzq = z_small ? 3 : kNz;
+    const double *qzx = zx, *qzw = zw;
+    if (z_small) gauss_legendre(3, &qzx, &qzw);
+    for (int q = 0; q < nzq; ++q) {
+      const double z = 0.5 * (za + zb) + 0.5 * (zb - za) * qzx[q];
+      const double wz = 0.5 * (zb - za) * qzw[q];
+      // r panels: on the axis bin, geometric toward r = 0 down to the
+      // scale z * width where the scattered light concentrates.
+      std::vector<double> rc = {r0, r1};
+      if (j == 0) {
+        const int K = std::clamp(static_cast<int>(std::ceil(std::log2(dr / (z * wp)))) + 2, 2, 48);
+        rc = {0.0};
+        for (int k = K; k >= 0; --k) rc.push_back(dr * std::ldexp(1.0, -k));
+      }
+      double inner = 0;
+      for (size_t pr = 0; pr + 1 < rc.size(); ++pr) {
+        const double ra = rc[pr], rb = rc[pr + 1];
+        const bool r_small = g.homogeneous && rb - ra < 0.25 * za * wp;
+        const int nrq = r_small ? 3 : kNr;
+        const double *qrx = rx, *qrw = rw;
+        if (r_small) gauss_legendre(3, &qrx, &qrw);
+        for (int k = 0; k < nrq; ++k)
+          inner += 0.5 * (rb - ra) * qrw[k] * ring_average(g, b, z, 0.5 * (ra + rb) + 0.5 * (rb - ra) * qrx[k]);
+      }
+      sum += wz * inner;
+    }
+  }
+  return sum;
 }
 
 class SingleModel final : public PsiModel {
@@ -405,59 +544,7 @@ class SingleModel final : public PsiModel {
     const PsiGrid& pg = s.psi;
     const BeamLight& b = s.beams[pg.beam];
     const Geometry g = make_geometry(s, b);
-    const Frame& F = b.frame();
-    const double *zx, *zw, *rx, *rw;
-    gauss_legendre(kNz, &zx, &zw);
-    gauss_legendre(kNr, &rx, &rw);
     const double dz = pg.dz(), dr = pg.dr(), z0 = i * dz;
-    // r * phi1 averaged over the azimuth phi of x.
-    auto at = [&](double z, double r, double ph) {
-      return r_phi1(g, b.position() + F.to_world({r * std::cos(ph), r * std::sin(ph), z}), r);
-    };
-    auto ring = [&](double z, double r) {
-      if (g.homogeneous) return r_phi1_homogeneous(g, z, r);
-      if (g.axisymmetric) return at(z, r, 0.0);
-      // Where the ring crosses a layer boundary (h(phi) = h_c + R cos(phi -
-      // phi_a) = knot), phi1 has a kink (and S, T of the lines a jump): Gauss-
-      // Legendre on each arc between crossings.
-      const Vec3 a = s.medium.density.axis;
-      const double h_c = dot(b.position() + F.w * z, a);
-      const double A1 = r * dot(F.u, a), A2 = r * dot(F.v, a), R = std::hypot(A1, A2);
-      std::vector<double> cross;
-      if (R > 0)
-        for (double hk : g.knots_h) {
-          const double c = (hk - h_c) / R;
-          if (!(std::abs(c) < 1)) continue;
-          const double pa = std::atan2(A2, A1), d = std::acos(c);
-          for (double ph : {pa + d, pa - d}) cross.push_back(ph - 2 * kPi * std::floor(ph / (2 * kPi)));
-        }
-      std::sort(cross.begin(), cross.end());
-      size_t kept = 0;  // merge crossings of knot pairs a hair apart
-      for (size_t k = 0; k < cross.size(); ++k)
-        if (kept == 0 || cross[k] - cross[kept - 1] > 1e-9) cross[kept++] = cross[k];
-      cross.resize(kept);
-      if (cross.size() > 1 && cross.back() - cross.front() > 2 * kPi - 1e-9) cross.pop_back();
-      if (!cross.empty()) {
-        const double *px, *pw;
-        gauss_legendre(kNphiArc, &px, &pw);
-        double acc = 0;
-        for (size_t k = 0; k < cross.size(); ++k) {
-          const double pa = cross[k], pb = k + 1 < cross.size() ? cross[k + 1] : cross[0] + 2 * kPi;
-          for (int q = 0; q < kNphiArc; ++q) acc += 0.5 * (pb - pa) * pw[q] * at(z, r, 0.5 * (pa + pb) + 0.5 * (pb - pa) * px[q]);
-        }
-        return acc / (2 * kPi);
-      }
-      // Else the trapezoid rule in phi (periodic: fast convergence) on the
-      // nested node sets of 2, 4 and kNphi = 8 points; 4 suffice where they
-      // agree with 2 to kPhiTol (near the axis, where the ring is small
-      // against the layers' variation).
-      const double s2 = at(z, r, 0.0) + at(z, r, kPi);
-      const double s4 = s2 + at(z, r, 0.5 * kPi) + at(z, r, 1.5 * kPi);
-      if (std::abs(s4 / 4 - s2 / 2) <= kPhiTol * std::abs(s4 / 4)) return s4 / 4;
-      double s8 = s4;
-      for (int k = 1; k < kNphi; k += 2) s8 += at(z, r, 2 * kPi * k / kNphi);
-      return s8 / kNphi;
-    };
     // z panels: geometric toward the source in the first bin (phi1 ~ 1/|x| there).
     std::vector<double> zc = {z0, z0 + dz};
     if (i == 0) {
@@ -471,43 +558,8 @@ class SingleModel final : public PsiModel {
     parallel_for(static_cast<size_t>(pg.nr), [&](size_t jj) {
       const int j = static_cast<int>(jj);
       const double r0 = j * dr, r1 = (j + 1) * dr;
-      double sum = 0;  // int dz int r phi1 dr over the bin
-      for (size_t pz = 0; pz + 1 < zc.size(); ++pz) {
-        const double za = zc[pz], zb = zc[pz + 1];
-        // Small panels (a quarter of the local scale or less: 1/sigma_t and the
-        // distance from the source in z, z * wp in r) take 3 Gauss nodes
-        // instead of 4: the rule's error there is O((h/L)^6), far below the
-        // line tolerances. Only in homogeneous media, whose scales are known.
-        const bool z_small = g.homogeneous && i > 0 && (zb - za) * g.sig_t < 0.25 && zb - za < 0.25 * za;
-        const int nzq = z_small ? 3 : kNz;
-        const double *qzx = zx, *qzw = zw;
-        if (z_small) gauss_legendre(3, &qzx, &qzw);
-        for (int q = 0; q < nzq; ++q) {
-          const double z = 0.5 * (za + zb) + 0.5 * (zb - za) * qzx[q];
-          const double wz = 0.5 * (zb - za) * qzw[q];
-          // r panels: on the axis bin, geometric toward r = 0 down to the
-          // scale z * width where the scattered light concentrates.
-          std::vector<double> rc = {r0, r1};
-          if (j == 0) {
-            const int K = std::clamp(static_cast<int>(std::ceil(std::log2(dr / (z * wp)))) + 2, 2, 48);
-            rc = {0.0};
-            for (int k = K; k >= 0; --k) rc.push_back(dr * std::ldexp(1.0, -k));
-          }
-          double inner = 0;
-          for (size_t pr = 0; pr + 1 < rc.size(); ++pr) {
-            const double ra = rc[pr], rb = rc[pr + 1];
-            const bool r_small = g.homogeneous && rb - ra < 0.25 * za * wp;
-            const int nrq = r_small ? 3 : kNr;
-            const double *qrx = rx, *qrw = rw;
-            if (r_small) gauss_legendre(3, &qrx, &qrw);
-            for (int k = 0; k < nrq; ++k)
-              inner += 0.5 * (rb - ra) * qrw[k] * ring(z, 0.5 * (ra + rb) + 0.5 * (rb - ra) * qrx[k]);
-          }
-          sum += wz * inner;
-        }
-      }
       // V = pi (r1^2 - r0^2) dz; the azimuth contributes 2 pi.
-      row[j] = 2.0 * sum / ((r1 - r0) * (r1 + r0) * dz);
+      row[j] = 2.0 * bin_integral(g, b, zc, i, j, dr, wp) / ((r1 - r0) * (r1 + r0) * dz);
     });
   }
 };

@@ -33,8 +33,9 @@
 // (options.h rr_tail_depth / rr_tail) instead of resampled joins.
 // --join-range R: the second configuration is auto with join_thinning.h's
 // distance factor beyond R mean free paths (options.h join_range; 0 = off).
+// --vs-pt2: the second configuration is pt-2's auto (issue 15's baseline).
 //
-//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation] [--as-given] [--tail-depth D --tail F] [--join-range R]]
+//   bench_pathtracer [--scene scenes/paper_like.json] [--time 20] [--threads 2] [--guiding [--ablation] [--as-given] [--tail-depth D --tail F] [--join-range R] [--vs-pt2]]
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -139,8 +140,21 @@ void run_config(const Scene& sc, const Config& c, double seconds, uint64_t seed,
   out.train += std::stod(r.out.meta.at("pt.guide_train_s"));
 }
 
+// pt-2's auto (the estimator issue 15 was measured with): no shared pool, no
+// join thinning or distance roulette, no light guide, no resampled joins.
+Config pt2_auto() {
+  using O = pt::PathTracerOptions;
+  return auto_with("pt-2 auto", [](O& o) {
+    o.join_pool = false;
+    o.join_thinning = 0;
+    o.join_range = 0;
+    o.guide_light = O::Guiding::Off;
+    o.join_candidates = 0;
+  });
+}
+
 void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& scene, double seconds, bool ablation,
-                   bool as_given, int tail_depth, double tail, double join_range) {
+                   bool as_given, int tail_depth, double tail, double join_range, bool vs_pt2) {
   using O = pt::PathTracerOptions;
   // Today's auto against auto with resampled joins (join_resample.h: 2 joins
   // per beam drawn from 4 candidate subpaths' vertices).
@@ -153,13 +167,9 @@ void guiding_table(const std::function<Scene(const std::vector<std::string>&)>& 
     });
   if (join_range >= 0)  // --join-range: auto against auto with this distance roulette (0: off, pt-4's joins)
     configs[1] = auto_with(fmt::format("auto+join range {:g}", join_range), [&](O& o) { o.join_range = join_range; });
+  if (vs_pt2) configs[1] = pt2_auto();  // --vs-pt2: today's auto against the auto of issue 15's measurement
   if (ablation) {
-    configs.push_back(auto_with("pt-2 auto", [](O& o) {
-      o.join_pool = false;
-      o.join_thinning = 0;
-      o.guide_light = O::Guiding::Off;
-      o.join_candidates = 0;
-    }));
+    configs.push_back(pt2_auto());
     configs.push_back(auto_with("auto+cguide", [](O& o) { o.guide_camera = O::Guiding::On; }));
     configs.push_back(auto_with("auto+cguide from 2 camera passes", [](O& o) {
       o.guide_camera = O::Guiding::On;
@@ -230,6 +240,10 @@ int main(int argc, char** argv) {
   app.add_option("--join-range", join_range,
                  "With --guiding: compare auto with auto whose joins' distance roulette starts at this many mean free "
                  "paths (options.h join_range; 0 = off) instead of resampled joins");
+  bool vs_pt2 = false;
+  app.add_flag("--vs-pt2", vs_pt2,
+               "With --guiding: compare auto with pt-2's auto (no pool, thinning, distance roulette, light guide or "
+               "resampled joins: the estimator issue 15 was measured with) instead of resampled joins");
   CLI11_PARSE(app, argc, argv);
   if (guiding) {
     if (app.count("--width") == 0) width = 160;
@@ -241,7 +255,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> sets = {fmt::format("camera.width={}", width), fmt::format("camera.height={}", height)};
       sets.insert(sets.end(), extra.begin(), extra.end());
       return load_scene(scene_path, sets);
-    }, seconds, ablation, as_given, tail_depth, tail, join_range);
+    }, seconds, ablation, as_given, tail_depth, tail, join_range, vs_pt2);
     return 0;
   }
   ThreadLimit limit(threads);

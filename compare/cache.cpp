@@ -28,7 +28,7 @@ Cache::Cache(std::string dir) : dir_(std::move(dir)) {
 std::string Cache::path(const std::string& key) const { return (fs::path(dir_) / (key + ".exr")).string(); }
 
 std::pair<int, int> expected_raster(const Job& job) {
-  if (job.kind == "image") {
+  if (job.kind == OutputKind::Image) {
     const json& c = job.scene.at("camera");
     return {c.at("width").get<int>(), c.at("height").get<int>()};
   }

@@ -33,7 +33,7 @@ const std::vector<std::string>& result_columns() {
 
 namespace {
 
-std::string output_name(const Row& r) { return fmt::format("{}_{}_{}.exr", r.kind, r.method, r.budget); }
+std::string output_name(const Row& r) { return fmt::format("{}_{}_{}.exr", to_string(r.kind), r.method, r.budget); }
 
 // Places the cache file at dst: a hard link when the file system allows (no
 // copy of large references), else a copy; atomically either way.
@@ -88,7 +88,7 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
   const auto* rv = ro.channel_index(ch + ".var") >= 0 ? &ro.channel(ch + ".var") : nullptr;
   Metrics m = compute_metrics(xo.channel(ch), xv, ro.channel(ch), rv, region, plan.metrics,
                               {variance_dof_of(xo), variance_dof_of(ro)});
-  if (row.kind == "image") m.flip = image_flip(xo.channel(ch), ro.channel(ch), ro.width, ro.height);
+  if (row.kind == OutputKind::Image) m.flip = image_flip(xo.channel(ch), ro.channel(ch), ro.width, ro.height);
   const std::string dir = "configs/" + row.config_id + "/";
   json r = row_columns_json(row);
   r.update({{"region", region.description},
@@ -96,7 +96,7 @@ json result_row(const Plan& plan, const Row& row, const CachedResult& x, const C
             {"preprocess_s", x.preprocess_seconds},
             {"reference_time_s", ref.run_seconds + ref.preprocess_seconds},
             {"output", dir + output_name(row)},
-            {"reference_output", dir + row.kind + "_reference.exr"},
+            {"reference_output", dir + to_string(row.kind) + "_reference.exr"},
             {"seed", row.seed ? json(row.seed) : json(nullptr)},
             {"samples_done", x.samples_done},
             {"timing_repeats", x.timing_repeats},
@@ -187,8 +187,8 @@ CollectReport collect(const Plan& plan, const Cache& cache, const std::string& o
     if (it == refs.end()) it = refs.emplace(keys, load_reference(plan, cache, keys, &ref_missing[keys])).first;
     return it->second;
   };
-  auto write_ref = [&](const std::vector<std::string>& keys, const std::string& config_id, const std::string& kind) {
-    const std::string dst = (fs::path(out_dir) / "configs" / config_id / (kind + "_reference.exr")).string();
+  auto write_ref = [&](const std::vector<std::string>& keys, const std::string& config_id, OutputKind kind) {
+    const std::string dst = (fs::path(out_dir) / "configs" / config_id / (std::string(to_string(kind)) + "_reference.exr")).string();
     if (keys.size() == 1) place(cache.path(keys.front()), dst);
     else write_exr(dst, get_ref(keys)->out);
   };

@@ -79,7 +79,7 @@ Scene verify_job_key(const Job& job, const MethodRegistry& reg) {
   // another job's key and poison the cache for every later run.
   if (!is_key(job.key)) throw InputError(fmt::format("job key '{}' is not 32 hex digits", job.key));
   const Scene scene = parse_scene(job.scene, "job " + job.key, job.base_dir);
-  if (expected_key(job, reg) != job.key)
+  if (expected_key(job, reg, scene) != job.key)
     throw InputError(fmt::format("job {}: the key does not match the job's content (an edited plan, or one made "
                                  "by another version): make the plan again", job.key));
   return scene;
@@ -157,7 +157,7 @@ ExecReport run_jobs(const std::vector<Job>& jobs, const MethodRegistry& reg, con
   std::map<std::string, Rate> seen;
   double seen_total = 0;
   std::vector<uint8_t> finished(todo.size(), 0);
-  auto klass = [](const Job& j) { return j.kind + "/" + j.method; };
+  auto klass = [](const Job& j) { return std::string(to_string(j.kind)) + "/" + j.method; };
   auto expected = [&](const Job& j, double mean_all) {
     const auto it = seen.find(klass(j));
     if (it == seen.end()) return mean_all;

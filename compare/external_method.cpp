@@ -94,13 +94,13 @@ double meta_seconds(const Image& img, const std::string& key) {
 
 class ExternalMethod final : public Method {
  public:
-  ExternalMethod(ExternalSpec s, std::string kind) : s_(std::move(s)), kind_(std::move(kind)) {
+  ExternalMethod(ExternalSpec s, OutputKind kind) : s_(std::move(s)), kind_(kind) {
     std::string argv;
     for (const auto& a : s_.command) argv += a + '\0';
     version_ = "ext-" + s_.version + "-" + hash_hex(argv + s_.channel).substr(0, 12);
   }
   std::string name() const override { return s_.name; }
-  bool produces_psi() const override { return kind_ == "psi"; }
+  bool produces_psi() const override { return kind_ == OutputKind::Psi; }
   bool deterministic() const override { return s_.deterministic; }
   std::string version() const override { return version_; }
 
@@ -130,7 +130,7 @@ class ExternalMethod final : public Method {
       v = replace_all(v, "{budget}", std::to_string(st.samples));
       v = replace_all(v, "{seed}", std::to_string(st.seed));
       v = replace_all(v, "{threads}", std::to_string(st.threads > 0 ? st.threads : ThreadLimit::hardware_threads()));
-      args.push_back(replace_all(v, "{kind}", kind_));
+      args.push_back(replace_all(v, "{kind}", to_string(kind_)));
     }
     const auto t0 = std::chrono::steady_clock::now();
     const auto started = fs::file_time_type::clock::now();
@@ -270,14 +270,15 @@ class ExternalMethod final : public Method {
   }
 
   ExternalSpec s_;
-  std::string kind_, version_;
+  OutputKind kind_;
+  std::string version_;
   mutable std::once_flag startup_once_;
   mutable Startup startup_;
 };
 
 }  // namespace
 
-std::shared_ptr<const Method> make_external_method(const ExternalSpec& spec, const std::string& kind) {
+std::shared_ptr<const Method> make_external_method(const ExternalSpec& spec, OutputKind kind) {
   return std::make_shared<ExternalMethod>(spec, kind);
 }
 

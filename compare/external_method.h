@@ -23,6 +23,7 @@
 
 #include "core/estimator.h"
 #include "core/scene/json_fields.h"
+#include "vocabulary.h"
 
 namespace bs::cmp {
 
@@ -47,6 +48,6 @@ ExternalSpec parse_external(const Fields& f, const std::string& base_dir);
 // plan keeps so that parse_external gives the same spec on any machine.
 nlohmann::json external_json(const ExternalSpec& spec);
 
-std::shared_ptr<const Method> make_external_method(const ExternalSpec& spec, const std::string& kind);
+std::shared_ptr<const Method> make_external_method(const ExternalSpec& spec, OutputKind kind);
 
 }  // namespace bs::cmp

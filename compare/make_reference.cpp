@@ -37,6 +37,9 @@ json reference_sweep(const ReferenceOptions& o) {
 
 int make_reference(const ReferenceOptions& o, const Cache& cache, const ExecOptions& ex, const std::string& command) {
   if (o.chunk_budget == 0) throw InputError("compare reference: give --chunk-budget (spp or photons per chunk)");
+  const auto parsed = output_kind_from(o.kind);
+  if (!parsed) throw InputError(fmt::format("compare reference: --kind {}: must be image or psi", o.kind));
+  const OutputKind kind = *parsed;
   check_writable(o.out);
   const json j = reference_sweep(o);
   const Sweep s = parse_sweep(j, "compare reference", fs::current_path().string(), default_registry());
@@ -55,9 +58,9 @@ int make_reference(const ReferenceOptions& o, const Cache& cache, const ExecOpti
   auto ref = load_reference(run.plan, cache, pr.keys);
   if (!ref) throw std::runtime_error("compare reference: a chunk vanished from the cache " + cache.dir());
   Image& img = ref->out;
-  const std::string ch = value_channel(o.kind);
-  const Region region = make_region(o.kind, img.width, img.height, s.metrics, psi_dr_of(img));
-  const double nf = reference_noise_floor(o.kind, img.width, img.height, img.channel(ch),
+  const std::string ch = value_channel(kind);
+  const Region region = make_region(kind, img.width, img.height, s.metrics, psi_dr_of(img));
+  const double nf = reference_noise_floor(kind, img.width, img.height, img.channel(ch),
                                           img.channel_index(ch + ".var") < 0 ? nullptr : &img.channel(ch + ".var"),
                                           s.metrics, psi_dr_of(img));
   img.meta["reference_noise_floor"] = fmt::format("{:.9g}", nf);

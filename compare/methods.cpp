@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <optional>
+#include <stdexcept>
+
 #include "core/util/error.h"
 #include "core/scene/json_fields.h"
 #include "core/method_description.h"
@@ -24,30 +27,30 @@
 namespace bs::cmp {
 
 void MethodRegistry::add(MethodEntry e) {
-  const std::string k = e.kind + "/" + e.name;
-  entries_[k] = std::move(e);
+  auto k = std::make_pair(e.kind, e.name);
+  entries_[std::move(k)] = std::move(e);
 }
 
-const MethodEntry* MethodRegistry::find(const std::string& kind, const std::string& name) const {
-  const auto it = entries_.find(kind + "/" + name);
+const MethodEntry* MethodRegistry::find(OutputKind kind, const std::string& name) const {
+  const auto it = entries_.find({kind, name});
   return it == entries_.end() ? nullptr : &it->second;
 }
 
-const MethodEntry& MethodRegistry::get(const std::string& kind, const std::string& name) const {
+const MethodEntry& MethodRegistry::get(OutputKind kind, const std::string& name) const {
   if (const MethodEntry* e = find(kind, name)) return *e;
   std::string known;
   for (const auto& n : names(kind)) known += (known.empty() ? "" : ", ") + n;
-  throw InputError(fmt::format("method '{}' does not exist for kind '{}' in this build (available: {})", name, kind,
+  throw InputError(fmt::format("method '{}' does not exist for kind '{}' in this build (available: {})", name, to_string(kind),
                                known.empty() ? "none" : known));
 }
 
-std::shared_ptr<const Method> MethodRegistry::instance(const std::string& kind, const std::string& name,
+std::shared_ptr<const Method> MethodRegistry::instance(OutputKind kind, const std::string& name,
                                                        const nlohmann::json& options) const {
   const MethodEntry& e = get(kind, name);
   const bool defaults = options.is_null() || options.empty();
   if (!defaults && !e.make_with) throw InputError(fmt::format("method '{}' takes no options", name));
   std::lock_guard<std::mutex> lock(mu_);
-  std::string key = kind + "/" + name;
+  std::string key = std::string(to_string(kind)) + "/" + name;
   if (!defaults) {
     key += '/';
     key += options.dump();
@@ -57,16 +60,14 @@ std::shared_ptr<const Method> MethodRegistry::instance(const std::string& kind, 
   return slot;
 }
 
-std::vector<std::string> MethodRegistry::names(const std::string& kind) const {
+std::vector<std::string> MethodRegistry::names(OutputKind kind) const {
   std::vector<std::string> out;
   for (const auto& [k, e] : entries_)
     if (e.kind == kind) out.push_back(e.name);
   return out;
 }
 
-std::string value_channel(const std::string& kind) {
-  return output_kind_from(kind) == OutputKind::Psi ? "psi" : "medium";
-}
+std::string value_channel(OutputKind kind) { return kind == OutputKind::Psi ? "psi" : "medium"; }
 
 namespace {
 
@@ -74,7 +75,9 @@ namespace {
 // never reads (out of the cache key) and its options.
 [[maybe_unused]] void add_description(MethodRegistry& r, const MethodDescription& d) {
   for (const MethodKind& k : d.kinds) {
-    r.add({k.kind, d.name, k.budget_unit, k.budget_field, k.default_budget, k.ignored_scene_blocks,
+    const auto kind = output_kind_from(k.kind);
+    if (!kind) throw std::logic_error(fmt::format("method {} describes an unknown kind '{}'", d.name, k.kind));
+    r.add({*kind, d.name, k.budget_unit, k.budget_field, k.default_budget, k.ignored_scene_blocks,
            [make = k.make] { return make(nlohmann::json::object()); }, k.max_budget, d.options,
            d.options ? k.make : nullptr});
   }
@@ -109,12 +112,13 @@ std::unique_ptr<MethodRegistry> registry_for(const nlohmann::json& sweep, const 
     if (!f.has("kinds") || !f.raw("kinds").is_array() || f.raw("kinds").empty())
       f.fail("kinds", "an outside method must list the kinds it produces: [\"image\"], [\"psi\"] or both");
     for (const auto& k : f.raw("kinds")) {
-      const std::string kind = k.is_string() ? k.get<std::string>() : "";
-      if (!output_kind_from(kind)) f.fail("kinds", "entries must be \"image\" or \"psi\"");
+      const auto parsed = k.is_string() ? output_kind_from(k.get<std::string>()) : std::nullopt;
+      if (!parsed) f.fail("kinds", "entries must be \"image\" or \"psi\"");
+      const OutputKind kind = *parsed;
       if (r->find(kind, spec.name))  // a built-in method, or this one listed twice
-        f.fail("name", fmt::format("'{}' already names a {} method", spec.name, kind));
+        f.fail("name", fmt::format("'{}' already names a {} method", spec.name, to_string(kind)));
       // Like the built-in methods: a camera change does not recompute Psi, nor a grid change an image.
-      r->add({kind, spec.name, spec.budget_unit, "", 0, {kind == "psi" ? "camera" : "psi"},
+      r->add({kind, spec.name, spec.budget_unit, "", 0, {kind == OutputKind::Psi ? "camera" : "psi"},
               [spec, kind] { return make_external_method(spec, kind); }, 0, nullptr, nullptr});
     }
   }

@@ -13,17 +13,19 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "compare/vocabulary.h"
 #include "core/estimator.h"
 #include "core/scene/json_fields.h"
 
 namespace bs::cmp {
 
 struct MethodEntry {
-  std::string kind;         // "image" | "psi"
+  OutputKind kind = OutputKind::Image;
   std::string name;         // as in sweep files and results rows
   std::string budget_unit;  // "spp" | "photons" | "steps" | "axis_samples"
   // Scene field the budget is written to (e.g. "narrowbeam.steps"), so the
@@ -48,23 +50,23 @@ struct MethodEntry {
 class MethodRegistry {
  public:
   void add(MethodEntry e);
-  const MethodEntry* find(const std::string& kind, const std::string& name) const;
+  const MethodEntry* find(OutputKind kind, const std::string& name) const;
   // Throws InputError naming the methods that exist for `kind`.
-  const MethodEntry& get(const std::string& kind, const std::string& name) const;
+  const MethodEntry& get(OutputKind kind, const std::string& name) const;
   // One shared instance per entry and options record (Method::run is const
   // and thread-safe); options null or {} = the defaults (make()).
-  std::shared_ptr<const Method> instance(const std::string& kind, const std::string& name,
+  std::shared_ptr<const Method> instance(OutputKind kind, const std::string& name,
                                          const nlohmann::json& options = nullptr) const;
-  std::vector<std::string> names(const std::string& kind) const;
+  std::vector<std::string> names(OutputKind kind) const;
 
  private:
-  std::map<std::string, MethodEntry> entries_;  // key "kind/name"
+  std::map<std::pair<OutputKind, std::string>, MethodEntry> entries_;
   mutable std::map<std::string, std::shared_ptr<const Method>> instances_;
   mutable std::mutex mu_;
 };
 
 // The value channel each kind is scored on.
-std::string value_channel(const std::string& kind);
+std::string value_channel(OutputKind kind);
 
 // The real methods, for whichever libraries were linked into this build.
 const MethodRegistry& default_registry();

@@ -10,10 +10,10 @@
 
 namespace bs::cmp {
 
-Region make_region(const std::string& kind, int width, int height, const MetricsSpec& m, double dr) {
+Region make_region(OutputKind kind, int width, int height, const MetricsSpec& m, double dr) {
   Region r;
   r.mask.assign(static_cast<size_t>(width) * height, 1);
-  if (kind != "psi") {
+  if (kind != OutputKind::Psi) {
     r.description = "all pixels";
     return r;
   }
@@ -103,7 +103,7 @@ double variance_dof_of(const Image& out) {
   }
 }
 
-double reference_noise_floor(const std::string& kind, int width, int height, const std::vector<float>& value,
+double reference_noise_floor(OutputKind kind, int width, int height, const std::vector<float>& value,
                              const std::vector<float>* var, const MetricsSpec& m, double dr) {
   if (!var) return std::numeric_limits<double>::infinity();
   return compute_metrics(value, nullptr, value, var, make_region(kind, width, height, m, dr), m).noise_floor;

@@ -86,6 +86,7 @@
 #include "flip.h"
 #include "core/scene/scene.h"
 #include "sweep.h"
+#include "vocabulary.h"
 
 namespace bs::cmp {
 
@@ -100,7 +101,7 @@ struct Region {
 // resolves the singularity, not by the physics compared. dr is the Psi grid's
 // r bin width (length units; psi_dr_of reads it from an output), needed by
 // the radius rule only (without it the radius rule leaves out one bin).
-Region make_region(const std::string& kind, int width, int height, const MetricsSpec& m, double dr = 0);
+Region make_region(OutputKind kind, int width, int height, const MetricsSpec& m, double dr = 0);
 
 // The r bin width of a Psi output, from its "scene" metadata (psi.r_max /
 // psi.nr); 0 when the output does not say.
@@ -150,7 +151,7 @@ double variance_dof_of(const Image& out);
 // A reference's own noise floor over the metric region of its kind (what an
 // exact method would score as rel_rms), from its value plane and variance
 // plane; +inf without a variance plane. What target-noise references aim at.
-double reference_noise_floor(const std::string& kind, int width, int height, const std::vector<float>& value,
+double reference_noise_floor(OutputKind kind, int width, int height, const std::vector<float>& value,
                              const std::vector<float>* var, const MetricsSpec& m, double dr = 0);
 
 // The metrics as the fields of a results row (docs/compare-output.md):

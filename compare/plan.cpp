@@ -21,7 +21,7 @@ namespace bs::cmp {
 using nlohmann::json;
 
 std::string Job::label() const {
-  std::string s = fmt::format("{} {} {}", to_string(role), kind, method);
+  std::string s = fmt::format("{} {} {}", to_string(role), to_string(kind), method);
   if (budget) s += fmt::format(" {}={}", budget_unit, budget);
   if (chunk >= 0) s += fmt::format(" chunk {}", chunk);
   if (!options.is_null()) s += " options=" + options.dump();
@@ -58,17 +58,18 @@ std::vector<std::string> mesh_files(const json& scene) {
   return out;
 }
 
-std::string cache_key(const Job& job, const MethodEntry& e, FileHashes& hashes) {
+// files: the OBJ files the job renders, resolved.
+std::string cache_key(const Job& job, const MethodEntry& e, const std::vector<std::string>& files, FileHashes& hashes) {
   json s = job.scene;
   s.erase("name");
   s.erase("description");
   for (const auto& b : e.ignored_scene_blocks) s.erase(b);
-  json files = json::object();
+  json hashed = json::object();
   if (s.contains("geometry"))
-    for (const auto& f : mesh_files(s)) files[f] = hashes.of(f);
+    for (const auto& f : files) hashed[f] = hashes.of(f);
   json k = {{"format", kCacheFormat}, {"kind", job.kind},       {"method", job.method},
             {"method_version", job.method_version},             {"budget", job.budget},
-            {"samples", job.samples},   {"scene", s},           {"files", files}};
+            {"samples", job.samples},   {"scene", s},           {"files", hashed}};
   if (!job.deterministic) k["seed"] = job.seed;
   if (!job.options.is_null()) k["options"] = job.options;  // absent for the defaults: their keys stay
   return hash_json(k);
@@ -76,9 +77,15 @@ std::string cache_key(const Job& job, const MethodEntry& e, FileHashes& hashes) 
 
 }  // namespace
 
-std::string expected_key(const Job& job, const MethodRegistry& reg) {
+std::string expected_key(const Job& job, const MethodRegistry& reg, const Scene& scene) {
+  // The files as the parsed scene resolved them (against job.base_dir), the
+  // ones the method will read, not the job's text: a plan from elsewhere may
+  // name an OBJ by a relative path.
+  std::vector<std::string> files;
+  for (const auto& shape : scene.shapes)
+    if (shape.kind == ShapeSpec::Kind::Mesh) files.push_back(shape.file);
   FileHashes hashes;
-  return cache_key(job, reg.get(job.kind, job.method), hashes);
+  return cache_key(job, reg.get(job.kind, job.method), files, hashes);
 }
 
 bool is_key(const std::string& k) {
@@ -113,14 +120,14 @@ struct ReferencePlan {
 class Planner {
  public:
   Planner(const Sweep& s, const MethodRegistry& reg, const ReferenceProbe* probe) : s_(s), reg_(reg), probe_(probe) {}
-  Job job(JobRole role, const std::string& kind, const std::string& method, uint64_t budget, uint64_t seed,
+  Job job(JobRole role, OutputKind kind, const std::string& method, uint64_t budget, uint64_t seed,
           const Config& cfg, const json& options = nullptr);
-  ReferencePlan reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg);
+  ReferencePlan reference(const ReferenceSpec& r, OutputKind kind, const Config& cfg);
 
  private:
   uint64_t scene_budget(const MethodEntry& e, const Config& cfg) const;
   void check_budget_field(const MethodEntry& e, uint64_t budget, const Config& cfg);
-  ReferencePlan chunked_reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg);
+  ReferencePlan chunked_reference(const ReferenceSpec& r, OutputKind kind, const Config& cfg);
 
   const Sweep& s_;
   const MethodRegistry& reg_;
@@ -148,7 +155,7 @@ void Planner::check_budget_field(const MethodEntry& e, uint64_t budget, const Co
   (void)parse_scene(s_.base_scene, cfg.scene.source, s_.base_dir, ov);
 }
 
-Job Planner::job(JobRole role, const std::string& kind, const std::string& method, uint64_t budget,
+Job Planner::job(JobRole role, OutputKind kind, const std::string& method, uint64_t budget,
                  uint64_t seed, const Config& cfg, const json& options) {
   const MethodEntry& e = reg_.get(kind, method);
   const auto m = reg_.instance(kind, method, options);
@@ -175,11 +182,11 @@ Job Planner::job(JobRole role, const std::string& kind, const std::string& metho
   }
   j.budget = budget;
   j.configs = {cfg.id};
-  j.key = cache_key(j, e, hashes_);
+  j.key = cache_key(j, e, j.scene.contains("geometry") ? mesh_files(j.scene) : std::vector<std::string>{}, hashes_);
   return j;
 }
 
-ReferencePlan Planner::reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg) {
+ReferencePlan Planner::reference(const ReferenceSpec& r, OutputKind kind, const Config& cfg) {
   if (r.chunked()) return chunked_reference(r, kind, cfg);
   ReferencePlan out;
   Job rj = job(JobRole::Reference, kind, r.method, r.budget, r.seed, cfg);
@@ -193,7 +200,7 @@ ReferencePlan Planner::reference(const ReferenceSpec& r, const std::string& kind
   return out;
 }
 
-ReferencePlan Planner::chunked_reference(const ReferenceSpec& r, const std::string& kind, const Config& cfg) {
+ReferencePlan Planner::chunked_reference(const ReferenceSpec& r, OutputKind kind, const Config& cfg) {
   ReferencePlan out;
   const auto chunk = [&](uint64_t k) {
     Job j = job(JobRole::Reference, kind, r.method, r.budget, chunk_seed(r.seed, k), cfg);
@@ -249,7 +256,7 @@ Plan make_plan(const Sweep& s, const std::vector<Config>& configs, const MethodR
     for (const auto& kind : s.kinds) {
       const auto ref = s.reference.find(kind);
       if (ref == s.reference.end()) continue;  // no method of this kind
-      if (kind == "image" && !cfg.scene.camera)
+      if (kind == OutputKind::Image && !cfg.scene.camera)
         throw InputError(fmt::format("{}: {}: kind 'image' needs a camera in the scene", s.file, cfg.id));
       ReferencePlan rp = planner.reference(ref->second, kind, cfg);
       std::vector<std::string> ref_keys;
@@ -373,6 +380,7 @@ namespace {
 // A plan file comes from elsewhere (another user, a cluster's shared folder):
 // every key, id and name that becomes a file name or a script word is checked
 // against its format before anything uses it.
+// (Kinds and roles are checked by their readers, vocabulary.h.)
 void check_plan_names(const Plan& p, const std::string& source) {
   auto bad = [&](const std::string& what, const std::string& v) {
     throw InputError(fmt::format("{}: {} '{}' is not of its format{}", source, what, v,
@@ -383,14 +391,12 @@ void check_plan_names(const Plan& p, const std::string& source) {
   for (const auto& jb : p.jobs) {
     if (!is_key(jb.key)) bad("job key", jb.key);
     if (!is_safe_name(jb.method)) bad("method name", jb.method);
-    if (!output_kind_from(jb.kind)) bad("kind", jb.kind);
     if (!jb.options.is_null() && (!jb.options.is_object() || jb.options.empty())) bad("job options", jb.options.dump());
     for (const auto& c : jb.configs)
       if (!is_config_id(c)) bad("config id", c);
   }
   for (const auto& r : p.references) {
     if (!is_config_id(r.config_id)) bad("config id", r.config_id);
-    if (!output_kind_from(r.kind)) bad("kind", r.kind);
     if (r.keys.empty()) bad("reference keys", "");
     for (const auto& k : r.keys)
       if (!is_key(k) || !p.job_index.count(k)) bad("reference key", k);
@@ -403,7 +409,6 @@ void check_plan_names(const Plan& p, const std::string& source) {
       if (!is_key(k) || !p.job_index.count(k)) bad("row ref_keys entry", k);
     if (!r.ref_keys.empty() && r.ref_keys.front() != r.ref_key) bad("row ref_keys (not led by ref_key)", r.ref_key);
     if (!is_safe_name(r.method)) bad("method name", r.method);
-    if (!output_kind_from(r.kind)) bad("kind", r.kind);
   }
   const std::string name = p.sweep.value("name", "");
   if (!is_safe_name(name)) bad("sweep name", name);

@@ -33,7 +33,7 @@ inline constexpr int kCacheFormat = 1;
 struct Job {
   std::string key;
   JobRole role = JobRole::Method;
-  std::string kind;         // "image" | "psi"
+  OutputKind kind = OutputKind::Image;
   std::string method;
   std::string method_version;
   std::string budget_unit;
@@ -54,7 +54,8 @@ struct Job {
 struct Row {
   std::string config_id;
   nlohmann::json params;
-  std::string kind, method, budget_unit;
+  OutputKind kind = OutputKind::Image;
+  std::string method, budget_unit;
   uint64_t budget = 0, seed = 0;
   std::string job_key, ref_key;
   // Every chunk of the reference (reference_chunks.h), ref_key first; one
@@ -94,7 +95,9 @@ class ReferenceProbe {
 // keys of its chunks. Listed even for a sweep without methods (references
 // only), so collect can write every reference.
 struct PlannedReference {
-  std::string config_id, kind, label;
+  std::string config_id;
+  OutputKind kind = OutputKind::Image;
+  std::string label;
   std::vector<std::string> keys;
 };
 
@@ -123,8 +126,8 @@ nlohmann::json job_to_json(const Job& j);
 
 // The key a job's content gives (what make_plan computed): run-job checks a
 // plan's key against it, so an edited plan cannot store a result under
-// another job's key.
-std::string expected_key(const Job& job, const MethodRegistry& reg);
+// another job's key. scene: the job's scene as parsed (its OBJ files resolved).
+std::string expected_key(const Job& job, const MethodRegistry& reg, const Scene& scene);
 bool is_key(const std::string& k);          // 32 lowercase hex digits
 bool is_config_id(const std::string& id);   // "c<index>-<8 hex digits>"
 // Sweep, method and output names: [A-Za-z0-9_.+-], 1-64 characters, not "." or

@@ -32,8 +32,8 @@ double val(const json& v) { return v.is_number() ? v.get<double>() : std::nan(""
 
 }  // namespace
 
-DriftTest drift_test(const Image& now, const Image& base, const std::string& kind, bool correlated_bins) {
-  const std::string ch = kind == "psi" ? "psi" : "medium";
+DriftTest drift_test(const Image& now, const Image& base, OutputKind kind, bool correlated_bins) {
+  const std::string ch = value_channel(kind);
   DriftTest t;
   if (now.width != base.width || now.height != base.height) {
     t.pass = false;
@@ -115,7 +115,7 @@ std::vector<Finding> compare_with_baseline(const json& baseline, const std::stri
     }
     const Image base = read_exr((fs::path(baseline_dir) / b.at("file").get<std::string>()).string());
     const Image cur = read_exr((fs::path(out_dir) / match->at("reference_output").get<std::string>()).string());
-    const DriftTest t = drift_test(cur, base, b.at("kind").get<std::string>(), b.at("kind") == "psi");
+    const DriftTest t = drift_test(cur, base, b.at("kind").get<OutputKind>(), b.at("kind") == "psi");
     if (!t.pass)
       f.push_back({true, fmt::format("{}: ground truth drifted: worst |z| {:.2f}, |z| of the sum {:.2f}, threshold {:.2f} "
                                      "over {} elements", label, t.worst_z, t.sum_z, t.threshold, t.tested)});
@@ -145,7 +145,7 @@ std::vector<std::string> write_baseline(const json& old_baseline, const std::str
     const std::string file = sub + "/" + ref_id + "_reference.exr";
     // Only the scored channel and its variance: baselines live in the repository.
     const Image full = read_exr((fs::path(out_dir) / r.at("reference_output").get<std::string>()).string());
-    const std::string ch = r.at("kind") == "psi" ? "psi" : "medium";
+    const std::string ch = value_channel(r.at("kind").get<OutputKind>());
     Image slim(full.width, full.height);
     slim.meta = full.meta;
     // The repository is read on other machines: no folder of this one in it.

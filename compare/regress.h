@@ -45,7 +45,7 @@ struct DriftTest {
   bool pass = true;
 };
 // Reference drift test of a new reference against the baseline one.
-DriftTest drift_test(const Image& now, const Image& base, const std::string& kind, bool correlated_bins);
+DriftTest drift_test(const Image& now, const Image& base, OutputKind kind, bool correlated_bins);
 
 std::vector<Finding> compare_with_baseline(const nlohmann::json& baseline, const std::string& baseline_dir,
                                            const nlohmann::json& table, const std::string& out_dir);

@@ -24,13 +24,13 @@ std::string channel_list(const Image& img) {
 
 // The scene blocks a kind's values depend on: method settings (narrowbeam)
 // and the other kind's raster never change the reference.
-json physical_scene(const Image& img, const std::string& kind) {
+json physical_scene(const Image& img, OutputKind kind) {
   const auto it = img.meta.find("scene");
   if (it == img.meta.end()) return nullptr;
   json j = json::parse(it->second, nullptr, false);
   if (!j.is_object()) return nullptr;
   j.erase("narrowbeam");
-  j.erase(kind == "psi" ? "camera" : "psi");
+  j.erase(kind == OutputKind::Psi ? "camera" : "psi");
   return j;
 }
 
@@ -38,20 +38,24 @@ json physical_scene(const Image& img, const std::string& kind) {
 
 Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) {
   Score s;
-  s.kind = o.kind.empty() ? (ref.channel_index("psi") >= 0 ? "psi" : "image") : o.kind;
-  if (s.kind != "image" && s.kind != "psi")
-    throw InputError(fmt::format("--kind {}: must be image or psi", s.kind));
+  if (o.kind.empty()) {
+    s.kind = ref.channel_index("psi") >= 0 ? OutputKind::Psi : OutputKind::Image;
+  } else if (const auto k = output_kind_from(o.kind)) {
+    s.kind = *k;
+  } else {
+    throw InputError(fmt::format("--kind {}: must be image or psi", o.kind));
+  }
   s.ref_channel = value_channel(s.kind);
   s.cand_channel = o.channel.empty() ? s.ref_channel : o.channel;
   if (ref.channel_index(s.ref_channel) < 0)
-    throw InputError(fmt::format("the reference has no channel '{}' for kind {} (it has: {})", s.ref_channel, s.kind,
+    throw InputError(fmt::format("the reference has no channel '{}' for kind {} (it has: {})", s.ref_channel, to_string(s.kind),
                                  channel_list(ref)));
   if (cand.channel_index(s.cand_channel) < 0)
     throw InputError(fmt::format("the candidate has no channel '{}' (it has: {}); name its value channel with --channel",
                                  s.cand_channel, channel_list(cand)));
   if (cand.width != ref.width || cand.height != ref.height)
     throw InputError(fmt::format("the candidate is {} x {}, the reference {} x {}{}", cand.width, cand.height, ref.width,
-                                 ref.height, s.kind == "psi" ? " (nr columns x nz rows)" : " (camera pixels)"));
+                                 ref.height, s.kind == OutputKind::Psi ? " (nr columns x nz rows)" : " (camera pixels)"));
   const std::string rvar = s.ref_channel + ".var", cvar = s.cand_channel + ".var";
   s.ref_has_var = ref.channel_index(rvar) >= 0;
   s.cand_has_var = cand.channel_index(cvar) >= 0;
@@ -70,7 +74,7 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
   const std::vector<float>* rv = s.ref_has_var ? &ref.channel(rvar) : nullptr;
   s.m = compute_metrics(x, xv, r, rv, s.region, o.metrics, {variance_dof_of(cand), variance_dof_of(ref)});
   std::optional<FlipResult> flip;
-  if (s.kind == "image") {
+  if (s.kind == OutputKind::Image) {
     flip = image_flip_map(x, r, ref.width, ref.height);
     if (flip) s.m.flip = flip->mean;
   }
@@ -94,7 +98,7 @@ Score score_outputs(const Image& ref, const Image& cand, const ScoreOptions& o) 
     z[i] = v > 0 ? static_cast<float>(d / std::sqrt(v)) : 0.0f;
   }
   if (flip) s.maps.add_channel("flip") = std::move(flip->map);  // the HDR-FLIP map, in [0, 1]
-  s.maps.meta["kind"] = s.kind;
+  s.maps.meta["kind"] = to_string(s.kind);
   s.maps.meta["region"] = s.region.description;
   s.maps.meta["score"] = score_json(s, o).dump();
   return s;

@@ -27,7 +27,8 @@ struct ScoreOptions {
 };
 
 struct Score {
-  std::string kind, ref_channel, cand_channel;
+  OutputKind kind = OutputKind::Image;
+  std::string ref_channel, cand_channel;
   Region region;
   Metrics m;
   bool ref_has_var = false, cand_has_var = false;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <optional>
+#include <set>
 
 #include "core/util/error.h"
 #include "core/util/fileio.h"
@@ -70,17 +71,23 @@ Axis parse_axis(const Fields& f) {
   return a;
 }
 
+// One entry of a "kinds" list.
+OutputKind parse_kind(const Fields& f, const char* field, const json& k) {
+  const auto kind = k.is_string() ? output_kind_from(k.get<std::string>()) : std::nullopt;
+  if (!kind) f.fail(field, "entries must be \"image\" or \"psi\"");
+  return *kind;
+}
+
 // The kinds a method entry runs for: its "kinds", else every sweep kind the
 // method exists for.
-std::vector<std::string> parse_method_kinds(const Fields& f, const std::string& method,
-                                            const std::vector<std::string>& sweep_kinds, const MethodRegistry& reg) {
-  std::vector<std::string> out;
+std::vector<OutputKind> parse_method_kinds(const Fields& f, const std::string& method,
+                                           const std::vector<OutputKind>& sweep_kinds, const MethodRegistry& reg) {
+  std::vector<OutputKind> out;
   if (f.has("kinds")) {
     for (const auto& k : f.array("kinds")) {
-      if (!k.is_string() || std::find(output_kind_names().begin(), output_kind_names().end(), k.get<std::string>()) == output_kind_names().end())
-        f.fail("kinds", "entries must be \"image\" or \"psi\"");
-      reg.get(k.get<std::string>(), method);  // throws InputError if absent
-      out.push_back(k.get<std::string>());
+      const OutputKind kind = parse_kind(f, "kinds", k);
+      reg.get(kind, method);  // throws InputError if absent
+      out.push_back(kind);
     }
     return out;
   }
@@ -88,7 +95,7 @@ std::vector<std::string> parse_method_kinds(const Fields& f, const std::string& 
     if (reg.find(k, method)) out.push_back(k);
   if (out.empty()) {
     try {
-      reg.get(sweep_kinds.empty() ? "image" : sweep_kinds.front(), method);
+      reg.get(sweep_kinds.empty() ? OutputKind::Image : sweep_kinds.front(), method);
     } catch (const InputError& e) {
       f.fail("name", e.what());
     }
@@ -98,22 +105,23 @@ std::vector<std::string> parse_method_kinds(const Fields& f, const std::string& 
 
 // "budgets": one list for every kind, or a list per kind; none = {0}, the
 // scene's value (budget_field) or the method's default.
-std::vector<uint64_t> parse_method_budgets(const Fields& f, const MethodSpec& m, const std::string& k,
+std::vector<uint64_t> parse_method_budgets(const Fields& f, const MethodSpec& m, OutputKind kind,
                                            const MethodRegistry& reg) {
   std::vector<uint64_t> b;
+  const std::string k = to_string(kind);
   if (f.has("budgets")) {
     const json& bj = f.raw("budgets");
     if (bj.is_object()) {
       if (bj.contains(k)) b = parse_budget_list(f, "budgets." + k, bj.at(k));
       for (auto it = bj.begin(); it != bj.end(); ++it)
-        if (std::find(m.kinds.begin(), m.kinds.end(), it.key()) == m.kinds.end())
+        if (const auto ik = output_kind_from(it.key()); !ik || std::find(m.kinds.begin(), m.kinds.end(), *ik) == m.kinds.end())
           f.fail("budgets", fmt::format("'{}' is not a kind this method runs for", it.key()));
     } else {
       b = parse_budget_list(f, "budgets", bj);
     }
   }
   if (b.empty()) b.push_back(0);
-  if (m.outside.is_null()) check_budget_limit(f, "budgets", reg.get(k, m.method), b);
+  if (m.outside.is_null()) check_budget_limit(f, "budgets", reg.get(kind, m.method), b);
   return b;
 }
 
@@ -126,7 +134,7 @@ json parse_method_options(const Fields& f, const MethodSpec& m, const MethodRegi
 }
 
 MethodSpec parse_method(const json& v, const std::string& source, const std::string& path,
-                        const std::vector<std::string>& sweep_kinds, const MethodRegistry& reg,
+                        const std::vector<OutputKind>& sweep_kinds, const MethodRegistry& reg,
                         const std::string& sweep_dir) {
   MethodSpec m;
   const json obj = v.is_string() ? json{{"name", v}} : v;
@@ -168,33 +176,47 @@ void read_base_scene(const Fields& top, const std::string& file, const std::stri
   }
 }
 
-std::vector<std::string> parse_kinds(const Fields& top) {
-  if (!top.has("kinds")) return output_kind_names();
-  std::vector<std::string> out;
-  for (const auto& k : top.array("kinds")) {
-    if (!k.is_string() || std::find(output_kind_names().begin(), output_kind_names().end(), k.get<std::string>()) == output_kind_names().end())
-      top.fail("kinds", "entries must be \"image\" or \"psi\"");
-    out.push_back(k.get<std::string>());
-  }
+std::vector<OutputKind> parse_kinds(const Fields& top) {
+  if (!top.has("kinds")) return {OutputKind::Image, OutputKind::Psi};
+  std::vector<OutputKind> out;
+  for (const auto& k : top.array("kinds")) out.push_back(parse_kind(top, "kinds", k));
   return out;
 }
 
 void parse_methods(const Fields& top, const std::string& file, const std::string& sweep_dir, const MethodRegistry& reg,
                    Sweep& s) {
   const json& methods = top.array("methods");
+  std::set<std::string> outside;  // the names of the entries that run a program
+  for (const auto& v : methods)
+    if (v.is_object() && v.contains("command") && v.contains("name") && v.at("name").is_string())
+      outside.insert(v.at("name").get<std::string>());
   for (size_t i = 0; i < methods.size(); ++i) {
     MethodSpec m = parse_method(methods[i], file, fmt::format("methods.{}", i), s.kinds, reg, sweep_dir);
+    // An outside method runs from its own entry (its command, its budget
+    // rules); another entry naming it as its "method" would run it without them.
+    if (m.outside.is_null() && m.method != m.name && outside.count(m.method))
+      top.fail(fmt::format("methods.{}.method", i),
+               fmt::format("'{}' is an outside method: list its budgets in its own entry", m.method));
     for (const auto& k : m.kinds)
       if (std::find(s.kinds.begin(), s.kinds.end(), k) == s.kinds.end())
-        top.fail(fmt::format("methods.{}.kinds", i), fmt::format("kind '{}' is not in the sweep's kinds", k));
+        top.fail(fmt::format("methods.{}.kinds", i), fmt::format("kind '{}' is not in the sweep's kinds", to_string(k)));
+    // The name names the rows' output files (configs/<id>/<kind>_<name>_<budget>.exr):
+    // two entries of one kind and name would write one file.
+    for (size_t e = 0; e < s.methods.size(); ++e)
+      for (const auto& k : m.kinds)
+        if (s.methods[e].name == m.name &&
+            std::find(s.methods[e].kinds.begin(), s.methods[e].kinds.end(), k) != s.methods[e].kinds.end())
+          top.fail(fmt::format("methods.{}.name", i),
+                   fmt::format("'{}' is already the name of methods.{} for kind '{}' (it names the output files): "
+                               "give each entry its own name", m.name, e, to_string(k)));
     s.methods.push_back(std::move(m));
   }
 }
 
-ReferenceSpec parse_reference(const Fields& r, const std::string& kind, const std::string& file,
+ReferenceSpec parse_reference(const Fields& r, OutputKind kind, const std::string& file,
                               const MethodRegistry& reg) {
   ReferenceSpec rs;
-  rs.method = r.string("method", kind == "image" ? "pathtracer" : "photon_count");
+  rs.method = r.string("method", kind == OutputKind::Image ? "pathtracer" : "photon_count");
   try {
     const MethodEntry& e = reg.get(kind, rs.method);
     if (e.make()->deterministic()) r.fail("method", "a reference must be a Monte Carlo method (its noise floor comes from its variance)");
@@ -231,11 +253,12 @@ void parse_references(const Fields& top, const std::string& file, const MethodRe
   for (const auto& kind : s.kinds) {
     bool used = false;
     for (const auto& m : s.methods) used |= std::find(m.kinds.begin(), m.kinds.end(), kind) != m.kinds.end();
-    if (!refs.has(kind)) {
-      if (used) refs.fail(kind, "required field is missing (the reference method, budget and seed for this kind)");
+    const std::string k = to_string(kind);
+    if (!refs.has(k)) {
+      if (used) refs.fail(k, "required field is missing (the reference method, budget and seed for this kind)");
       continue;
     }
-    const ReferenceSpec rs = parse_reference(refs.object(kind), kind, file, reg);
+    const ReferenceSpec rs = parse_reference(refs.object(k), kind, file, reg);
     if (used || no_methods) s.reference[kind] = rs;
   }
   refs.finish();
@@ -254,7 +277,7 @@ void check_seeds_independent(const Fields& top, const Sweep& s) {
       for (uint64_t c = 0; c < std::max(r.chunks, r.max_chunks); ++c)
         if (chunk_seed(r.seed, c) == s.seed)
           top.fail("seed", fmt::format("equals the seed of the {} reference{}; method '{}' would not be independent "
-                                       "of its reference", k, c ? fmt::format("'s chunk {}", c) : "", s.methods[i].name));
+                                       "of its reference", to_string(k), c ? fmt::format("'s chunk {}", c) : "", s.methods[i].name));
     }
 }
 
@@ -283,7 +306,7 @@ MetricsSpec parse_metrics(const Fields& m) {
 // A method's budgets as the sweep runs them: a budget 0 ("the scene's value,
 // or the method's default") is written as the value it stands for, unless an
 // axis varies its field (then the rows say it per configuration).
-std::vector<uint64_t> resolved_budgets(const Sweep& s, const std::string& kind, const MethodSpec& m,
+std::vector<uint64_t> resolved_budgets(const Sweep& s, OutputKind kind, const MethodSpec& m,
                                        const MethodRegistry& reg, std::optional<Scene>& base) {
   std::vector<uint64_t> out = m.budgets.at(kind);
   const MethodEntry* e = m.outside.is_null() ? reg.find(kind, m.method) : nullptr;
@@ -315,7 +338,7 @@ json as_run_record(const json& j, const Sweep& s, const MethodRegistry& reg) {
   std::optional<Scene> base;
   for (const auto& m : s.methods) {
     json budgets = json::object();
-    for (const auto& [k, b] : m.budgets) budgets[k] = resolved_budgets(s, k, m, reg, base);
+    for (const auto& [k, b] : m.budgets) budgets[to_string(k)] = resolved_budgets(s, k, m, reg, base);
     json e = {{"name", m.name}, {"kinds", m.kinds}, {"budgets", budgets}};
     if (m.method != m.name) e["method"] = m.method;
     if (!m.options.is_null()) e["options"] = m.options;
@@ -323,13 +346,14 @@ json as_run_record(const json& j, const Sweep& s, const MethodRegistry& reg) {
     a["methods"].push_back(e);
   }
   a["reference"] = json::object();
-  for (const auto& [k, r] : s.reference) {
-    a["reference"][k] = {{"method", r.method}, {"budget", r.budget}, {"seed", r.seed}};
+  for (const auto& [kind, r] : s.reference) {
+    json& e = a["reference"][to_string(kind)];
+    e = {{"method", r.method}, {"budget", r.budget}, {"seed", r.seed}};
     if (r.target_noise > 0) {
-      a["reference"][k]["target_noise"] = r.target_noise;
-      a["reference"][k][r.max_chunks ? "max_chunks" : "max_budget"] = r.max_chunks ? r.max_chunks : r.max_budget;
+      e["target_noise"] = r.target_noise;
+      e[r.max_chunks ? "max_chunks" : "max_budget"] = r.max_chunks ? r.max_chunks : r.max_budget;
     }
-    if (r.chunks > 1) a["reference"][k]["chunks"] = r.chunks;
+    if (r.chunks > 1) e["chunks"] = r.chunks;
   }
   a["metrics"] = metrics_spec_json(s.metrics);
   return a;

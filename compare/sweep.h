@@ -12,6 +12,7 @@
 
 #include "core/scene/scene.h"
 #include "methods.h"
+#include "vocabulary.h"
 
 namespace bs::cmp {
 
@@ -23,8 +24,8 @@ struct Axis {
 struct MethodSpec {
   std::string name;    // names its rows and output files
   std::string method;  // the registry's method it runs ("method", default: name)
-  std::vector<std::string> kinds;                      // resolved against the registry
-  std::map<std::string, std::vector<uint64_t>> budgets;  // per kind; never empty after parsing
+  std::vector<OutputKind> kinds;                        // resolved against the registry
+  std::map<OutputKind, std::vector<uint64_t>> budgets;  // per kind; never empty after parsing
   nlohmann::json outside;  // an outside method's settings (external_method.h), working_dir absolute; else null
   // Its "options", as the method's description records them (the values
   // other than the defaults; {} for none); null when the entry gives none.
@@ -80,9 +81,9 @@ struct Sweep {
   std::string scene_source;         // file name or "<sweep>:scene"
   std::vector<std::string> set;     // overrides applied before the axes
   std::vector<Axis> axes;
-  std::vector<std::string> kinds;   // "image", "psi"
+  std::vector<OutputKind> kinds;
   std::vector<MethodSpec> methods;
-  std::map<std::string, ReferenceSpec> reference;  // per kind
+  std::map<OutputKind, ReferenceSpec> reference;  // per kind
   uint64_t seed = 2;                // seed of every Monte Carlo method run (not the references')
   MetricsSpec metrics;
   nlohmann::json as_run;            // the sweep with every default filled in

@@ -31,4 +31,12 @@ void from_json(const nlohmann::json& j, JobRole& r) {
   r = *v;
 }
 
+void to_json(nlohmann::json& j, OutputKind k) { j = to_string(k); }
+
+void from_json(const nlohmann::json& j, OutputKind& k) {
+  const auto v = j.is_string() ? output_kind_from(j.get<std::string>()) : std::nullopt;
+  if (!v) throw nlohmann::json::other_error::create(501, "kind " + j.dump() + " is not \"image\" or \"psi\"", &j);
+  k = *v;
+}
+
 }  // namespace bs::cmp

@@ -23,5 +23,7 @@ const std::vector<std::string>& output_kind_names();  // {"image", "psi"}, in th
 // JSON as the strings above; reading anything else throws json::other_error.
 void to_json(nlohmann::json& j, JobRole r);
 void from_json(const nlohmann::json& j, JobRole& r);
+void to_json(nlohmann::json& j, OutputKind k);
+void from_json(const nlohmann::json& j, OutputKind& k);
 
 }  // namespace bs::cmp

@@ -4,6 +4,7 @@
 // when it was given; its arguments live in the closure.
 #include <CLI/CLI.hpp>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "compare/executor.h"
 #include "compare/methods.h"
 #include "compare/plan.h"
+#include "compare/reference_target.h"
 #include "core/cli.h"
 
 namespace bs::cmp {
@@ -66,6 +68,21 @@ struct LoadedSweep {
   Sweep sweep;
 };
 LoadedSweep load_sweep_and_methods(const std::string& path);
+// The cache folder as planning sees it, created by nobody: a cache and a
+// probe over it if the folder exists, else none (an empty cache would answer
+// the same), so a run refused before any work leaves no folder behind.
+class ExistingCache {
+ public:
+  explicit ExistingCache(const std::string& dir);
+  ExistingCache(const ExistingCache&) = delete;  // the probe refers to the cache
+  ExistingCache& operator=(const ExistingCache&) = delete;
+  const Cache* cache() const { return cache_ ? &*cache_ : nullptr; }
+  const ReferenceProbe* probe() const { return probe_ ? &*probe_ : nullptr; }
+
+ private:
+  std::optional<Cache> cache_;
+  std::optional<CacheProbe> probe_;
+};
 // A plan file, or a sweep file planned now.
 Plan load_plan_or_sweep(const std::string& path, const Cache& cache);
 nlohmann::json provenance(const Invocation& inv, const std::string& cache, const std::string& sweep, int threads);

@@ -70,6 +70,12 @@ void require_allowed(const std::vector<std::string>& cmds, bool allowed, bool qu
   if (!quiet) fmt::print(stderr, "compare: --allow-commands: this sweep runs these programs:{}\n", list);
 }
 
+ExistingCache::ExistingCache(const std::string& dir) {
+  if (!fs::is_directory(dir)) return;
+  cache_.emplace(dir);
+  probe_.emplace(*cache_);
+}
+
 Plan load_plan_or_sweep(const std::string& path, const Cache& cache) {
   const json j = read_json(path);
   if (j.contains("jobs")) {

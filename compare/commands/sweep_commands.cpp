@@ -72,10 +72,8 @@ Command add_run_command(CLI::App& app) {
     const ThreadLimit limit(a->ex.threads);
     const LoadedSweep ls = load_sweep_and_methods(a->sweep);
     const Sweep& s = ls.sweep;
-    const Cache c(a->ex.cache);
     const std::vector<Config> configs = expand(s);
-    const CacheProbe probe(c);
-    Plan first = make_plan(s, configs, *ls.reg, &probe);  // every configuration valid before any work
+    Plan first = make_plan(s, configs, *ls.reg, ExistingCache(a->ex.cache).probe());  // every configuration valid before any work
     require_allowed(outside_commands(s.as_run), a->ex.allow_commands, a->ex.quiet, a->sweep);
     const std::string out = a->out.empty() ? "out/" + s.name : a->out;
     const OutputFolder folder(out);  // held to the end: one writer per output folder
@@ -83,6 +81,7 @@ Command add_run_command(CLI::App& app) {
       fmt::print(stderr, "compare: removed {} temporary files an interrupted run left in {}\n",
                  folder.stale_temporaries_removed(), out);
     check_writable((fs::path(out) / "results.json").string());
+    const Cache c(a->ex.cache);
     const SweepRun sr = run_sweep(s, configs, std::move(first), *ls.reg, c, a->ex.exec());
     const ExecReport& r = sr.exec;
     const bool complete = !r.interrupted && r.failed == 0;
@@ -113,11 +112,9 @@ Command add_plan_command(CLI::App& app) {
     const std::string& cache = a->cache;
     const LoadedSweep ls = load_sweep_and_methods(a->in);
     const Sweep& s = ls.sweep;
-    std::optional<Cache> pc;
-    if (fs::is_directory(cache)) pc.emplace(cache);
-    std::optional<CacheProbe> probe;
-    if (pc) probe.emplace(*pc);
-    const Plan p = make_plan(s, expand(s), *ls.reg, probe ? &*probe : nullptr);
+    const ExistingCache existing(cache);
+    const Cache* pc = existing.cache();
+    const Plan p = make_plan(s, expand(s), *ls.reg, existing.probe());
     const std::string out = a->out.empty() ? "out/" + s.name + "/plan.json" : a->out;
     if (!fs::path(out).parent_path().empty()) fs::create_directories(fs::path(out).parent_path());
     json j = plan_to_json(p);

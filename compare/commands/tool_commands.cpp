@@ -24,8 +24,8 @@ namespace {
 
 void print_score(const Score& r, const ScoreOptions& o) {
   const Metrics& m = r.m;
-  fmt::print("compare score: {}, {} {} scored ({}), candidate channel '{}'\n", r.kind, m.elements,
-             r.kind == "psi" ? "bins" : "pixels", r.region.description, r.cand_channel);
+  fmt::print("compare score: {}, {} {} scored ({}), candidate channel '{}'\n", to_string(r.kind), m.elements,
+             r.kind == OutputKind::Psi ? "bins" : "pixels", r.region.description, r.cand_channel);
   if (m.non_finite) fmt::print("  {} non-finite values in the candidate: no error can be given\n", m.non_finite);
   const std::string hi = std::isfinite(m.error_hi) ? fmt::format("{:.4g}", m.error_hi) : "unbounded";
   fmt::print("  error           {:.4g}, 95% interval [{:.4g}, {}] (relative RMS, both inputs' noise taken out)\n",
@@ -38,7 +38,7 @@ void print_score(const Score& r, const ScoreOptions& o) {
   fmt::print("  noise floor     {:.4g} (the reference's own; an exact method would score this rel. RMS)\n", m.noise_floor);
   fmt::print("  max / p95 rel.  {:.4g} / {:.4g}\n", m.max_rel, m.p95_rel);
   fmt::print("  relMSE          {:.4g} (noise out: {:.4g})\n", m.rel_mse, m.rel_mse_bias);
-  if (r.kind == "image") fmt::print("  HDR-FLIP        {:.4g} (mean; the reference's noise not taken out)\n", m.flip);
+  if (r.kind == OutputKind::Image) fmt::print("  HDR-FLIP        {:.4g} (mean; the reference's noise not taken out)\n", m.flip);
   if (r.cand_has_var) fmt::print("  candidate noise {:.4g}\n", m.method_noise);
   if (std::isfinite(o.time_s)) fmt::print("  time            {:.4g} s\n", o.time_s);
   for (const auto& w : r.warnings) fmt::print(stderr, "compare: warning: {}\n", w);

@@ -106,7 +106,9 @@ std::shared_ptr<const bs::Method> make_method(const std::string& kind, const std
     return bs::pc::make_photon_count_method(bs::pc::Tallies::parse(options.value("tally", std::string("all"))));
   }
   refuse_unknown({});
-  return bs::cmp::default_registry().instance(kind, name);  // throws InputError naming what exists
+  const auto k = bs::cmp::output_kind_from(kind);
+  if (!k) throw bs::InputError(fmt::format("kind '{}': must be \"image\" or \"psi\"", kind));
+  return bs::cmp::default_registry().instance(*k, name);  // throws InputError naming what exists
 }
 
 std::string tool_name(const std::string& kind, const std::string& name) {
@@ -197,8 +199,8 @@ NB_MODULE(_core, m) {
   m.def("methods", [] {
     std::vector<std::tuple<std::string, std::string, std::string>> out;
     const auto& reg = bs::cmp::default_registry();
-    for (const char* kind : {"image", "psi"})
-      for (const auto& n : reg.names(kind)) out.emplace_back(kind, n, reg.get(kind, n).budget_unit);
+    for (const auto kind : {bs::cmp::OutputKind::Image, bs::cmp::OutputKind::Psi})
+      for (const auto& n : reg.names(kind)) out.emplace_back(bs::cmp::to_string(kind), n, reg.get(kind, n).budget_unit);
     return out;
   });
 

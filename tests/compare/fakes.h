@@ -122,7 +122,7 @@ struct FakeSet {
     c.psi = kind == "psi";
     auto f = std::make_shared<FakeMethod>(c);
     m[kind + "/" + c.name] = f;
-    reg.add({kind, c.name, unit, field, default_budget, std::move(ignored), [f] { return f; }, 0, nullptr, nullptr});
+    reg.add({*output_kind_from(kind), c.name, unit, field, default_budget, std::move(ignored), [f] { return f; }, 0, nullptr, nullptr});
   }
 };
 

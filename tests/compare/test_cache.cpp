@@ -89,7 +89,7 @@ TEST_CASE("cache: keys follow method versions and seeds, not what does not matte
   };
   // A new version of "good" changes its keys only.
   auto g = test::make_fakes();
-  g->reg.add({"image", "good", "steps", "", 0, {"psi"}, [] {
+  g->reg.add({OutputKind::Image, "good", "steps", "", 0, {"psi"}, [] {
                 return std::make_shared<test::FakeMethod>(test::FakeConfig{"good", false, true, 0.01, 0, "2"});
               }, 0, nullptr, nullptr});
   const Plan b = plan_of(test::test_sweep(), *g);
@@ -129,7 +129,7 @@ TEST_CASE("cache: a budget given as a scene field goes into the job's scene", "[
   for (const auto& jb : p.jobs) {
     if (jb.method != "stepper") continue;
     CHECK(jb.samples == 0);
-    if (jb.kind == "image") {
+    if (jb.kind == OutputKind::Image) {
       CHECK(jb.scene.at("narrowbeam").at("steps").get<uint64_t>() == jb.budget);
       steps.push_back(jb.budget);
     } else {
@@ -210,7 +210,7 @@ TEST_CASE("cache: a result with an empty metadata value loads back (EXR does not
   r.samples_done = 1;
   const Job* image_job = nullptr;
   for (const auto& j : p.jobs)
-    if (j.kind == "image" && !image_job) image_job = &j;
+    if (j.kind == OutputKind::Image && !image_job) image_job = &j;
   REQUIRE(image_job);
   c.store(*image_job, r);
   CHECK(c.has(*image_job));

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
 
 #include "compare/cache.h"
 #include "compare/executor.h"
@@ -56,6 +57,39 @@ TEST_CASE("hostile: plan keys, ids and names outside their format are refused", 
   CHECK_THAT(edited([](json& p) { p["configs"][0]["id"] = "c00-1234\n"; }), Catch::Contains("config id"));
   CHECK_THAT(edited([](json& p) { p["jobs"][0]["method"] = "a/b"; }), Catch::Contains("method name"));
   CHECK_THAT(edited([](json& p) { p["sweep"]["name"] = "x\ny"; }), Catch::Contains("sweep name"));
+  CHECK_THAT(edited([](json& p) { p["jobs"][0]["kind"] = "imag"; }), Catch::Contains("kind \"imag\" is not"));
+  CHECK_THAT(edited([](json& p) { p["rows"][0]["kind"] = 7; }), Catch::Contains("kind 7 is not"));
+  CHECK_THAT(edited([](json& p) { p["references"][0]["kind"] = "../x"; }), Catch::Contains("is not \"image\" or \"psi\""));
+}
+
+TEST_CASE("hostile: a job's key covers the OBJ file its method reads, resolved against the job's folder", "[compare][hostile]") {
+  // A plan from elsewhere may name a mesh by a relative path: the key check
+  // must hash the file the run will read (base_dir/tri.obj), not whatever
+  // the path names from the current folder.
+  auto f = test::make_fakes();
+  const std::string dir = test::temp_dir("hostile-obj");
+  {
+    std::ofstream o(fs::path(dir) / "tri.obj");
+    o << "v 0 0 -20\nv 1 0 -20\nv 0 1 -20\nf 1 2 3\n";
+  }
+  const Sweep s = parse_sweep(test::test_sweep(), "t.json", ".", f->reg);
+  Job job = make_plan(s, expand(s), f->reg).jobs.front();
+  job.scene["geometry"] = json::array({{{"type", "obj"}, {"file", "tri.obj"}}});
+  job.base_dir = dir;
+  REQUIRE_FALSE(fs::exists("tri.obj"));  // nothing of that name where the test runs
+  const bs::Scene scene = bs::parse_scene(job.scene, "job", job.base_dir);
+  job.key = expected_key(job, f->reg, scene);
+  const Cache cache((fs::path(dir) / "cache").string());
+  const JobOutcome o = run_job(job, f->reg, cache, 1, true);
+  INFO(o.error);
+  CHECK(o.status == JobStatus::Ran);
+  // The same job with another mesh under that name is another key.
+  {
+    std::ofstream o2(fs::path(dir) / "tri.obj");
+    o2 << "v 0 0 -30\nv 1 0 -30\nv 0 1 -30\nf 1 2 3\n";
+  }
+  CHECK(expected_key(job, f->reg, bs::parse_scene(job.scene, "job", job.base_dir)) != job.key);
+  fs::remove_all(dir);
 }
 
 TEST_CASE("hostile: run-job recomputes the key from the job's content", "[compare][hostile]") {
@@ -99,7 +133,7 @@ TEST_CASE("hostile: cache metadata edited by hand is detected", "[compare][hosti
 
 TEST_CASE("hostile: budgets past the tools' own limits and oversized inline scenes are refused", "[compare][hostile]") {
   const MethodRegistry& reg = default_registry();
-  if (!reg.find("image", "pathtracer") || !reg.find("psi", "photon_count") || !reg.find("image", "single")) return;  // built without the methods
+  if (!reg.find(OutputKind::Image, "pathtracer") || !reg.find(OutputKind::Psi, "photon_count") || !reg.find(OutputKind::Image, "single")) return;  // built without the methods
   auto refused = [&](const nlohmann::json& j, const std::string& needle) {
     CHECK_THROWS_WITH(parse_sweep(j, "t.json", ".", reg), Catch::Contains(needle));
   };

@@ -43,7 +43,7 @@ std::vector<std::string> row_keys(const json& methods) {
 }  // namespace
 
 TEST_CASE("method options: unknown keys and bad values are refused, naming the field", "[compare][options]") {
-  if (!default_registry().find("image", "pathtracer")) {
+  if (!default_registry().find(OutputKind::Image, "pathtracer")) {
     WARN("built without the path tracer");
     return;
   }
@@ -57,7 +57,7 @@ TEST_CASE("method options: unknown keys and bad values are refused, naming the f
   CHECK_THAT(refusal(guide), Catch::Contains("guide_light"));
   const json kind = json::parse(R"([{"name": "pt", "method": "pathtracer", "options": {"max_depth": "4"}}])");
   CHECK_THAT(refusal(kind), Catch::Contains("max_depth"));
-  if (default_registry().find("image", "proposed")) {
+  if (default_registry().find(OutputKind::Image, "proposed")) {
     const json none = json::parse(R"([{"name": "proposed", "options": {"max_depth": 4}}])");
     CHECK_THAT(refusal(none), Catch::Contains("takes no options"));
   }
@@ -65,7 +65,7 @@ TEST_CASE("method options: unknown keys and bad values are refused, naming the f
 }
 
 TEST_CASE("method options: the defaults keep today's key, other options give other keys", "[compare][options]") {
-  if (!default_registry().find("image", "pathtracer")) {
+  if (!default_registry().find(OutputKind::Image, "pathtracer")) {
     WARN("built without the path tracer");
     return;
   }
@@ -88,7 +88,7 @@ TEST_CASE("method options: the defaults keep today's key, other options give oth
 // radiance, so the image sum at depth 8 exceeds depth 1's by the multiple
 // scattering of an albedo-0.9 medium, far beyond their standard errors.
 TEST_CASE("method options: two max depths run as two estimators", "[compare][options]") {
-  if (!default_registry().find("image", "pathtracer")) {
+  if (!default_registry().find(OutputKind::Image, "pathtracer")) {
     WARN("built without the path tracer");
     return;
   }

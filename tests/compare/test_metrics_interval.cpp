@@ -48,7 +48,7 @@ Coverage simulate(const Scenario& sc, int trials, uint64_t seed) {
   double mean_truth = 0;
   for (double t : truth) mean_truth += t / n;
   MetricsSpec m;
-  const Region region = make_region("image", n, 1, m);
+  const Region region = make_region(OutputKind::Image, n, 1, m);
   std::mt19937_64 rng(seed);
   std::vector<float> ref(n), ref_var(n), x(n), x_var(n);
   int hit = 0, hit_naive = 0;
@@ -125,7 +125,7 @@ TEST_CASE("metrics: an all-zero candidate scores error >= 0.9 and resolved, howe
           "[compare][metrics]") {
   const int n = 2000, batches = 8;
   MetricsSpec m;
-  const Region region = make_region("image", n, 1, m);
+  const Region region = make_region(OutputKind::Image, n, 1, m);
   std::mt19937_64 rng(99);
   std::vector<float> ref(n), ref_var(n), zero(n, 0.0f);
   for (double sigma : {0.5, 2.0, 4.0, 6.0}) {  // noise floors of about 0.06 to 0.7
@@ -142,7 +142,7 @@ TEST_CASE("metrics: an all-zero candidate scores error >= 0.9 and resolved, howe
 TEST_CASE("metrics: resolved needs a narrow interval, absolute or relative", "[compare][metrics]") {
   MetricsSpec m;  // resolve_width 0.05, resolve_fraction 0.1
   const int n = 1000;
-  const Region region = make_region("image", n, 1, m);
+  const Region region = make_region(OutputKind::Image, n, 1, m);
   std::vector<float> ref(n, 1.0f), x(n, 1.8f), small(n, 1e-6f), large(n, 0.5f);
   const Metrics sharp = compute_metrics(x, nullptr, ref, &small, region, m);
   CHECK(sharp.error == Approx(0.8).epsilon(1e-4));

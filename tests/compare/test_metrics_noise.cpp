@@ -17,7 +17,7 @@ TEST_CASE("metrics: rel_bias by hand", "[compare][metrics]") {
   MetricsSpec m;
   const std::vector<float> ref = {1, 2, 3, 4}, x = {1, 2, 3, 5}, x_var = {0, 0, 0.1f, 0.1f};
   const std::vector<float> ref_var = {0.01f, 0.04f, 0.09f, 0.16f};
-  const Region r = make_region("image", 2, 2, m);
+  const Region r = make_region(OutputKind::Image, 2, 2, m);
   // sum d^2 = 1, sum var_ref = 0.3, sum var_x = 0.2, sum ref^2 = 30: (1 - 0.5) / (30 - 0.3)
   const Metrics e = compute_metrics(x, &x_var, ref, &ref_var, r, m);
   CHECK(e.rel_bias == Approx(std::sqrt(0.5 / 29.7)).epsilon(1e-6));
@@ -48,7 +48,7 @@ TEST_CASE("metrics: rel_bias^2 is unbiased when both inputs carry batch noise", 
   std::mt19937_64 rng(12345);
   std::normal_distribution<double> gauss(0.0, 1.0);
   MetricsSpec m;
-  const Region region = make_region("image", n, 1, m);
+  const Region region = make_region(OutputKind::Image, n, 1, m);
   std::vector<double> est(trials), naive(trials), bias(trials), bias_se(trials);
   std::vector<float> ref(n), ref_var(n), x(n), x_var(n);
   auto batch_mean = [&](double mean, float& out, float& var_of_mean) {
@@ -108,7 +108,7 @@ TEST_CASE("metrics: rel_bias of a method half the truth is 0.5 however noisy the
   std::mt19937_64 rng(777);
   std::normal_distribution<double> gauss(0.0, 1.0);
   MetricsSpec m;
-  const Region region = make_region("image", n, 1, m);
+  const Region region = make_region(OutputKind::Image, n, 1, m);
   std::vector<float> ref(n), ref_var(n), x(n);
   double sum = 0, sum2 = 0, floor = 0, naive = 0;
   for (int t = 0; t < trials; ++t) {

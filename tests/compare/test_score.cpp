@@ -40,7 +40,7 @@ TEST_CASE("score: an image candidate under another channel name, by hand", "[com
   o.channel = "Y";
   o.time_s = 0.25;
   const Score s = score_outputs(ref, cand, o);
-  CHECK(s.kind == "image");
+  CHECK(s.kind == OutputKind::Image);
   CHECK(s.m.elements == 6);
   const double norm = std::sqrt(91.0);  // 1 + 4 + ... + 36
   CHECK(s.m.rel_rms == Approx(1 / norm).epsilon(1e-12));
@@ -66,7 +66,7 @@ TEST_CASE("score: a Psi grid leaves out the axis column, and the kind comes from
   // Wrong only on the axis (column 0 of each row): not scored.
   const Image cand = candidate("psi", {100, 2, 3, -50, 5, 6});
   const Score s = score_outputs(ref, cand, {});
-  CHECK(s.kind == "psi");
+  CHECK(s.kind == OutputKind::Psi);
   CHECK(s.m.elements == 4);
   CHECK(s.m.rel_rms == 0);
   CHECK(s.maps.channel("scored") == std::vector<float>{0, 1, 1, 0, 1, 1});

@@ -1,6 +1,8 @@
 // Sweep parsing and expansion into configurations.
 #include <catch2/catch.hpp>
 
+#include <set>
+
 #include "compare/plan.h"
 #include "compare/sweep.h"
 #include "core/util/error.h"
@@ -23,8 +25,8 @@ TEST_CASE("sweep: axes expand to their product, last axis fastest, with stable i
   const auto again = expand(parse_sweep(test::test_sweep(), "t.json", ".", f->reg));
   for (size_t i = 0; i < c.size(); ++i) CHECK(again[i].id == c[i].id);
   // Methods without explicit kinds run for every sweep kind they exist for.
-  CHECK(s.methods[0].kinds == std::vector<std::string>{"image", "psi"});
-  CHECK(s.methods[3].kinds == std::vector<std::string>{"image"});  // pathtracer: images only
+  CHECK(s.methods[0].kinds == std::vector<OutputKind>{OutputKind::Image, OutputKind::Psi});
+  CHECK(s.methods[3].kinds == std::vector<OutputKind>{OutputKind::Image});  // pathtracer: images only
 }
 
 TEST_CASE("sweep: medium axes keep their partner fixed (core's medium-form rule)", "[compare][sweep]") {
@@ -93,6 +95,23 @@ TEST_CASE("sweep: bad sweeps are refused before any work", "[compare][sweep]") {
   j = test::test_sweep();
   j["methods"][2]["budgets"]["image"] = json::array({0});
   refused(j, "budgets");
+  j = test::test_sweep();
+  j["methods"].push_back(j["methods"][0]);  // one name twice: both rows would write one output file
+  refused(j, "already the name of methods.0");
+}
+
+TEST_CASE("sweep: one name may serve two kinds in two entries, not one kind twice", "[compare][sweep]") {
+  auto f = test::make_fakes();
+  json j = test::test_sweep();
+  j["methods"] = json::parse(R"([{"name": "good", "kinds": ["image"]}, {"name": "good", "kinds": ["psi"]}])");
+  const Sweep s = parse_sweep(j, "t.json", ".", f->reg);
+  REQUIRE(s.methods.size() == 2);
+  const Plan p = make_plan(s, expand(s), f->reg);
+  std::set<std::string> files;  // as collect names them: <kind>_<name>_<budget>
+  for (const Row& r : p.rows) files.insert(r.config_id + "/" + to_string(r.kind) + "_" + r.method + "_" + std::to_string(r.budget));
+  CHECK(files.size() == p.rows.size());
+  j["methods"][1]["kinds"] = json::array({"image", "psi"});
+  CHECK_THROWS_WITH(parse_sweep(j, "t.json", ".", f->reg), Catch::Contains("'good' is already the name of methods.0 for kind 'image'"));
 }
 
 TEST_CASE("sweep: the sweep as run writes the budget a 0 stands for, unless an axis varies it", "[compare][sweep]") {
@@ -101,7 +120,7 @@ TEST_CASE("sweep: the sweep as run writes the budget a 0 stands for, unless an a
   j["methods"] = json::array({"stepper"});
   j["set"] = {"narrowbeam.steps=48"};
   const Sweep s = parse_sweep(j, "t.json", ".", f->reg);
-  CHECK(s.methods[0].budgets.at("image") == std::vector<uint64_t>{0});  // what make_plan reads
+  CHECK(s.methods[0].budgets.at(OutputKind::Image) == std::vector<uint64_t>{0});  // what make_plan reads
   CHECK(s.as_run.at("methods")[0].at("budgets").at("image") == json::array({48}));
   j["axes"] = json::parse(R"([{"field": "narrowbeam.steps", "values": [8, 16]}])");
   const Sweep v = parse_sweep(j, "t.json", ".", f->reg);

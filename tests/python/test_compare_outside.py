@@ -114,13 +114,16 @@ def test_outside_wrong_raster_is_refused(tmp_path):
     ({"name": "x", "kinds": ["image"], "command": []}, "methods.0.command"),
     ({"name": "x", "kinds": ["image"], "command": ["true"], "colour": 1}, "methods.0.colour"),
     ({"name": "x", "kinds": ["image"], "command": ["true"], "working_dir": "nope"}, "methods.0.working_dir"),
+    # another entry may not run an outside method without its command and budget rules
+    ([{"name": "ext", "kinds": ["image"], "command": ["true"]}, {"name": "y", "method": "ext", "kinds": ["image"]}],
+     "methods.1.method: 'ext' is an outside method"),
 ])
 def test_outside_bad_settings_are_refused_before_work(tmp_path, bad, expect):
-    p = run(tmp_path, sweep(tmp_path, [bad], kinds=("image",)))
+    p = run(tmp_path, sweep(tmp_path, bad if isinstance(bad, list) else [bad], kinds=("image",)))
     assert p.returncode == 2, p.stderr
     lines = [line for line in p.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and expect in lines[0], lines
-    assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").iterdir())
+    assert not (tmp_path / "cache").exists()  # refused before any work: no folder made
 
 
 def test_the_shipped_template_writes_what_compare_reads(tmp_path):
@@ -152,7 +155,8 @@ def test_a_sweep_with_commands_runs_nothing_without_allow_commands(tmp_path):
     assert p.returncode == 2, p.stderr
     assert "runs programs" in p.stderr and "touch" in p.stderr and "--allow-commands" in p.stderr
     assert not marker.exists()
-    assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").glob("*.exr"))
+    # Refused before any work: nothing written, not even the cache or output folder.
+    assert not (tmp_path / "cache").exists() and not (tmp_path / "out").exists()
 
 
 def _script(tmp_path, name, body):

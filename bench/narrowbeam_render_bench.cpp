@@ -14,6 +14,9 @@
 // at --compare-steps, at each of --compare-threads, old and new alternated
 // --repeats times in this one process; best wall times, and the ratio new/old
 // of pre-process + render. --compare-only stops after it.
+// Then (issue 19, part 1) image-space refinement at --refine-blocks against
+// every pixel, alternated likewise, its error on the timed image itself
+// against every pixel at --refine-converged steps; --refine-only runs only it.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -78,6 +81,16 @@ int main(int argc, char** argv) {
   app.add_option("--compare-steps", compare_steps, "Adaptive steps of the old/new comparison")->delimiter(',');
   app.add_option("--compare-threads", compare_threads, "Thread counts of the old/new comparison")->delimiter(',');
   app.add_flag("--compare-only", compare_only, "Only the old/new comparison");
+  std::vector<int> refine_blocks{8, 16};
+  int refine_converged = 1024;
+  double refine_tolerance = 0.01;
+  bool refine_only = false;
+  app.add_option("--refine-blocks", refine_blocks, "narrowbeam.pixel_block values against every pixel (none: skip)")
+      ->delimiter(',');
+  app.add_option("--refine-tolerance", refine_tolerance, "narrowbeam.pixel_tolerance of those rows")->capture_default_str();
+  app.add_option("--refine-converged", refine_converged, "Steps of the full-size reference of those rows")
+      ->capture_default_str();
+  app.add_flag("--refine-only", refine_only, "Only the refinement comparison");
   CLI11_PARSE(app, argc, argv);
   const auto scene_with = [&](int w, int h, const std::string& march) {
     std::vector<std::string> s = sets;
@@ -95,7 +108,7 @@ int main(int argc, char** argv) {
     bs::ThreadLimit all(threads);
     return method->run(scene_with(error_width, eh, "adaptive"), rs);
   }();
-  {
+  if (!refine_only) {
     // Old (scalar) and new (vector kernel) alternated in one process.
     const auto old_path = bs::nb::make_proposed_method(false), new_path = bs::nb::make_proposed_method(true);
     const bs::Scene small = scene_with(error_width, eh, "adaptive"), full = scene_with(width, height, "adaptive");
@@ -136,6 +149,60 @@ int main(int argc, char** argv) {
       }
     }
     if (compare_only) return 0;
+  }
+  if (!refine_blocks.empty()) {
+    // Image-space refinement (render/pixel_refine.h) against every pixel, both
+    // with the vector kernel, alternated in this process. Interpolation error
+    // depends on the resolution, so the error here is measured on the timed
+    // image itself, against every pixel at --refine-converged steps.
+    const bs::Scene full = scene_with(width, height, "adaptive");
+    rs.samples = static_cast<uint64_t>(refine_converged);
+    const bs::RunResult conv = [&] {
+      bs::ThreadLimit all(threads);
+      return method->run(full, rs);
+    }();
+    fmt::print("\n# image-space refinement vs every pixel, adaptive march, {}x{}, best of {} alternated runs; error vs "
+               "every pixel at {} steps on the same {}x{} image\n",
+               width, height, repeats, refine_converged, width, height);
+    fmt::print("| threads | steps | pixels | evaluated | pre-process ms | render ms | total ms | rel. L2 vs converged | max rel. (>1% of peak) | total / every pixel |\n");
+    fmt::print("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int th : compare_threads) {
+      bs::ThreadLimit limit_r(th);
+      for (int n : compare_steps) {
+        rs.samples = static_cast<uint64_t>(n);
+        std::vector<int> blocks{1};
+        blocks.insert(blocks.end(), refine_blocks.begin(), refine_blocks.end());
+        std::vector<bs::Scene> scenes;
+        for (int b : blocks) {
+          std::vector<std::string> s2 = sets;
+          s2.push_back(fmt::format("camera.width={}", width));
+          s2.push_back(fmt::format("camera.height={}", height));
+          s2.push_back("narrowbeam.march=adaptive");
+          s2.push_back(fmt::format("narrowbeam.pixel_block={}", b));
+          s2.push_back(fmt::format("narrowbeam.pixel_tolerance={}", refine_tolerance));
+          scenes.push_back(bs::load_scene(scene_path, s2));
+        }
+        std::vector<double> pre(blocks.size(), 1e30), run(blocks.size(), 1e30), tot(blocks.size(), 1e30);
+        std::vector<bs::RunResult> last(blocks.size());
+        for (int k = 0; k < repeats; ++k)
+          for (size_t p = 0; p < blocks.size(); ++p) {
+            last[p] = method->run(scenes[p], rs);
+            pre[p] = std::min(pre[p], last[p].preprocess_seconds);
+            run[p] = std::min(run[p], last[p].run_seconds);
+            tot[p] = std::min(tot[p], last[p].preprocess_seconds + last[p].run_seconds);
+          }
+        for (size_t p = 0; p < blocks.size(); ++p) {
+          const Err e = error(last[p].out.channel("medium"), conv.out.channel("medium"));
+          const auto it = last[p].out.meta.find("pixels_evaluated_fraction");
+          fmt::print("| {} | {} | {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.2e} | {:.2e} | {} |\n", th, n,
+                     blocks[p] == 1 ? std::string("every") : fmt::format("block {}", blocks[p]),
+                     it == last[p].out.meta.end() ? std::string("1") : it->second, pre[p] * 1e3, run[p] * 1e3,
+                     tot[p] * 1e3, e.rel_l2, e.max_rel, p == 0 ? std::string("") : fmt::format("{:.3f}", tot[p] / tot[0]));
+        }
+        std::fflush(stdout);
+      }
+    }
+    if (refine_only) return 0;
   }
   bs::ThreadLimit limit(threads);
   fmt::print("# proposed renderer, {} ({}x{} timed, {} threads); error vs adaptive at {} steps on {}x{}\n",

@@ -112,9 +112,7 @@ std::unique_ptr<MethodRegistry> registry_for(const nlohmann::json& sweep, const 
     if (!f.has("kinds") || !f.raw("kinds").is_array() || f.raw("kinds").empty())
       f.fail("kinds", "an outside method must list the kinds it produces: [\"image\"], [\"psi\"] or both");
     for (const auto& k : f.raw("kinds")) {
-      const auto parsed = k.is_string() ? output_kind_from(k.get<std::string>()) : std::nullopt;
-      if (!parsed) f.fail("kinds", "entries must be \"image\" or \"psi\"");
-      const OutputKind kind = *parsed;
+      const OutputKind kind = parse_kind(f, "kinds", k);
       if (r->find(kind, spec.name))  // a built-in method, or this one listed twice
         f.fail("name", fmt::format("'{}' already names a {} method", spec.name, to_string(kind)));
       // Like the built-in methods: a camera change does not recompute Psi, nor a grid change an image.

@@ -32,7 +32,7 @@ double val(const json& v) { return v.is_number() ? v.get<double>() : std::nan(""
 
 }  // namespace
 
-DriftTest drift_test(const Image& now, const Image& base, OutputKind kind, bool correlated_bins) {
+DriftTest drift_test(const Image& now, const Image& base, OutputKind kind) {
   const std::string ch = value_channel(kind);
   DriftTest t;
   if (now.width != base.width || now.height != base.height) {
@@ -58,7 +58,7 @@ DriftTest drift_test(const Image& now, const Image& base, OutputKind kind, bool 
   t.tested = z.size();
   t.threshold = sidak_z(1e-3, z.size() + 1);
   for (double v : z) t.worst_z = std::max(t.worst_z, v);
-  const double sum_se = correlated_bins ? se_sum : std::sqrt(var_sum);
+  const double sum_se = kind == OutputKind::Psi ? se_sum : std::sqrt(var_sum);
   t.sum_z = sum_se > 0 ? std::abs(sa - sb) / sum_se : (sa == sb ? 0.0 : INFINITY);
   t.pass = !(t.worst_z > t.threshold) && !(t.sum_z > t.threshold);
   return t;
@@ -115,7 +115,7 @@ std::vector<Finding> compare_with_baseline(const json& baseline, const std::stri
     }
     const Image base = read_exr((fs::path(baseline_dir) / b.at("file").get<std::string>()).string());
     const Image cur = read_exr((fs::path(out_dir) / match->at("reference_output").get<std::string>()).string());
-    const DriftTest t = drift_test(cur, base, b.at("kind").get<OutputKind>(), b.at("kind") == "psi");
+    const DriftTest t = drift_test(cur, base, b.at("kind").get<OutputKind>());
     if (!t.pass)
       f.push_back({true, fmt::format("{}: ground truth drifted: worst |z| {:.2f}, |z| of the sum {:.2f}, threshold {:.2f} "
                                      "over {} elements", label, t.worst_z, t.sum_z, t.threshold, t.tested)});

@@ -44,8 +44,11 @@ struct DriftTest {
   size_t tested = 0;
   bool pass = true;
 };
-// Reference drift test of a new reference against the baseline one.
-DriftTest drift_test(const Image& now, const Image& base, OutputKind kind, bool correlated_bins);
+// Reference drift test of a new reference against the baseline one. The
+// sum's standard error: Psi bins share photons, so their errors are taken
+// as fully correlated (sum of se); image pixels as independent (root of the
+// summed variances).
+DriftTest drift_test(const Image& now, const Image& base, OutputKind kind);
 
 std::vector<Finding> compare_with_baseline(const nlohmann::json& baseline, const std::string& baseline_dir,
                                            const nlohmann::json& table, const std::string& out_dir);

@@ -72,12 +72,6 @@ Axis parse_axis(const Fields& f) {
 }
 
 // One entry of a "kinds" list.
-OutputKind parse_kind(const Fields& f, const char* field, const json& k) {
-  const auto kind = k.is_string() ? output_kind_from(k.get<std::string>()) : std::nullopt;
-  if (!kind) f.fail(field, "entries must be \"image\" or \"psi\"");
-  return *kind;
-}
-
 // The kinds a method entry runs for: its "kinds", else every sweep kind the
 // method exists for.
 std::vector<OutputKind> parse_method_kinds(const Fields& f, const std::string& method,

@@ -18,9 +18,10 @@ std::optional<OutputKind> output_kind_from(const std::string& s) {
   return std::nullopt;
 }
 
-const std::vector<std::string>& output_kind_names() {
-  static const std::vector<std::string> names = {to_string(OutputKind::Image), to_string(OutputKind::Psi)};
-  return names;
+OutputKind parse_kind(const Fields& f, const char* field, const nlohmann::json& k) {
+  const auto kind = k.is_string() ? output_kind_from(k.get<std::string>()) : std::nullopt;
+  if (!kind) f.fail(field, "entries must be \"image\" or \"psi\"");
+  return *kind;
 }
 
 void to_json(nlohmann::json& j, JobRole r) { j = to_string(r); }

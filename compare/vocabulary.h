@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/scene/json_fields.h"
+
 namespace bs::cmp {
 
 // A job's role: the reference of its configuration and kind, or a method under test.
@@ -18,7 +20,8 @@ std::optional<JobRole> job_role_from(const std::string& s);  // nullopt for anyt
 enum class OutputKind { Image, Psi };
 const char* to_string(OutputKind k);
 std::optional<OutputKind> output_kind_from(const std::string& s);
-const std::vector<std::string>& output_kind_names();  // {"image", "psi"}, in that order
+// An entry of a sweep's "kinds" list at `field` of f; anything else fails f.
+OutputKind parse_kind(const Fields& f, const char* field, const nlohmann::json& k);  // throws InputError
 
 // JSON as the strings above; reading anything else throws json::other_error.
 void to_json(nlohmann::json& j, JobRole r);

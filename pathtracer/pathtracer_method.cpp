@@ -54,6 +54,8 @@ class PathTracerMethod final : public Method {
       throw InputError(fmt::format("join_thinning = {}: must be in [0, 1)", opt_.join_thinning));
     if (!(opt_.join_range >= 0 && std::isfinite(opt_.join_range)))
       throw InputError(fmt::format("join_range = {}: must be finite and >= 0", opt_.join_range));
+    if (!(opt_.narrow_B_l >= 0 && std::isfinite(opt_.narrow_B_l)))
+      throw InputError(fmt::format("narrow_B_l = {}: must be finite and >= 0", opt_.narrow_B_l));
   }
   std::string name() const override { return "pathtracer"; }
   bool produces_psi() const override { return false; }

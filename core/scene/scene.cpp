@@ -248,6 +248,12 @@ NarrowBeamOptions parse_narrowbeam(const Fields& f) {
   o.ms_phase = enum_choice(f, "ms_phase", o.ms_phase);
   o.march = enum_choice(f, "march", o.march);
   o.steps = static_cast<int>(f.integer("steps", 1, 1000000, o.steps));
+  // Read (and so recorded) only when one of them is given: see scene.h.
+  if (f.has("pixel_block") || f.has("pixel_tolerance")) {
+    o.pixel_block = static_cast<int>(f.integer("pixel_block", 1, 64, o.pixel_block));
+    o.pixel_tolerance = f.number("pixel_tolerance", o.pixel_tolerance);
+    require_range(f, "pixel_tolerance", o.pixel_tolerance, 0, 1, true);
+  }
   f.finish();
   return o;
 }

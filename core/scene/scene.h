@@ -48,6 +48,13 @@ struct NarrowBeamOptions {
   MsReading ms_phase = MsReading::Transport;
   MarchScheme march = MarchScheme::Uniform;
   int steps = 256;                   // samples per view ray (uniform) or budget (adaptive)
+  // Image-space refinement of the renderers (narrowbeam/render/pixel_refine.h):
+  // pixels evaluated first every pixel_block pixels, blocks split where the
+  // bilinear interpolant misses by more than pixel_tolerance. 1 = every pixel.
+  // Recorded in the effective scene only when given, so scenes without them
+  // keep their cache keys.
+  int pixel_block = 1;
+  double pixel_tolerance = 0.01;     // relative
 };
 
 struct Scene {

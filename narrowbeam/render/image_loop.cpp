@@ -2,6 +2,8 @@
 
 #include <atomic>
 
+#include <fmt/format.h>
+
 #include "core/util/interrupt.h"
 #include "core/util/parallel.h"
 #include "core/util/progress.h"
@@ -9,7 +11,7 @@
 namespace bs::nb {
 
 LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const std::string& label, bool tube_channel,
-                         const std::function<PixelOut(int x, int y)>& pixel) {
+                         const std::function<PixelOut(int x, int y)>& pixel, const PixelRefine* refine) {
   const double start = now_seconds();
   const int w = cam.width(), h = cam.height();
   LoopResult r;
@@ -23,6 +25,26 @@ LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const s
   std::vector<float>& one = r.image.data[r.image.channel_index("single")];
   std::vector<float>& mul = r.image.data[r.image.channel_index("multiple")];
   std::vector<float>* tube = tube_channel ? &r.image.data[r.image.channel_index("tube_fraction")] : nullptr;
+  if (refine && refine->block >= 2) {
+    const uint64_t passes = static_cast<uint64_t>(refine_passes(refine->block));
+    Progress progress(label, passes, settings.quiet);
+    uint64_t done = 0;
+    std::vector<PixelOut> px;
+    const RefineResult rr = refine_pixels(cam, *refine, pixel, px, [&] {
+      if (done < passes) ++done, progress.add(1);
+    });
+    progress.finish();
+    for (size_t i = 0; i < px.size(); ++i) {
+      one[i] = static_cast<float>(px[i].single);
+      mul[i] = static_cast<float>(px[i].multiple);
+      med[i] = static_cast<float>(px[i].single + px[i].multiple);
+      if (tube) (*tube)[i] = static_cast<float>(px[i].tube_fraction);
+    }
+    r.interrupted = rr.interrupted;
+    r.evaluated = rr.evaluated;
+    r.seconds = now_seconds() - start;
+    return r;
+  }
   Progress progress(label, static_cast<uint64_t>(h), settings.quiet);
   std::atomic<bool> stopped{false};
   parallel_for(static_cast<size_t>(h), [&](size_t yi) {
@@ -43,13 +65,28 @@ LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const s
   });
   progress.finish();
   r.interrupted = stopped.load();
+  r.evaluated = static_cast<size_t>(w) * h;
   r.seconds = now_seconds() - start;
   return r;
 }
 
+PixelRefine pixel_refine(const Scene& scene, int block, double tolerance) {
+  PixelRefine p;
+  p.block = block;
+  p.tolerance = tolerance;
+  for (const BeamLight& b : scene.beams) p.axes.push_back(Ray{b.position(), b.direction()});
+  return p;
+}
+
 RunResult RenderMethod::loop_result(LoopResult&& lr, const Scene& scene, uint64_t samples, double preprocess_s,
-                                    double run_s) const {
+                                    double run_s, const PixelRefine* refine) const {
   RunResult r;
+  if (refine && refine->block >= 2) {
+    const double n = static_cast<double>(lr.image.width) * lr.image.height;
+    lr.image.meta["pixel_block"] = std::to_string(refine->block);
+    lr.image.meta["pixel_tolerance"] = fmt::format("{}", refine->tolerance);
+    lr.image.meta["pixels_evaluated_fraction"] = fmt::format("{:.4f}", n > 0 ? static_cast<double>(lr.evaluated) / n : 0.0);
+  }
   r.out = std::move(lr.image);
   Image& img = r.out;
   img.meta["method"] = name();

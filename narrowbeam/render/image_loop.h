@@ -9,22 +9,26 @@
 #include <vector>
 
 #include "core/estimator.h"
+#include "render/pixel_out.h"
+#include "render/pixel_refine.h"
 
 namespace bs::nb {
 
-struct PixelOut {
-  double single = 0, multiple = 0;  // radiance, W/(m^2 sr)
-  double tube_fraction = -1;        // < 0: not recorded
-};
 
 struct LoopResult {
   Image image;  // channels medium, single, multiple (+ tube_fraction when recorded)
   bool interrupted = false;
   double seconds = 0;
+  size_t evaluated = 0;  // pixels computed; the others interpolated (pixel_refine.h)
 };
 
+// refine: image-space refinement (pixel_refine.h) when given with block >= 2;
+// else every pixel is computed.
 LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const std::string& label, bool tube_channel,
-                         const std::function<PixelOut(int x, int y)>& pixel);
+                         const std::function<PixelOut(int x, int y)>& pixel, const PixelRefine* refine = nullptr);
+
+// The refinement of a scene's options: block and tolerance, every beam's axis.
+PixelRefine pixel_refine(const Scene& scene, int block, double tolerance);
 
 // What the three renderers share as Methods: an image, deterministic (no
 // .var channels, the seed unused), named and versioned by the subclass.
@@ -40,8 +44,10 @@ class RenderMethod : public Method {
   // The result of a pixel loop: its image with the meta keys every renderer
   // writes (method, samples, timings, the scene), the times, and samples_done
   // = samples unless interrupted.
-  RunResult loop_result(LoopResult&& lr, const Scene& scene, uint64_t samples, double preprocess_s,
-                        double run_s) const;
+  // With a refinement (block >= 2) also pixel_block, pixel_tolerance and
+  // pixels_evaluated_fraction.
+  RunResult loop_result(LoopResult&& lr, const Scene& scene, uint64_t samples, double preprocess_s, double run_s,
+                        const PixelRefine* refine = nullptr) const;
 
  private:
   std::string name_, version_;

@@ -72,10 +72,13 @@ class DirectMethod : public RenderMethod {
             "direct: a pencil beam (B_l = 0) aimed at the camera makes Eq. 15 diverge on its axis; "
             "give the beam B_l > 0 or move the camera off the axis");
     }
-    const SingleBeams sb(scene, render_options(scene, settings));
+    const RenderOptions opt = render_options(scene, settings);
+    const SingleBeams sb(scene, opt);
+    const PixelRefine refine = pixel_refine(scene, opt.pixel_block, opt.pixel_tolerance);
     LoopResult lr = render_pixels(cam, settings, "direct", false, [&](int x, int y) {
       const ViewRay v = view_ray(cam, sb.geometry, x, y);
       PixelOut p;
+      p.t_end = v.t_end;
       p.single = sb.pixel_single(v, x, y, kSingleRelTol);
       for (const BeamLight& beam : scene.beams) {
         const Frame& fr = beam.frame();
@@ -84,9 +87,9 @@ class DirectMethod : public RenderMethod {
         if (w.z > 0) p.multiple += beam.power() * eq15(scene, beam, e.z, e.x, e.y, w.x / w.z, w.y / w.z);
       }
       return p;
-    });
+    }, &refine);
     const double run_s = lr.seconds + sb.splat_s;
-    RunResult r = loop_result(std::move(lr), scene, 0, sb.preprocess_s, run_s);
+    RunResult r = loop_result(std::move(lr), scene, 0, sb.preprocess_s, run_s, &refine);
     r.out.meta["direct_form"] = "Eq. 15 (paper form, docs/paper-notes.md fixes), slope s, 0 outside the forward hemisphere";
     return r;
   }

@@ -36,6 +36,7 @@ PixelOut proposed_pixel(const std::vector<ProposedBeam>& beams, const ViewRay& v
     full += r.untruncated;
   }
   p.tube_fraction = full > 0 ? marched / full : 0.0;
+  p.t_end = v.t_end;
   return p;
 }
 
@@ -99,11 +100,15 @@ class ProposedMethod : public RenderMethod {
     for (size_t b = 0; b < scene.beams.size(); ++b)
       splat_pencil_beam(scene, geometry, static_cast<int>(b), beams[b].extent().axis, pencil);
     const double splat_s = now_seconds() - t_splat;
-    LoopResult lr = render_pixels(cam, settings, "proposed", true, [&](int x, int y) {
-      return proposed_pixel(beams, view_ray(cam, geometry, x, y), pencil[static_cast<size_t>(y) * cam.width() + x]);
-    });
+    const PixelRefine refine = pixel_refine(scene, opt.pixel_block, opt.pixel_tolerance);
+    LoopResult lr = render_pixels(
+        cam, settings, "proposed", true,
+        [&](int x, int y) {
+          return proposed_pixel(beams, view_ray(cam, geometry, x, y), pencil[static_cast<size_t>(y) * cam.width() + x]);
+        },
+        &refine);
     const double run_s = lr.seconds + splat_s;
-    RunResult r = loop_result(std::move(lr), scene, static_cast<uint64_t>(opt.steps), pre, run_s);
+    RunResult r = loop_result(std::move(lr), scene, static_cast<uint64_t>(opt.steps), pre, run_s, &refine);
     add_option_meta(r.out, opt, beams);
     add_tube_meta(r.out);
     return r;

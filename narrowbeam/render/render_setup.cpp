@@ -28,6 +28,8 @@ RenderOptions render_options(const Scene& scene, const RunSettings& settings) {
     o.steps = static_cast<int>(settings.samples);
   }
   if (o.steps < 1) throw InputError("narrowbeam.steps: must be >= 1");
+  o.pixel_block = n.pixel_block;
+  o.pixel_tolerance = n.pixel_tolerance;
   return o;
 }
 

@@ -37,6 +37,8 @@ struct RenderOptions {
   // (ms_kernel.h) where the CPU has AVX2 + FMA; false = the scalar code
   // throughout (make_proposed_method(false), for benchmarks and tests).
   bool vector = true;
+  int pixel_block = 1;            // image-space refinement (pixel_refine.h); 1 = every pixel
+  double pixel_tolerance = 0.01;  // relative
 };
 RenderOptions render_options(const Scene& scene, const RunSettings& settings);  // throws InputError
 

@@ -18,14 +18,21 @@ class SingleMethod : public RenderMethod {
   SingleMethod() : RenderMethod("single", "1") {}
   RunResult run(const Scene& scene, const RunSettings& settings) const override {
     const Camera& cam = scene.require_camera();
-    const SingleBeams sb(scene, render_options(scene, settings));
-    LoopResult lr = render_pixels(cam, settings, "single", false, [&](int x, int y) {
-      PixelOut p;
-      p.single = sb.pixel_single(view_ray(cam, sb.geometry, x, y), x, y, kSingleRelTol);
-      return p;
-    });
+    const RenderOptions opt = render_options(scene, settings);
+    const SingleBeams sb(scene, opt);
+    const PixelRefine refine = pixel_refine(scene, opt.pixel_block, opt.pixel_tolerance);
+    LoopResult lr = render_pixels(
+        cam, settings, "single", false,
+        [&](int x, int y) {
+          const ViewRay v = view_ray(cam, sb.geometry, x, y);
+          PixelOut p;
+          p.single = sb.pixel_single(v, x, y, kSingleRelTol);
+          p.t_end = v.t_end;
+          return p;
+        },
+        &refine);
     const double run_s = lr.seconds + sb.splat_s;
-    RunResult r = loop_result(std::move(lr), scene, 0, sb.preprocess_s, run_s);
+    RunResult r = loop_result(std::move(lr), scene, 0, sb.preprocess_s, run_s, &refine);
     r.out.meta["integrator"] = fmt::format("adaptive Gauss-Kronrod (7,15) in the equiangular angle, rel_tol {}", kSingleRelTol);
     return r;
   }

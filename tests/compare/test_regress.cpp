@@ -78,13 +78,13 @@ TEST_CASE("regress: the drift test accepts an independent realisation and refuse
   const bs::Image a = ref.run(scene, st).out;
   st.seed = 5;
   const bs::Image b = ref.run(scene, st).out;
-  const DriftTest same = drift_test(a, a, OutputKind::Image, false);
+  const DriftTest same = drift_test(a, a, OutputKind::Image);
   CHECK(same.pass);
   CHECK(same.worst_z == 0);
-  const DriftTest indep = drift_test(b, a, OutputKind::Image, false);
+  const DriftTest indep = drift_test(b, a, OutputKind::Image);
   CHECK(indep.pass);
   CHECK(indep.tested == 96);
   bs::Image shifted = a;
   shifted.data[0][17] += 8 * std::sqrt(shifted.data[1][17]);  // one pixel 8 se off
-  CHECK_FALSE(drift_test(shifted, a, OutputKind::Image, false).pass);
+  CHECK_FALSE(drift_test(shifted, a, OutputKind::Image).pass);
 }

@@ -104,7 +104,8 @@ int main(int argc, char** argv) {
   bs::RunSettings rs;
   rs.quiet = true;
   rs.samples = static_cast<uint64_t>(converged);
-  const bs::RunResult ref = [&] {
+  // The small converged image (not needed by --refine-only).
+  const bs::RunResult ref = refine_only ? bs::RunResult{} : [&] {
     bs::ThreadLimit all(threads);
     return method->run(scene_with(error_width, eh, "adaptive"), rs);
   }();

@@ -71,7 +71,6 @@ Axis parse_axis(const Fields& f) {
   return a;
 }
 
-// One entry of a "kinds" list.
 // The kinds a method entry runs for: its "kinds", else every sweep kind the
 // method exists for.
 std::vector<OutputKind> parse_method_kinds(const Fields& f, const std::string& method,

@@ -49,7 +49,8 @@ const IntOption kInts[] = {{"max_depth", &P::max_depth, 1, kBig},
                            {"join_pool_size", &P::join_pool_size, 1, kBig},
                            {"join_subpaths", &P::join_subpaths, 1, 16},
                            {"join_candidates", &P::join_candidates, -1, 16}};
-// kHuge for "finite": a JSON number is never infinite, so this is the constructor's isfinite.
+// kHuge stands for "finite" (the constructor's isfinite), a little stricter:
+// values above 1e300 are refused here too.
 const RealOption kReals[] = {{"narrow_B_l", &P::narrow_B_l, 0, kHuge, false, false},
                              {"rr_tail", &P::rr_tail, 0, 1, true, false},
                              {"guide_fraction", &P::guide_fraction, 0, 1, true, true},

@@ -26,7 +26,9 @@ class Refiner {
         state_(static_cast<size_t>(w_) * h_, kNone) {}
 
   // Evaluates every queued pixel in parallel (each is written by one task).
+  // After an interrupt the pixels not reached go back to kNone.
   void evaluate() {
+    std::vector<uint8_t> computed(queue_.size(), 0);
     parallel_for(
         queue_.size(),
         [&](size_t k) {
@@ -36,10 +38,13 @@ class Refiner {
           }
           const size_t i = queue_[k];
           out_[i] = pixel_(static_cast<int>(i % w_), static_cast<int>(i / w_));
+          computed[k] = 1;
         },
         16);
-    for (size_t i : queue_) state_[i] = kDone;
-    evaluated_ += queue_.size();
+    for (size_t k = 0; k < queue_.size(); ++k) {
+      state_[queue_[k]] = computed[k] ? kDone : kNone;
+      evaluated_ += computed[k];
+    }
     queue_.clear();
   }
 
@@ -61,15 +66,19 @@ class Refiner {
   bool smooth(const Block& b, double floor) const {
     const int x1 = b.x0 + b.sx, y1 = b.y0 + b.sy;
     const PixelOut* c[4] = {&at(b.x0, b.y0), &at(x1, b.y0), &at(b.x0, y1), &at(x1, y1)};
-    // Where the view rays end: all escape, or all on surfaces at similar distances.
-    int hits = 0;
-    double tmin = kInf, tmax = 0;
-    for (const PixelOut* p : c)
-      if (std::isfinite(p->t_end)) ++hits, tmin = std::min(tmin, p->t_end), tmax = std::max(tmax, p->t_end);
-    if (hits != 0 && (hits != 4 || tmax - tmin > spec_.tolerance * tmax)) return false;
-    if (crosses_axis(b)) return false;
     const int mx = b.x0 + b.sx / 2, my = b.y0 + b.sy / 2;
     const int tx[5] = {mx, mx, b.x0, x1, mx}, ty[5] = {b.y0, y1, my, my, my};
+    // Where the view rays end, at the corners and the test pixels: all
+    // escape, or all on surfaces at similar distances.
+    int hits = 0;
+    double tmin = kInf, tmax = 0;
+    const auto ends = [&](double t) {
+      if (std::isfinite(t)) ++hits, tmin = std::min(tmin, t), tmax = std::max(tmax, t);
+    };
+    for (const PixelOut* p : c) ends(p->t_end);
+    for (int k = 0; k < 5; ++k) ends(at(tx[k], ty[k]).t_end);
+    if (hits != 0 && (hits != 9 || tmax - tmin > spec_.tolerance * tmax)) return false;
+    if (crosses_axis(b)) return false;
     // Both channels: single scattering can be a sliver under a bright halo.
     const auto close = [&](double e, double i) { return std::abs(e - i) <= spec_.tolerance * std::max(std::abs(e), floor); };
     for (int k = 0; k < 5; ++k) {
@@ -113,10 +122,13 @@ class Refiner {
   // Whether an axis line passes between the block's corner rays: the sign of
   // (d x w) . (p0 - o) tells the side of the plane through the ray and the
   // axis; a zero (the camera on the axis line) counts as crossing.
+  // At the image's border the corner rays go through the pixels' outer
+  // edges, so a line through the border pixels' outer halves counts too.
   bool crosses_axis(const Block& b) const {
     const int xs[4] = {b.x0, b.x0 + b.sx, b.x0, b.x0 + b.sx}, ys[4] = {b.y0, b.y0, b.y0 + b.sy, b.y0 + b.sy};
+    const auto edge = [](int v, int n) { return v == 0 ? 0.0 : v == n - 1 ? static_cast<double>(n) : v + 0.5; };
     Ray r[4];
-    for (int k = 0; k < 4; ++k) r[k] = cam_.generate_ray(xs[k] + 0.5, ys[k] + 0.5);
+    for (int k = 0; k < 4; ++k) r[k] = cam_.generate_ray(edge(xs[k], w_), edge(ys[k], h_));
     for (const Ray& a : spec_.axes) {
       int pos = 0, neg = 0;
       for (const Ray& v : r) {
@@ -160,7 +172,9 @@ int refine_passes(int block) {
 RefineResult refine_pixels(const Camera& cam, const PixelRefine& spec, const std::function<PixelOut(int x, int y)>& pixel,
                            std::vector<PixelOut>& out, const std::function<void()>& pass_done) {
   const int w = cam.width(), h = cam.height();
-  out.assign(static_cast<size_t>(w) * h, PixelOut{});
+  PixelOut blank;  // what a pixel an interrupt left out holds
+  blank.tube_fraction = 0;
+  out.assign(static_cast<size_t>(w) * h, blank);
   Refiner rf(cam, spec, pixel, out);
   RefineResult res;
   if (w < 2 || h < 2 || spec.block < 2) {  // nothing to interpolate between
@@ -190,7 +204,7 @@ RefineResult refine_pixels(const Camera& cam, const PixelRefine& spec, const std
     rf.evaluate();
     pass_done();
     if (rf.stopped()) break;
-    std::vector<uint8_t> keep(blocks.size());
+    std::vector<uint8_t> keep(blocks.size());  // the decisions: a pass of its own, no progress step
     parallel_for(blocks.size(), [&](size_t k) { keep[k] = rf.smooth(blocks[k], floor); }, 64);
     std::vector<Block> next;
     leaves.emplace_back();
@@ -214,9 +228,13 @@ RefineResult refine_pixels(const Camera& cam, const PixelRefine& spec, const std
   }
   // Coarse leaves first: a finer neighbour's interpolant (from more evaluated
   // pixels) wins on a shared edge. Sequential, so the order is the image's.
-  if (!rf.stopped())
-    for (const auto& level : leaves)
-      for (const Block& b : level) rf.fill(b);
+  // After an interrupt the blocks still open are filled from their corners
+  // too (a corner the interrupt left out counts as 0): an image of the
+  // right shape, flagged interrupted.
+  for (const auto& level : leaves)
+    for (const Block& b : level) rf.fill(b);
+  if (rf.stopped())
+    for (const Block& b : blocks) rf.fill(b);
   res.evaluated = rf.evaluated();
   res.interrupted = rf.stopped();
   return res;

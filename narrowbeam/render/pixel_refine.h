@@ -12,9 +12,11 @@
 //         (relative to the pixel's, or to 1e-2 of the grid's peak of
 //         single + multiple for dim pixels),
 //       - no beam axis crosses the block (the narrow core and the source are
-//         lines and points a grid can step over: their blocks always split),
-//       - the corners' view rays end alike (all escape, or all hit surfaces
-//         at distances within `tolerance` of each other);
+//         lines and points a grid can step over: their blocks always split;
+//         at the image's border the test reaches the pixels' outer edges),
+//       - the view rays of its corners and test pixels end alike (all
+//         escape, or all hit surfaces at distances within `tolerance` of
+//         each other);
 //  3. repeat on the split blocks down to single pixels; fill the blocks that
 //     stay whole by bilinear interpolation, finer blocks last.
 // Every evaluated pixel is a pure function of its index and every decision a
@@ -42,7 +44,8 @@ struct RefineResult {
 };
 
 // Fills out (w x h, row-major) by the scheme above; `pass_done` is called
-// after each of its parallel passes (for progress). Polls interrupted().
+// after each pass of evaluations (for progress). Polls interrupted(); an
+// interrupted image is filled from what was evaluated by then.
 RefineResult refine_pixels(const Camera& cam, const PixelRefine& spec, const std::function<PixelOut(int x, int y)>& pixel,
                            std::vector<PixelOut>& out, const std::function<void()>& pass_done);
 

@@ -30,6 +30,11 @@ RenderOptions render_options(const Scene& scene, const RunSettings& settings) {
   if (o.steps < 1) throw InputError("narrowbeam.steps: must be >= 1");
   o.pixel_block = n.pixel_block;
   o.pixel_tolerance = n.pixel_tolerance;
+  // The scene reader's ranges, for scenes built in code.
+  if (o.pixel_block < 1 || o.pixel_block > 64)
+    throw InputError(fmt::format("narrowbeam.pixel_block: {} must be in [1, 64]", o.pixel_block));
+  if (!(o.pixel_tolerance > 0 && o.pixel_tolerance <= 1))
+    throw InputError(fmt::format("narrowbeam.pixel_tolerance: {} must be in (0, 1]", o.pixel_tolerance));
   return o;
 }
 

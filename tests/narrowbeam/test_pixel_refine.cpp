@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "core/util/error.h"
+#include "core/util/interrupt.h"
 #include "core/util/parallel.h"
 #include "render/render_methods.h"
 #include "render/renderer.h"
@@ -95,9 +96,14 @@ TEST_CASE("pixel refinement: the beam's axis is always refined to single pixels"
   // without the axis test the grid's corners and test pixels all lie off
   // the line and see only the dim halo. Every pixel the line crosses must
   // be evaluated, so its single scattering is the exact footprint mean.
+  // Also a line through the outer half of the top row (y = 4.60; the row's
+  // centre is at 4.580 and the image's edge at 4.619), outside every pixel
+  // centre.
+  const double y = GENERATE(0.137, 4.60);
+  CAPTURE(y);
   nlohmann::json pencil = test::side_scene(160, 120);
   pencil["beams"][0]["B_l"] = 0.0;
-  pencil["beams"][0]["position"] = {-4, 0.137, 0};
+  pencil["beams"][0]["position"] = {-4, y, 0};
   const RunResult all = render("single", pencil, 0), fast = render("single", pencil, 16);
   const auto& a = all.out.channel("single");
   const auto& f = fast.out.channel("single");
@@ -122,6 +128,23 @@ TEST_CASE("pixel refinement: a camera on the beam's axis evaluates every pixel",
   const RunResult all = render("proposed", j, 0), fast = render("proposed", j, 8);
   CHECK(evaluated(fast) == 1.0);
   CHECK(fast.out.channel("medium") == all.out.channel("medium"));
+}
+
+TEST_CASE("pixel refinement: an interrupt leaves a filled image, flagged", "[render][refine]") {
+  // A signal before the first pass: nothing is evaluated, every pixel is
+  // filled (from blank corners), and the result says interrupted.
+  const nlohmann::json j = test::side_scene(64, 48);
+  set_interrupted(true);
+  const RunResult r = render("proposed", j, 8);
+  set_interrupted(false);
+  CHECK(r.interrupted);
+  CHECK(r.samples_done == 0);
+  CHECK(evaluated(r) == 0.0);
+  for (float v : r.out.channel("tube_fraction")) CHECK(v == 0.0f);
+  // Uninterrupted: the same call evaluates pixels and fills the rest.
+  const RunResult ok = render("proposed", j, 8);
+  CHECK_FALSE(ok.interrupted);
+  CHECK(evaluated(ok) > 0.0);
 }
 
 TEST_CASE("pixel refinement: bit-identical for any thread count", "[render][refine]") {

@@ -92,11 +92,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--refine-only", refine_only, "Only the refinement comparison");
   CLI11_PARSE(app, argc, argv);
-  const auto scene_with = [&](int w, int h, const std::string& march) {
+  const auto scene_with = [&](int w, int h, const std::string& march, const std::vector<std::string>& extra = {}) {
     std::vector<std::string> s = sets;
     s.push_back(fmt::format("camera.width={}", w));
     s.push_back(fmt::format("camera.height={}", h));
     s.push_back("narrowbeam.march=" + march);
+    s.insert(s.end(), extra.begin(), extra.end());
     return bs::load_scene(scene_path, s);
   };
   const int eh = std::max(1, error_width * height / width);
@@ -167,22 +168,17 @@ int main(int argc, char** argv) {
                width, height, repeats, refine_converged, width, height);
     fmt::print("| threads | steps | pixels | evaluated | pre-process ms | render ms | total ms | rel. L2 vs converged | max rel. (>1% of peak) | total / every pixel |\n");
     fmt::print("|---|---|---|---|---|---|---|---|---|---|\n");
+    std::vector<int> blocks{1};  // every pixel first, the baseline of the ratio
+    blocks.insert(blocks.end(), refine_blocks.begin(), refine_blocks.end());
+    std::vector<bs::Scene> scenes;
+    for (int b : blocks)
+      scenes.push_back(scene_with(width, height, "adaptive",
+                                  {fmt::format("narrowbeam.pixel_block={}", b),
+                                   fmt::format("narrowbeam.pixel_tolerance={}", refine_tolerance)}));
     for (int th : compare_threads) {
       bs::ThreadLimit limit_r(th);
       for (int n : compare_steps) {
         rs.samples = static_cast<uint64_t>(n);
-        std::vector<int> blocks{1};
-        blocks.insert(blocks.end(), refine_blocks.begin(), refine_blocks.end());
-        std::vector<bs::Scene> scenes;
-        for (int b : blocks) {
-          std::vector<std::string> s2 = sets;
-          s2.push_back(fmt::format("camera.width={}", width));
-          s2.push_back(fmt::format("camera.height={}", height));
-          s2.push_back("narrowbeam.march=adaptive");
-          s2.push_back(fmt::format("narrowbeam.pixel_block={}", b));
-          s2.push_back(fmt::format("narrowbeam.pixel_tolerance={}", refine_tolerance));
-          scenes.push_back(bs::load_scene(scene_path, s2));
-        }
         std::vector<double> pre(blocks.size(), 1e30), run(blocks.size(), 1e30), tot(blocks.size(), 1e30);
         std::vector<bs::RunResult> last(blocks.size());
         for (int k = 0; k < repeats; ++k)

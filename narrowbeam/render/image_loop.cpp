@@ -25,6 +25,12 @@ LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const s
   std::vector<float>& one = r.image.data[r.image.channel_index("single")];
   std::vector<float>& mul = r.image.data[r.image.channel_index("multiple")];
   std::vector<float>* tube = tube_channel ? &r.image.data[r.image.channel_index("tube_fraction")] : nullptr;
+  const auto store = [&](size_t i, const PixelOut& p) {
+    one[i] = static_cast<float>(p.single);
+    mul[i] = static_cast<float>(p.multiple);
+    med[i] = static_cast<float>(p.single + p.multiple);
+    if (tube) (*tube)[i] = static_cast<float>(p.tube_fraction);
+  };
   if (refine && refine->block >= 2) {
     const uint64_t passes = static_cast<uint64_t>(refine_passes(refine->block));
     Progress progress(label, passes, settings.quiet);
@@ -34,12 +40,7 @@ LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const s
       if (done < passes) ++done, progress.add(1);
     });
     progress.finish();
-    for (size_t i = 0; i < px.size(); ++i) {
-      one[i] = static_cast<float>(px[i].single);
-      mul[i] = static_cast<float>(px[i].multiple);
-      med[i] = static_cast<float>(px[i].single + px[i].multiple);
-      if (tube) (*tube)[i] = static_cast<float>(px[i].tube_fraction);
-    }
+    for (size_t i = 0; i < px.size(); ++i) store(i, px[i]);
     r.interrupted = rr.interrupted;
     r.evaluated = rr.evaluated;
     r.seconds = now_seconds() - start;
@@ -53,14 +54,7 @@ LoopResult render_pixels(const Camera& cam, const RunSettings& settings, const s
       return;
     }
     const int y = static_cast<int>(yi);
-    for (int x = 0; x < w; ++x) {
-      const PixelOut p = pixel(x, y);
-      const size_t i = static_cast<size_t>(y) * w + x;
-      one[i] = static_cast<float>(p.single);
-      mul[i] = static_cast<float>(p.multiple);
-      med[i] = static_cast<float>(p.single + p.multiple);
-      if (tube) (*tube)[i] = static_cast<float>(p.tube_fraction);
-    }
+    for (int x = 0; x < w; ++x) store(static_cast<size_t>(y) * w + x, pixel(x, y));
     progress.add(1);
   });
   progress.finish();

@@ -54,16 +54,25 @@ void Integrator::join(const PathVertex& o, TraceScratch& w, int per_beam, Sample
     const size_t b = sb / per_beam;
     const SubpathRef& sub = subs[sb];
     const int max_j = std::min({sub.n, ctx_.options.max_depth - i, kMaxJoinVertices});
-    for (int j = 1; j <= max_j; ++j) {
-      // Russian roulette on joins whose two vertices do not face each other
-      // (join_thinning.h), then each subpath's share of the per_beam.
-      double weight = 1.0 / per_beam;
-      if (thin_.on()) {
-        const double r = join_roulette(thin_, o, sub, j, cx, cw, s.next_u32() * 0x1p-32);
-        if (r == 0) continue;
-        weight *= r;
+    if (!thin_.on()) {
+      for (int j = 1; j <= max_j; ++j) join_vertex(o, cp, sub, b, j, 1.0 / per_beam, out);
+      continue;
+    }
+    for (int g0 = 0; g0 < max_j; g0 += kJoinGroup) {
+      // A group of vertices whose bound Q is below one is dropped whole with
+      // probability 1 - Q, and its vertices' roulettes below are then given
+      // Q (join_thinning.h).
+      double Q = 1;
+      if (sub.bound) {
+        Q = std::min(1.0, thin_.group_bound(cx, cw, sub.bound + 4 * (g0 / kJoinGroup)));
+        if (Q < 1 && s.next_u32() * 0x1p-32 >= Q) continue;
       }
-      join_vertex(o, cp, sub, b, j, weight, out);
+      for (int j = g0 + 1, j1 = std::min(max_j, g0 + kJoinGroup); j <= j1; ++j) {
+        // Russian roulette on joins whose two vertices do not face each other
+        // (join_thinning.h), then each subpath's share of the per_beam.
+        const double r = join_roulette(thin_, o, sub, j, cx, cw, s.next_u32() * 0x1p-32 * Q);
+        if (r != 0) join_vertex(o, cp, sub, b, j, r / per_beam, out);
+      }
     }
   }
 }

@@ -3,6 +3,8 @@
 // that the pool is the same for any thread count.
 #include "pathtracer/join_pool.h"
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "core/util/parallel.h"
@@ -82,6 +84,30 @@ void Integrator::trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, 
     float* h = &pool.hot[6 * k];
     h[0] = float(x.y.x), h[1] = float(x.y.y), h[2] = float(x.y.z);
     h[3] = float(x.din.x), h[4] = float(x.din.y), h[5] = float(x.din.z);
+  }
+  // Each subpath's groups of kJoinGroup vertices: the centre of their
+  // bounding box and the largest distance from it to one of their float
+  // positions, raised by a relative 1e-5 so that the spheres hold the
+  // positions whatever the rounding of the scan's own arithmetic.
+  pool.boff.resize(pool.n.size());
+  pool.bound.clear();
+  for (size_t q = 0; q < pool.n.size(); ++q) {
+    pool.boff[q] = static_cast<uint32_t>(pool.bound.size() / 4);
+    for (uint32_t g0 = 0; g0 < pool.n[q]; g0 += kJoinGroup) {
+      const float* h = &pool.hot[6 * (pool.off[q] + g0)];
+      const int m = static_cast<int>(std::min<uint32_t>(kJoinGroup, pool.n[q] - g0));
+      float lo[3] = {h[0], h[1], h[2]}, hi[3] = {h[0], h[1], h[2]};
+      for (int j = 1; j < m; ++j)
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], h[6 * j + a]), hi[a] = std::max(hi[a], h[6 * j + a]);
+      const float c[3] = {0.5f * (lo[0] + hi[0]), 0.5f * (lo[1] + hi[1]), 0.5f * (lo[2] + hi[2])};
+      float r2 = 0;
+      for (int j = 0; j < m; ++j) {
+        const float dx = h[6 * j] - c[0], dy = h[6 * j + 1] - c[1], dz = h[6 * j + 2] - c[2];
+        r2 = std::max(r2, dx * dx + dy * dy + dz * dz);
+      }
+      const float scale = std::abs(c[0]) + std::abs(c[1]) + std::abs(c[2]);
+      pool.bound.insert(pool.bound.end(), {c[0], c[1], c[2], std::sqrt(r2) * (1 + 1e-5f) + 1e-5f * (scale + 1e-3f)});
+    }
   }
 }
 

@@ -33,10 +33,13 @@ struct JoinPool {
   std::vector<uint32_t> off, n;   // per subpath (beam-major)
   std::vector<double> pc_C3;      // per subpath
   std::vector<float> hot;         // y and din of every vertex as floats, 6 each, same order (index 0 too)
+  std::vector<float> bound;       // per group of kJoinGroup vertices of a subpath: a sphere holding their y (4 each)
+  std::vector<uint32_t> boff;     // per subpath: the index of its first group in bound / 4
   // Subpath q of beam b: v[1 .. n] (the first stored vertex is v[1]).
   SubpathRef get(size_t b, size_t q) const {
     const size_t s = b * per_beam + q;
-    return {v.data() + off[s] - 1, above.data() + off[s] - 1, static_cast<int>(n[s]), pc_C3[s], hot.data() + 6 * off[s]};
+    return {v.data() + off[s] - 1, above.data() + off[s] - 1, static_cast<int>(n[s]), pc_C3[s], hot.data() + 6 * off[s],
+            bound.data() + 4 * boff[s]};
   }
   // The subpath camera vertex i of the path in pixel p joins, for beam b.
   size_t index(size_t b, uint64_t p, int i) const { return hash_key(b, p, static_cast<uint64_t>(i)) % per_beam; }

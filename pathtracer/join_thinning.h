@@ -23,6 +23,14 @@
 // is below that of a join at t_R, and g <= 1 so q never exceeds the
 // phase-only q. The camera and light throughputs are left out: the walks'
 // own roulettes keep them near one.
+//
+// Groups (bidir_connect.cpp): a sphere holding a few vertices of a subpath
+// bounds their q by Q, from the least scattering angle at x toward the
+// sphere (the phase's tail maximum there) and the least distance. One
+// uniform u_g drops the whole group when u_g >= Q; otherwise each vertex is
+// kept with probability q / Q, so that it is kept with probability q, as
+// without the groups. Most groups of a forward scatterer's subpaths lie
+// outside the narrow cone where q is not tiny: the scan pays one test for them.
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -50,6 +58,9 @@ class JoinThinning {
     }
     peak_ = peak;
     inv_ = 1 / (eps_ * peak * peak);
+    // tail_[k]: the largest bin value at or beyond bin k (= tab_ for a monotone lobe).
+    tail_ = tab_;
+    for (int k = n - 2; k >= 0; --k) tail_[k] = std::max(tail_[k], tail_[k + 1]);
   }
   // The join distance factor g(t) (above): reference distance t_R (length)
   // and the medium's extinction sigma (1/length; 0 where not homogeneous).
@@ -63,6 +74,26 @@ class JoinThinning {
   bool range_on() const { return range_; }
   // The table's bound of the phase value at cosine c (join_resample.h's scores).
   double bound(float c) const { return at(c); }
+  // A bound Q >= q (of the range roulette when range_on()) over every join
+  // from x (cx) with the camera side's unit direction cw to a point of the
+  // sphere g = (centre, radius); Q >= 1 where no bound below 1 holds. The
+  // float arithmetic is given margins toward larger Q: the bound only needs
+  // to hold, not to be tight.
+  double group_bound(const float* cx, const float* cw, const float* g) const {
+    const float vx = g[0] - cx[0], vy = g[1] - cx[1], vz = g[2] - cx[2], r = g[3];
+    const float d2 = vx * vx + vy * vy + vz * vz;
+    if (!(d2 > r * r * 1.0001f)) return 2.0;  // x in (or at) the sphere: every direction
+    const float d = std::sqrt(d2), sa = r / d, ca = std::sqrt(std::max(0.0f, 1 - sa * sa));
+    const float ct = (vx * cw[0] + vy * cw[1] + vz * cw[2]) / d;
+    // The cosine of the least angle between cw and a direction into the sphere.
+    const float c_min = ct >= ca ? 1.0f : ct * ca + std::sqrt(std::max(0.0f, 1 - ct * ct)) * sa;
+    double Q = tail_[std::min(bin(1.0f - std::min(1.0f, c_min + 1e-5f)), static_cast<int>(tail_.size()) - 1)] * inv_ * peak_;
+    if (range_) {
+      const float t = std::max(0.0f, (d - r) * (1 - 1e-5f));
+      if (t > tr_) Q *= std::min(1.0, 1.0001 * tr2_ / (t * t) * std::exp(-sigma_ * (t - tr_)));
+    }
+    return Q;
+  }
   // The probability of keeping a connection whose scattering angles have cosines c1, c2.
   double keep(double c1, double c2) const { return std::min(1.0, at(c1) * at(c2) * inv_); }
   // The roulette with uniform u in [0, 1): 0 = drop, else the weight 1/q (>= 1).
@@ -98,7 +129,7 @@ class JoinThinning {
   double eps_, inv_ = 0, peak_ = 0;
   bool range_ = false;
   float tr_ = 0, tr2_ = 0, sigma_ = 0;  // t_R (length), t_R^2, sigma (1/length)
-  std::vector<double> tab_;
+  std::vector<double> tab_, tail_;
 };
 
 }  // namespace bs::pt

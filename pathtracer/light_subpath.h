@@ -10,12 +10,18 @@
 
 namespace bs::pt {
 
+inline constexpr int kJoinGroup = 16;  // vertices per bounding sphere of SubpathRef::bound
+
 struct SubpathRef {
   const LightVertex* v = nullptr;  // v[1 .. n]
   const double* above = nullptr;   // above[1 .. n - 2] (LightSubpath::above)
   int n = 0;
   double pc_C3 = 0;                // pc_C of y_1 reached from y_2 after y_3 (n >= 3)
   const float* hot = nullptr;      // optional: y and din of v[1 .. n] as floats, 6 per vertex (join_pool.h)
+  // With hot: per group g of kJoinGroup vertices (v[1 + G g .. G g + G]), the
+  // centre (x, y, z) and radius of a sphere holding their y, 4 floats each
+  // (length): bidir_connect.cpp skips a group by one roulette on its bound.
+  const float* bound = nullptr;
   // The camera walk's density of y_m sampled from y_{m+1} after y_{m+2} (m <= n - 2).
   double pc_fixed(int m) const {
     const LightVertex& b = v[m + 1];
@@ -36,7 +42,7 @@ struct LightSubpath {
   // of p_u / p_t from the fixed densities, for m <= n - 2 and n >= 3.
   double above[kMaxMisVertices + 1];
   double pc_C3 = 0;
-  SubpathRef ref() const { return {v, above, n, pc_C3, nullptr}; }
+  SubpathRef ref() const { return {v, above, n, pc_C3, nullptr, nullptr}; }
   // Stores vertex j as walk_light gives it, with the camera guide's view of it
   // (LightVertex::cell, pc_rev): the camera at y_{j-1}, arriving from y_j
   // (light leaving along din_j), heads to y_{j-2} (direction -din_{j-1}).

@@ -89,14 +89,18 @@ TEST_CASE("guided camera paths alone agree with unguided ones", "[pathtracer][gu
   check_guided(guided, false, true);
   for (const std::string ch : {"single", "multiple"}) agree(plain, guided, ch, "dist+eq vs dist+eq+cguide");
   // Trained from camera paths (options.h guide_camera_passes), with light
-  // subpaths too: against the unguided camera paths.
+  // subpaths too: against the same techniques unguided (pt-2's estimator).
+  // Not against the camera paths alone: their `multiple` is heavy-tailed in
+  // a few pixels (one of them, low at seed 41 with its variance
+  // underestimated, failed about half of the seeds of this image).
   PathTracerOptions cam = options("dist+eq+lt+join", true, G::Off, G::On, 0.01);
   cam.guide_camera_passes = 2;
   const Image ct = ptt::render(sc, cam, 2048, 43).out;
   // 48 pixels x 2 passes give fewer samples than one cell holds: one guided cell.
   CHECK(ct.meta.at("pt.guided") == "light no, camera yes");
   CHECK(ct.meta.at("pt.guide_cells").find("camera 1 of 1") != std::string::npos);
-  for (const std::string ch : {"single", "multiple"}) agree(plain, ct, ch, "dist+eq vs camera-trained cguide");
+  const Image pt2 = ptt::render(sc, options("dist+eq+lt+join", false, G::Off, G::Off, 0), 3072, 44).out;
+  for (const std::string ch : {"single", "multiple"}) agree(pt2, ct, ch, "pt-2's estimator vs camera-trained cguide");
 }
 
 TEST_CASE("guided runs: bit-identical for 1 and 2 threads and through resume", "[pathtracer][guiding][determinism]") {

@@ -25,7 +25,11 @@ namespace bs::pt {
 // pt-5: the Gaussian phase evaluated without acos (gaussian_phase_fast.h),
 // other rounding; joins also thinned by their distance (join_range 2,
 // join_thinning.h): other numbers for the same seed.
-inline constexpr const char* kPathTracerVersion = "pt-5";
+// pt-6: the joins' roulette drops groups of a subpath's vertices by one draw
+// on a bound over a sphere holding them (join_thinning.h group_bound; each
+// vertex kept with the same probability as before): other random numbers
+// for the same seed.
+inline constexpr const char* kPathTracerVersion = "pt-6";
 
 std::unique_ptr<Method> make_pathtracer_method(const PathTracerOptions& options = {});
 

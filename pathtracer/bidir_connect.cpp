@@ -22,13 +22,8 @@ static double join_roulette(const JoinThinning& thin, const PathVertex& o, const
   // memory traffic.
   float c1, c2, t, t2;
   if (sub.hot) {
-    const float* h = sub.hot + 6 * (j - 1);
-    const float dx = h[0] - cx[0], dy = h[1] - cx[1], dz = h[2] - cx[2];
-    t2 = dx * dx + dy * dy + dz * dz;
-    const float inv = t2 > 0 ? 1 / std::sqrt(t2) : 0.0f;  // 0: no roulette (c = 0 is kept or not alike)
-    c1 = (dx * cw[0] + dy * cw[1] + dz * cw[2]) * inv;
-    c2 = -(dx * h[3] + dy * h[4] + dz * h[5]) * inv;
-    t = t2 * inv;
+    const JoinThinning::Geometry g = JoinThinning::geometry(cx, cw, sub.hot + 6 * (j - 1));
+    c1 = g.c1, c2 = g.c2, t = g.t, t2 = g.t2;
   } else {
     const Vec3 d0 = sub.v[j].y - o.x;
     const Vec3 d = normalize(d0);
@@ -60,8 +55,8 @@ void Integrator::join(const PathVertex& o, TraceScratch& w, int per_beam, Sample
     }
     for (int g0 = 0; g0 < max_j; g0 += kJoinGroup) {
       // A group of vertices whose bound Q is below one is dropped whole with
-      // probability 1 - Q, and its vertices' roulettes below are then given
-      // Q (join_thinning.h).
+      // probability 1 - Q; its vertices' roulettes below then draw u Q
+      // (join_thinning.h).
       double Q = 1;
       if (sub.bound) {
         Q = std::min(1.0, thin_.group_bound(cx, cw, sub.bound + 4 * (g0 / kJoinGroup)));

@@ -85,10 +85,14 @@ void Integrator::trace_join_pool(uint64_t seed, uint64_t pass, size_t per_beam, 
     h[0] = float(x.y.x), h[1] = float(x.y.y), h[2] = float(x.y.z);
     h[3] = float(x.din.x), h[4] = float(x.din.y), h[5] = float(x.din.z);
   }
+  build_group_spheres(pool);
+}
+
+void build_group_spheres(JoinPool& pool) {
   // Each subpath's groups of kJoinGroup vertices: the centre of their
   // bounding box and the largest distance from it to one of their float
-  // positions, raised by a relative 1e-5 so that the spheres hold the
-  // positions whatever the rounding of the scan's own arithmetic.
+  // positions, raised by a relative 1e-5 (and 1e-5 of the coordinates'
+  // size): join_thinning.h's group_bound needs that margin inside the sphere.
   pool.boff.resize(pool.n.size());
   pool.bound.clear();
   for (size_t q = 0; q < pool.n.size(); ++q) {

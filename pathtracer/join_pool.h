@@ -45,4 +45,7 @@ struct JoinPool {
   size_t index(size_t b, uint64_t p, int i) const { return hash_key(b, p, static_cast<uint64_t>(i)) % per_beam; }
 };
 
+// Fills pool.bound and pool.boff from pool.hot, off and n (SubpathRef::bound).
+void build_group_spheres(JoinPool& pool);
+
 }  // namespace bs::pt

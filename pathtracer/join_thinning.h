@@ -79,20 +79,47 @@ class JoinThinning {
   // sphere g = (centre, radius); Q >= 1 where no bound below 1 holds. The
   // float arithmetic is given margins toward larger Q: the bound only needs
   // to hold, not to be tight.
+  // The sphere must hold the points with a relative margin of about 1e-5 of
+  // its radius (join_pool.cpp's spheres do), and the margins here are taken
+  // relative to the distance d from x to the centre, so that rounding in d,
+  // sin and cos cannot make Q fall below a q it bounds.
   double group_bound(const float* cx, const float* cw, const float* g) const {
     const float vx = g[0] - cx[0], vy = g[1] - cx[1], vz = g[2] - cx[2], r = g[3];
     const float d2 = vx * vx + vy * vy + vz * vz;
     if (!(d2 > r * r * 1.0001f)) return 2.0;  // x in (or at) the sphere: every direction
-    const float d = std::sqrt(d2), sa = r / d, ca = std::sqrt(std::max(0.0f, 1 - sa * sa));
+    const float d = std::sqrt(d2), sa = std::min(1.0f, r * (1 + 1e-5f) / d), ca = std::sqrt(std::max(0.0f, 1 - sa * sa));
     const float ct = (vx * cw[0] + vy * cw[1] + vz * cw[2]) / d;
+    // The sine from the cross product: sqrt(1 - ct^2) loses it where ct is near -1.
+    const float ex = vy * cw[2] - vz * cw[1], ey = vz * cw[0] - vx * cw[2], ez = vx * cw[1] - vy * cw[0];
+    const float st = std::min(1.0f, std::sqrt(ex * ex + ey * ey + ez * ez) / d);
     // The cosine of the least angle between cw and a direction into the sphere.
-    const float c_min = ct >= ca ? 1.0f : ct * ca + std::sqrt(std::max(0.0f, 1 - ct * ct)) * sa;
+    const float c_min = ct >= ca ? 1.0f : ct * ca + st * sa;
     double Q = tail_[std::min(bin(1.0f - std::min(1.0f, c_min + 1e-5f)), static_cast<int>(tail_.size()) - 1)] * inv_ * peak_;
     if (range_) {
-      const float t = std::max(0.0f, (d - r) * (1 - 1e-5f));
+      const float t = std::max(0.0f, d * (1 - 1e-5f) - r * (1 + 1e-5f));
       if (t > tr_) Q *= std::min(1.0, 1.0001 * tr2_ / (t * t) * std::exp(-sigma_ * (t - tr_)));
     }
     return Q;
+  }
+  // The cosines and distance of the join from x (cx) with the camera side's
+  // unit direction cw to a vertex stored as 6 floats h (its y and din, as in
+  // join_pool.h's hot copy), computed as the scan of bidir_connect.cpp does.
+  struct Geometry {
+    float c1, c2, t, t2;
+  };
+  static Geometry geometry(const float* cx, const float* cw, const float* h) {
+    const float dx = h[0] - cx[0], dy = h[1] - cx[1], dz = h[2] - cx[2];
+    Geometry g;
+    g.t2 = dx * dx + dy * dy + dz * dz;
+    const float inv = g.t2 > 0 ? 1 / std::sqrt(g.t2) : 0.0f;  // 0: no roulette (c = 0 is kept or not alike)
+    g.c1 = (dx * cw[0] + dy * cw[1] + dz * cw[2]) * inv;
+    g.c2 = -(dx * h[3] + dy * h[4] + dz * h[5]) * inv;
+    g.t = g.t2 * inv;
+    return g;
+  }
+  // The roulette of a join of that geometry (with the distance factor when range_on()).
+  double roulette(const Geometry& g, double u) const {
+    return range_ ? roulette(g.c1, g.c2, g.t, g.t2, u) : roulette(g.c1, g.c2, u);
   }
   // The probability of keeping a connection whose scattering angles have cosines c1, c2.
   double keep(double c1, double c2) const { return std::min(1.0, at(c1) * at(c2) * inv_); }

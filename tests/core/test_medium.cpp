@@ -274,3 +274,29 @@ TEST_CASE("free-flight samples follow 1 - exp(-tau(t)) and escape with probabili
   INFO(z.message);
   CHECK(z.pass);
 }
+
+TEST_CASE("a homogeneous medium's shortcut gives the general path's bits", "[medium]") {
+  // Medium::column and distance_for_optical_depth skip the piecewise path
+  // for a constant unbounded density; DensityProfile's own column and
+  // invert_column are that general path.
+  Sampler s(3, 1);
+  for (double rho0 : {0.0, 1e-300, 0.37, 1.0, 2.5e7}) {
+    Medium m;
+    m.sigma_t = 1.7;
+    m.density.rho0 = rho0;
+    REQUIRE(m.homogeneous());
+    for (int k = 0; k < 200; ++k) {
+      const Vec3 o{8 * s.next() - 4, 8 * s.next() - 4, 8 * s.next() - 4};
+      const double z = 2 * s.next() - 1, phi = 6.283185307179586 * s.next(), rr = std::sqrt(1 - z * z);
+      const Ray r{o, {rr * std::cos(phi), rr * std::sin(phi), z}};
+      const double mu = dot(r.d, m.density.axis), t0 = k % 3 ? 10 * s.next() : 0.0;
+      const double t1 = k % 5 == 0 ? kInf : t0 + 20 * s.next() * s.next();
+      INFO("rho0 " << rho0 << " t0 " << t0 << " t1 " << t1);
+      CHECK(m.column(r, t0, t1) == m.density.column(dot(r.o, m.density.axis) + mu * t0, mu, t1 - t0));
+      for (double tau : {0.0, 1e-12, 0.3, 7.0, 800.0}) {
+        const double general = m.density.invert_column(dot(r.o, m.density.axis), mu, tau / m.sigma_t);
+        CHECK(m.distance_for_optical_depth(r, tau) == general);
+      }
+    }
+  }
+}

@@ -36,22 +36,23 @@ TEST_CASE("fog and surfaces: baseline and full estimator agree per channel", "[p
                   {"camera", {{"position", {0, 1, 5}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 50}, {"width", 12}, {"height", 9}}}};
   const Scene sc = ptt::scene_from(j);
   PathTracerOptions full, base;
-  set_strategies(base, "dist");
-  // The baseline as it always was (pt-2): no roulette on its connections.
-  // Its multiple scattering has unbounded variance here (next-event
-  // estimation at vertices near the source inside the fog), so its error bars
-  // hold only as well as its seed's draw: changing its random stream (the
-  // roulette draws numbers) made a 4.7-sigma low pixel out of an unremarkable
-  // one (seeds 5-8 gave 0.0024 .. 0.0041 for it, the guided full estimator
-  // 0.0027).
+  // The baseline: camera paths alone (distance sampling with next-event
+  // estimation and equiangular points, dist+eq; no light subpaths, pool,
+  // groups or roulette on connections). Not distance sampling alone (dist,
+  // as until pt-5): its multiple scattering has unbounded variance here
+  // (next-event estimation at vertices near the source inside the fog), so
+  // its error bars hold only as well as its seed's draw. Its pixel 25 was
+  // 0.00265 +- 0.00018 at 16384 spp and 0.00277 +- 0.00011 at 65536, where
+  // dist+eq gives 0.00334 +- 0.00020, pt-2's estimator 0.00354 +- 0.00006
+  // and the full one 0.00339-0.00354 (pt-5 and pt-6, several seeds); its
+  // pixel 6 was 0.00087 +- 0.00005 at 16384 spp against 0.00115-0.00124.
+  set_strategies(base, "dist+eq");
   base.join_thinning = 0;
   const Image a = ptt::render(sc, full, 4096, 1).out;
-  const Image b = ptt::render(sc, base, 16384, 2).out;
-  for (const std::string ch : {"total", "medium", "surface", "single", "multiple"}) agree(a, b, ch, "full vs dist");
+  const Image b = ptt::render(sc, base, 32768, 2).out;
+  for (const std::string ch : {"total", "medium", "surface", "single", "multiple"}) agree(a, b, ch, "full vs dist+eq");
   // Resampled joins (join_resample.h; off by auto) against the full
-  // estimator without them (another seed): not against the baseline, whose
-  // error bars are as fragile as said above (pixel 6 of its multiple
-  // scattering: 0.00087 where seeds 3-6 of the others give 0.00111-0.00123).
+  // estimator without them (another seed).
   PathTracerOptions ris = full;
   ris.join_candidates = 8;
   const Image c = ptt::render(sc, ris, 4096, 3).out;

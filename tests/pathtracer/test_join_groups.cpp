@@ -71,6 +71,10 @@ JoinPool random_pool(Sampler& s, const Vec3& origin, int subpaths) {
     }
     at += n;
   }
+  // The rest of the pool as get() reads it (placeholders: only hot and the spheres are tested).
+  p.v.assign(at, LightVertex{});
+  p.above.assign(at, 0.0);
+  p.pc_C3.assign(subpaths, 0.0);
   build_group_spheres(p);
   return p;
 }
